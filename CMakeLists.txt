@@ -1,0 +1,77 @@
+cmake_minimum_required(VERSION 3.22)  # Debian 12 ships 3.25
+project(rovar VERSION 0.1.0 LANGUAGES CXX)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(ROVAR_BUILD_TESTS "Build the GoogleTest suite" ${PROJECT_IS_TOP_LEVEL})
+option(ROVAR_BUILD_BENCH "Build the Google Benchmark programs" ${PROJECT_IS_TOP_LEVEL})
+option(ROVAR_WITH_TORCH "Build the learned models with libtorch" ON)
+option(ROVAR_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(Ceres REQUIRED)
+find_package(octomap REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc features2d calib3d ml)
+if(ROVAR_WITH_TORCH)
+  find_package(Torch REQUIRED)
+endif()
+
+# Warnings and sanitizers are set per target (STYLE.md section 7), never globally.
+function(rovar_target_defaults target)
+  target_compile_features(${target} PUBLIC cxx_std_17)
+  target_compile_options(${target} PRIVATE -Wall -Wextra)
+  if(ROVAR_SANITIZE)
+    target_compile_options(${target} PRIVATE -fsanitize=address,undefined -fno-omit-frame-pointer
+                                             -fno-sanitize-recover=undefined)
+    target_link_options(${target} PUBLIC -fsanitize=address,undefined)
+  endif()
+endfunction()
+
+# --- rovar_factors: header-only Ceres cost functors ------------------------------
+add_library(rovar_factors INTERFACE)
+add_library(rovar::factors ALIAS rovar_factors)
+target_include_directories(rovar_factors INTERFACE
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
+  $<INSTALL_INTERFACE:include>)
+target_link_libraries(rovar_factors INTERFACE Ceres::ceres Eigen3::Eigen)
+target_compile_features(rovar_factors INTERFACE cxx_std_17)
+
+# --- rovar_core: io, rf, vo, sim, graph, baselines, eval -------------------------
+add_library(rovar_core STATIC)
+add_library(rovar::core ALIAS rovar_core)
+rovar_target_defaults(rovar_core)
+target_include_directories(rovar_core PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:include>)
+target_include_directories(rovar_core PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_include_directories(rovar_core SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
+target_link_libraries(rovar_core
+  PUBLIC rovar_factors Eigen3::Eigen
+  PRIVATE yaml-cpp ${OCTOMAP_LIBRARIES})
+add_subdirectory(src/io)
+add_subdirectory(src/sim)
+add_subdirectory(src/eval)
+add_subdirectory(src/vo)
+add_subdirectory(src/baselines)
+
+# --- rovar_learned: libtorch models, optional ------------------------------------
+add_subdirectory(learned)
+
+# --- rovar_trackers: the Tracker interface, the registry and the trackers ---------
+add_subdirectory(src/trackers)
+
+# --- the rovar command-line tool -------------------------------------------------
+add_subdirectory(src/apps)
+
+if(ROVAR_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(ROVAR_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,51 @@
+#pragma once
+// The Tracker interface and the registry by name (DESIGN.md, "Extension points").
+// A tracker turns a Recording into one trajectory per agent; `rovar track --method NAME`
+// and the experiments create trackers through the registry.
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "rovar/recording.hpp"
+#include "rovar/trajectory.hpp"
+
+namespace rovar {
+
+class Tracker {
+ public:
+  virtual ~Tracker() = default;
+  virtual std::string Name() const = 0;
+  // Tracks every agent of the recording. Throws DataError when a stream the tracker
+  // needs is missing (naming the stream), never crashes on odd data.
+  virtual Trajectories Track(const Recording& recording) = 0;
+};
+
+class TrackerRegistry {
+ public:
+  using Factory = std::function<std::unique_ptr<Tracker>()>;
+
+  static TrackerRegistry& Instance();
+
+  // Registers a factory under `name` with a one-line description; a duplicate name is a
+  // programmer error (CHECK).
+  void Register(const std::string& name, const std::string& description, Factory factory);
+  // Creates the tracker; throws DataError listing the registered names when unknown.
+  std::unique_ptr<Tracker> Create(const std::string& name) const;
+  std::vector<std::string> Names() const;  // in registration order
+  std::string Description(const std::string& name) const;
+
+ private:
+  struct Entry {
+    std::string name, description;
+    Factory factory;
+  };
+  std::vector<Entry> entries_;
+};
+
+// Registers the built-in trackers once (explicit, so static-library linking never drops
+// a registration). Safe to call more than once.
+void RegisterBuiltinTrackers();
+
+}  // namespace rovar

@@ -1,0 +1,18 @@
+#!/usr/bin/env bash
+# The main job end to end: installs what is missing, builds rovar (Release), validates the
+# embedded sample recording (a simulated unseen home, practical conditions), runs every
+# registered tracker on it and prints the ATE table. Outputs go to out/demo/.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+JOBS=${JOBS:-$(nproc)}
+SAMPLE=data/sample/home-practical-walk
+
+scripts/bootstrap.sh
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DROVAR_WITH_TORCH=ON >/dev/null
+cmake --build build -j"$JOBS" --target rovar
+
+echo "== rovar inspect $SAMPLE =="
+build/src/apps/rovar inspect "$SAMPLE"
+echo
+echo "== rovar compare --data $SAMPLE --out out/demo =="
+build/src/apps/rovar compare --data "$SAMPLE" --out out/demo

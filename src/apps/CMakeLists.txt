@@ -1,0 +1,12 @@
+add_executable(rovar
+  main.cpp
+  flags.cpp
+  commands.cpp
+  cmd_simulate.cpp
+  cmd_data.cpp
+  cmd_model.cpp
+)
+rovar_target_defaults(rovar)
+target_compile_definitions(rovar PRIVATE ROVAR_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                         ROVAR_VERSION="${PROJECT_VERSION}")
+target_link_libraries(rovar PRIVATE rovar_trackers Ceres::ceres glog::glog)

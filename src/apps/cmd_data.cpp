@@ -1,0 +1,120 @@
+// rovar inspect, rovar track, rovar eval, rovar compare
+#include <chrono>
+#include <iostream>
+#include <map>
+#include <sstream>
+
+#include "commands.hpp"
+#include "rovar/error.hpp"
+#include "rovar/eval/report.hpp"
+#include "rovar/io/inspect.hpp"
+#include "rovar/recording.hpp"
+#include "rovar/trackers/tracker.hpp"
+#include "rovar/trajectory.hpp"
+
+namespace rovar::app {
+namespace {
+
+std::string OnlyPositional(const Flags& flags, const std::string& what) {
+  if (flags.positionals().size() != 1) throw DataError("expected one argument: " + what);
+  return flags.positionals().front();
+}
+
+std::vector<std::string> SplitComma(const std::string& text) {
+  std::vector<std::string> out;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    if (!item.empty()) out.push_back(item);
+  }
+  return out;
+}
+
+}  // namespace
+
+int RunInspect(const Flags& flags) {
+  const std::string dir = OnlyPositional(flags, "the recording folder");
+  ReadOptions options;
+  options.skip_bad_rows = flags.Has("skip-bad-rows");
+  ReadReport read_report;
+  const Recording recording = ReadRecording(dir, options, &read_report);
+  std::cout << "recording " << dir << ": valid\n";
+  if (read_report.TotalSkipped() > 0) {
+    std::cout << "skipped " << read_report.TotalSkipped() << " invalid row(s):";
+    for (const auto& [file, n] : read_report.rows_skipped) {
+      if (n > 0) std::cout << " " << file << " " << n;
+    }
+    std::cout << "\n";
+    for (const std::string& message : read_report.messages) std::cout << "  " << message << "\n";
+  }
+  std::cout << io::FormatSummary(io::Summarize(recording));
+  return 0;
+}
+
+int RunTrack(const Flags& flags) {
+  TrackerRegistry& registry = TrackerRegistry::Instance();
+  if (flags.Has("list")) {
+    for (const std::string& name : registry.Names()) {
+      std::string padded = name;
+      padded.resize(14, ' ');
+      std::cout << padded << registry.Description(name) << "\n";
+    }
+    return 0;
+  }
+  std::unique_ptr<Tracker> tracker = registry.Create(flags.Get("method"));
+  const Recording recording = ReadRecording(flags.Get("data"));
+  const Trajectories trajectories = tracker->Track(recording);
+  const std::string out = flags.Get("out");
+  WriteTrajectories(trajectories, out);
+  std::cout << "wrote " << trajectories.size() << " trajectory(ies) to " << out << "\n";
+  return 0;
+}
+
+int RunEval(const Flags& flags) {
+  const Recording recording = ReadRecording(flags.Get("gt"));
+  if (recording.gt.empty()) throw DataError(flags.Get("gt") + "/gt.csv", 0, 0, "", "no GT to evaluate against");
+  eval::AteOptions options;
+  options.alignment = eval::ParseAlignment(flags.Get("align"));
+  options.max_gap_s = flags.GetDouble("max-gap");
+  const std::map<std::string, Trajectories> estimates = {{"estimate", ReadTrajectories(flags.Get("est"))}};
+  const std::vector<eval::TrackerEvaluation> evaluations =
+      eval::EvaluateTrackers(estimates, recording, options);
+  std::cout << eval::FormatAteTable(evaluations);
+  if (recording.Agents().size() > 1) std::cout << "\n" << eval::FormatPairTable(evaluations);
+  if (flags.Has("csv")) {
+    eval::WriteTextFile(flags.Get("csv"), eval::FormatAteCsv(evaluations));
+    std::cout << "wrote " << flags.Get("csv") << "\n";
+  }
+  return 0;
+}
+
+int RunCompare(const Flags& flags) {
+  const std::string data = flags.Get("data");
+  const Recording recording = ReadRecording(data);
+  TrackerRegistry& registry = TrackerRegistry::Instance();
+  const std::vector<std::string> methods =
+      flags.Has("methods") ? SplitComma(flags.Get("methods")) : registry.Names();
+  std::map<std::string, Trajectories> estimates;
+  for (const std::string& method : methods) {
+    const auto start = std::chrono::steady_clock::now();
+    std::unique_ptr<Tracker> tracker = registry.Create(method);
+    estimates[method] = tracker->Track(recording);
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    std::cerr << "compare: " << method << " done in " << seconds << " s\n";
+    if (flags.Has("out")) WriteTrajectories(estimates[method], flags.Get("out") + "/" + method);
+  }
+  const std::vector<eval::TrackerEvaluation> evaluations =
+      eval::EvaluateTrackers(estimates, recording);
+  std::cout << "ATE against " << data << "/gt.csv (metres, no alignment):\n"
+            << eval::FormatAteTable(evaluations);
+  if (recording.Agents().size() > 1) std::cout << "\n" << eval::FormatPairTable(evaluations);
+  if (flags.Has("out")) {
+    eval::WriteTextFile(flags.Get("out") + "/ate.csv", eval::FormatAteCsv(evaluations));
+    eval::WritePoseErrorsCsv(evaluations, flags.Get("out") + "/pose_errors.csv");
+    std::cout << "wrote " << flags.Get("out") << "/{TRACKER/AGENT.tum,ate.csv,pose_errors.csv}\n";
+  }
+  return 0;
+}
+
+}  // namespace rovar::app

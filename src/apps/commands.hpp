@@ -1,0 +1,37 @@
+#pragma once
+// The verbs of the `rovar` tool. Each parses its flags, loads its inputs, calls the
+// library and prints; none holds logic of its own (STYLE.md section 1).
+
+#include <string>
+#include <vector>
+
+#include "flags.hpp"
+
+namespace rovar::app {
+
+struct Command {
+  std::string name;
+  std::string summary;
+  std::string usage;  // positional part, e.g. "DIR"
+  std::vector<FlagSpec> flags;
+  int (*run)(const Flags& flags);
+};
+
+// All verbs, in the order `rovar --help` lists them.
+const std::vector<Command>& Commands();
+
+// A path as given when it exists from the working directory; otherwise, when it is
+// relative, the same path under the source tree (so the shipped config/ and
+// ../shared/data are found from any directory). Returns the path as given when neither
+// exists, so that the reader names it in its error.
+std::string ResolvePath(const std::string& path);
+
+int RunSimulate(const Flags& flags);
+int RunInspect(const Flags& flags);
+int RunTrack(const Flags& flags);
+int RunEval(const Flags& flags);
+int RunCompare(const Flags& flags);
+int RunCalibrate(const Flags& flags);
+int RunVersion(const Flags& flags);
+
+}  // namespace rovar::app

@@ -1,0 +1,3 @@
+target_sources(rovar_core PRIVATE
+  vo_only.cpp
+)

@@ -1,0 +1,4 @@
+target_sources(rovar_core PRIVATE
+  metrics.cpp
+  report.cpp
+)

@@ -1,0 +1,13 @@
+# The simulator (DESIGN.md "Simulator"): environments and their OctoMap, agent motion,
+# the UWB channel model and its calibration, the VO model, and the calibration report.
+target_sources(rovar_core PRIVATE
+  environment.cpp
+  wall_map.cpp
+  motion.cpp
+  uwb_model.cpp
+  calibration.cpp
+  calibration_fit.cpp
+  vo_model.cpp
+  simulator.cpp
+  sim_report.cpp
+)

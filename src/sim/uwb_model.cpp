@@ -1,0 +1,392 @@
+// DW1000-like two-way-ranging channel model (DESIGN.md "Simulator"; paper Sec. 4.2.1).
+// For one link of true distance d (m) crossing walls w_1..w_k (k = walls crossed):
+//
+// Range (m):
+//   r = max(0, d + e0 + sum_i b_i + s),  e0 ~ N(los_bias_m, los_sigma_m)
+//   b_i = nlos_bias_per_wall_m * bias_scale(w_i) * exp(nlos_bias_log_sigma * n_i)
+//         (log-normal, median nlos_bias_per_wall_m * bias_scale, always positive)
+//   s ~ N(0, nlos_sigma_per_wall_m * sqrt(k))        (only when k > 0)
+// so a LoS link (k = 0) is Gaussian and every wall adds a positive excess delay.
+//
+// Received power (dBm):
+//   rx = p0_dbm - 10 n log10(max(d, 0.5)) - sum_i attenuation_db(w_i) + N(0, power_sigma_db)
+// Link budget (dBm), with the same noise draw:
+//   link = p0_dbm - 10 n_link log10(max(d, 0.5)) - sum_i attenuation_db(w_i) + noise
+// Under sensitivity_dbm the exchange fails: Sample returns nullopt, no range. n (fitted)
+// describes the power the DW1000 reports, which compresses strong signals; n_link (~2)
+// the physical loss that decides the reach.
+//
+// First-path power: fp = rx - Pd with
+//   LoS:  Pd = max(0, N(los_rx_minus_fp_db, los_rx_minus_fp_sigma_db))
+//   NLoS: Pd = max(0, N(los_rx_minus_fp_db + k nlos_rx_minus_fp_per_wall_db,
+//                       nlos_rx_minus_fp_sigma_db))
+//
+// Register values: N = round(N(preamble_count_mean, preamble_count_sigma)) clamped to
+// mean +- 3 sigma and to [16, 4096] (DW1000 preamble lengths), and
+//   C = 10^((rx + A) / 10) N^2 / 2^17
+// which inverts the user manual's P_rx = 10 log10(C 2^17 / N^2) - A exactly (A = 121.74
+// at 64 MHz PRF, 113.77 at 16 MHz).
+//
+// A link flagged NLoS that crosses no listed wall (an obstruction the map does not
+// know) counts as one wall of bias_scale 1 and no extra attenuation.
+//
+// Every draw of one Sample call is made, in a fixed order, before the sensitivity test,
+// so a call uses the same amount of randomness whether or not the exchange succeeds.
+
+#include "rovar/sim/uwb_model.hpp"
+
+#include <glog/logging.h>
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <utility>
+#include <vector>
+
+#include "rovar/error.hpp"
+#include "rovar/recording.hpp"
+
+namespace rovar::sim {
+namespace {
+
+struct Field {
+  const char* name;
+  double UwbModelParams::*member;
+  const char* doc;
+};
+
+// Every scalar parameter, in file order (load, save and == go through this table).
+constexpr Field kFields[] = {
+    {"prf_mhz", &UwbModelParams::prf_mhz, "DW1000 pulse repetition frequency, 16 or 64 MHz"},
+    {"los_bias_m", &UwbModelParams::los_bias_m, "LoS range error mean, m"},
+    {"los_sigma_m", &UwbModelParams::los_sigma_m, "LoS range error std, m"},
+    {"nlos_bias_per_wall_m", &UwbModelParams::nlos_bias_per_wall_m,
+     "median NLoS excess range per wall (bias_scale 1), m"},
+    {"nlos_bias_log_sigma", &UwbModelParams::nlos_bias_log_sigma,
+     "log-normal sigma of the per-wall excess"},
+    {"nlos_sigma_per_wall_m", &UwbModelParams::nlos_sigma_per_wall_m,
+     "extra Gaussian spread, times sqrt(walls), m"},
+    {"p0_dbm", &UwbModelParams::p0_dbm, "LoS received power at 1 m, dBm"},
+    {"path_loss_exponent", &UwbModelParams::path_loss_exponent, "n in p0 - 10 n log10(d / 1 m)"},
+    {"power_sigma_db", &UwbModelParams::power_sigma_db, "received power noise std, dB"},
+    {"los_rx_minus_fp_db", &UwbModelParams::los_rx_minus_fp_db,
+     "LoS received minus first-path power, mean, dB"},
+    {"los_rx_minus_fp_sigma_db", &UwbModelParams::los_rx_minus_fp_sigma_db,
+     "LoS received minus first-path power, std, dB"},
+    {"nlos_rx_minus_fp_per_wall_db", &UwbModelParams::nlos_rx_minus_fp_per_wall_db,
+     "extra received minus first-path power per wall, dB"},
+    {"nlos_rx_minus_fp_sigma_db", &UwbModelParams::nlos_rx_minus_fp_sigma_db,
+     "NLoS received minus first-path power, std, dB"},
+    {"preamble_count_mean", &UwbModelParams::preamble_count_mean,
+     "preamble accumulation count N (RXPACC), mean"},
+    {"preamble_count_sigma", &UwbModelParams::preamble_count_sigma,
+     "preamble accumulation count N, std"},
+    {"link_path_loss_exponent", &UwbModelParams::link_path_loss_exponent,
+     "physical path-loss exponent of the link budget (drop-outs)"},
+    {"sensitivity_dbm", &UwbModelParams::sensitivity_dbm,
+     "no range when the link budget is under this, dBm"},
+};
+
+constexpr const char* kMaterialKeys[] = {"attenuation_db", "bias_scale"};
+
+constexpr double kMinDistanceM = 0.5;  // path loss is flat inside this (near field)
+constexpr double kMinPreamble = 16.0;  // plausible RXPACC range
+constexpr double kMaxPreamble = 4096.0;
+
+// The shortest decimal text that reads back as exactly `value`.
+std::string ExactText(double value) {
+  char buffer[32];
+  for (int precision = 1; precision <= 17; ++precision) {
+    std::snprintf(buffer, sizeof(buffer), "%.*g", precision, value);
+    if (std::strtod(buffer, nullptr) == value) break;
+  }
+  return buffer;
+}
+
+bool ValidMaterialName(const std::string& name) {
+  if (name.empty()) return false;
+  for (char c : name) {
+    if (!((c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_')) return false;
+  }
+  return true;
+}
+
+[[noreturn]] void Fail(const std::string& path,
+                       const YAML::Mark& mark,
+                       const std::string& key,
+                       const std::string& message) {
+  const int line = mark.line >= 0 ? mark.line + 1 : 0;
+  const int column = mark.column >= 0 ? mark.column + 1 : 0;
+  throw DataError(path, line, column, key, message);
+}
+
+double ReadNumber(const std::string& path, const YAML::Node& node, const std::string& key) {
+  try {
+    if (!node.IsScalar()) throw YAML::Exception(node.Mark(), "not a scalar");
+    return node.as<double>();
+  } catch (const YAML::Exception&) {
+    Fail(path, node.Mark(), key, "expected a number");
+  }
+}
+
+MaterialParams ReadMaterial(const std::string& path,
+                            const YAML::Node& node,
+                            const std::string& name) {
+  const std::string prefix = "materials." + name;
+  if (!node.IsMap())
+    Fail(path, node.Mark(), prefix, "expected a map with attenuation_db and bias_scale");
+  MaterialParams material;
+  std::set<std::string> seen;
+  for (const auto& item : node) {
+    const std::string key = item.first.Scalar();
+    const std::string field = prefix + "." + key;
+    if (key != kMaterialKeys[0] && key != kMaterialKeys[1]) {
+      Fail(path, item.first.Mark(), field, "unknown key");
+    }
+    if (!seen.insert(key).second) Fail(path, item.first.Mark(), field, "duplicate key");
+    const double value = ReadNumber(path, item.second, field);
+    (key == kMaterialKeys[0] ? material.attenuation_db : material.bias_scale) = value;
+  }
+  for (const char* key : kMaterialKeys) {
+    if (seen.count(key) == 0) Fail(path, node.Mark(), prefix + "." + key, "missing key");
+  }
+  return material;
+}
+
+}  // namespace
+
+bool UwbModelParams::IsValid(std::string* error) const {
+  auto fail = [error](const std::string& message) {
+    if (error != nullptr) *error = message;
+    return false;
+  };
+  for (const Field& field : kFields) {
+    if (!std::isfinite(this->*field.member)) {
+      return fail(std::string(field.name) + " must be finite");
+    }
+  }
+  if (prf_mhz != 16.0 && prf_mhz != 64.0) return fail("prf_mhz must be 16 or 64");
+  if (los_sigma_m < 0.0) return fail("los_sigma_m must be >= 0");
+  if (nlos_bias_per_wall_m < 0.0) return fail("nlos_bias_per_wall_m must be >= 0");
+  if (nlos_bias_log_sigma < 0.0) return fail("nlos_bias_log_sigma must be >= 0");
+  if (nlos_sigma_per_wall_m < 0.0) return fail("nlos_sigma_per_wall_m must be >= 0");
+  if (path_loss_exponent <= 0.0) return fail("path_loss_exponent must be > 0");
+  if (link_path_loss_exponent <= 0.0) return fail("link_path_loss_exponent must be > 0");
+  if (power_sigma_db < 0.0) return fail("power_sigma_db must be >= 0");
+  if (los_rx_minus_fp_db < 0.0) return fail("los_rx_minus_fp_db must be >= 0");
+  if (los_rx_minus_fp_sigma_db < 0.0) return fail("los_rx_minus_fp_sigma_db must be >= 0");
+  if (nlos_rx_minus_fp_per_wall_db < 0.0) return fail("nlos_rx_minus_fp_per_wall_db must be >= 0");
+  if (nlos_rx_minus_fp_sigma_db < 0.0) return fail("nlos_rx_minus_fp_sigma_db must be >= 0");
+  if (preamble_count_mean < kMinPreamble || preamble_count_mean > kMaxPreamble) {
+    return fail("preamble_count_mean must be in [16, 4096]");
+  }
+  if (preamble_count_sigma < 0.0) return fail("preamble_count_sigma must be >= 0");
+  if (sensitivity_dbm >= p0_dbm) return fail("sensitivity_dbm must be < p0_dbm");
+  for (const auto& [name, material] : materials) {
+    if (!ValidMaterialName(name)) {
+      return fail("material name '" + name + "' must be non-empty [a-z0-9_]");
+    }
+    if (!std::isfinite(material.attenuation_db) || material.attenuation_db < 0.0) {
+      return fail("materials." + name + ".attenuation_db must be finite and >= 0");
+    }
+    if (!std::isfinite(material.bias_scale) || material.bias_scale < 0.0) {
+      return fail("materials." + name + ".bias_scale must be finite and >= 0");
+    }
+  }
+  return true;
+}
+
+bool UwbModelParams::operator==(const UwbModelParams& other) const {
+  for (const Field& field : kFields) {
+    if (this->*field.member != other.*field.member) return false;
+  }
+  if (materials.size() != other.materials.size()) return false;
+  for (const auto& [name, material] : materials) {
+    const auto it = other.materials.find(name);
+    if (it == other.materials.end()) return false;
+    if (material.attenuation_db != it->second.attenuation_db ||
+        material.bias_scale != it->second.bias_scale) {
+      return false;
+    }
+  }
+  return true;
+}
+
+UwbModelParams LoadUwbModelParams(const std::string& path) {
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::BadFile&) {
+    throw DataError(path, 0, 0, "", "cannot open file");
+  } catch (const YAML::Exception& e) {
+    Fail(path, e.mark, "", e.msg);
+  }
+  if (!root.IsMap()) Fail(path, root.Mark(), "", "expected a map of UWB model parameters");
+  UwbModelParams params;
+  std::set<std::string> seen;
+  for (const auto& item : root) {
+    const std::string key = item.first.Scalar();
+    if (!seen.insert(key).second) Fail(path, item.first.Mark(), key, "duplicate key");
+    if (key == "materials") {
+      if (!item.second.IsMap()) {
+        Fail(path, item.second.Mark(), key, "expected a map from material name to parameters");
+      }
+      for (const auto& material : item.second) {
+        const std::string name = material.first.Scalar();
+        if (!ValidMaterialName(name)) {
+          Fail(path, material.first.Mark(), "materials." + name,
+               "material names are non-empty [a-z0-9_]");
+        }
+        if (params.materials.count(name) != 0) {
+          Fail(path, material.first.Mark(), "materials." + name, "duplicate material");
+        }
+        params.materials[name] = ReadMaterial(path, material.second, name);
+      }
+      continue;
+    }
+    const Field* field = nullptr;
+    for (const Field& f : kFields) {
+      if (key == f.name) field = &f;
+    }
+    if (field == nullptr) Fail(path, item.first.Mark(), key, "unknown key");
+    params.*field->member = ReadNumber(path, item.second, key);
+  }
+  for (const Field& f : kFields) {
+    if (seen.count(f.name) == 0) throw DataError(path, 0, 0, f.name, "missing key");
+  }
+  if (seen.count("materials") == 0) throw DataError(path, 0, 0, "materials", "missing key");
+  std::string error;
+  if (!params.IsValid(&error)) throw DataError(path, 0, 0, "", error);
+  return params;
+}
+
+void SaveUwbModelParams(const UwbModelParams& params, const std::string& path) {
+  std::string error;
+  CHECK(params.IsValid(&error)) << "SaveUwbModelParams: " << error;
+  std::ostringstream out;
+  out << "# UWB channel model (rovar::sim::UwbModelParams, equations in src/sim/uwb_model.cpp).\n";
+  for (const Field& f : kFields) {
+    out << f.name << ": " << ExactText(params.*f.member) << "  # " << f.doc << "\n";
+  }
+  out << "# Per wall crossed: extra path loss (dB) and the scale of the NLoS range excess.\n";
+  out << "materials:\n";
+  for (const auto& [name, material] : params.materials) {
+    out << "  " << name << ": {attenuation_db: " << ExactText(material.attenuation_db)
+        << ", bias_scale: " << ExactText(material.bias_scale) << "}\n";
+  }
+  std::ofstream file(path, std::ios::binary);
+  if (!file) throw DataError(path, 0, 0, "", "cannot open file for writing");
+  file << out.str();
+  if (!file.flush()) throw DataError(path, 0, 0, "", "write failed");
+}
+
+UwbChannelModel::UwbChannelModel(UwbModelParams params) : params_(std::move(params)) {
+  std::string error;
+  CHECK(params_.IsValid(&error)) << "UwbModelParams: " << error;
+}
+
+namespace {
+
+struct Obstruction {
+  double bias_scale;
+  double attenuation_db;
+};
+
+std::vector<Obstruction> Obstructions(const UwbModelParams& params, const LinkGeometry& link) {
+  CHECK_EQ(link.materials.size(), static_cast<size_t>(link.walls_crossed))
+      << "LinkGeometry: one material per wall crossed";
+  std::vector<Obstruction> out;
+  out.reserve(link.materials.size());
+  for (const std::string& name : link.materials) {
+    const auto it = params.materials.find(name);
+    if (it == params.materials.end()) {
+      std::string known;
+      for (const auto& [material, unused] : params.materials) {
+        (void)unused;
+        known += (known.empty() ? "" : ", ") + material;
+      }
+      throw DataError("", 0, 0, "material",
+                      "unknown wall material '" + name +
+                          "' (the UWB model knows: " + (known.empty() ? "none" : known) + ")");
+    }
+    out.push_back({it->second.bias_scale, it->second.attenuation_db});
+  }
+  if (link.nlos && out.empty()) out.push_back({1.0, 0.0});
+  return out;
+}
+
+// Mean power with path-loss exponent n over the link, dBm.
+double MeanPower(const UwbModelParams& p,
+                 double n,
+                 double distance_m,
+                 const std::vector<Obstruction>& walls) {
+  double rx = p.p0_dbm - 10.0 * n * std::log10(std::max(distance_m, kMinDistanceM));
+  for (const Obstruction& wall : walls) rx -= wall.attenuation_db;
+  return rx;
+}
+
+}  // namespace
+
+double UwbChannelModel::MeanRxPowerDbm(const LinkGeometry& link) const {
+  return MeanPower(params_, params_.path_loss_exponent, link.distance_m,
+                   Obstructions(params_, link));
+}
+
+double UwbChannelModel::MeanLinkPowerDbm(const LinkGeometry& link) const {
+  return MeanPower(params_, params_.link_path_loss_exponent, link.distance_m,
+                   Obstructions(params_, link));
+}
+
+std::optional<UwbObservation> UwbChannelModel::Sample(const LinkGeometry& link,
+                                                      std::mt19937_64& rng) const {
+  CHECK(std::isfinite(link.distance_m) && link.distance_m >= 0.0)
+      << "UwbChannelModel::Sample: bad link distance " << link.distance_m;
+  const UwbModelParams& p = params_;
+  const std::vector<Obstruction> walls = Obstructions(p, link);
+  const double k = static_cast<double>(walls.size());
+  std::normal_distribution<double> normal(0.0, 1.0);
+
+  // Range: LoS Gaussian plus a positive log-normal excess per wall and a spread.
+  double error_m = p.los_bias_m + p.los_sigma_m * normal(rng);
+  for (const Obstruction& wall : walls) {
+    error_m +=
+        p.nlos_bias_per_wall_m * wall.bias_scale * std::exp(p.nlos_bias_log_sigma * normal(rng));
+  }
+  if (!walls.empty()) error_m += p.nlos_sigma_per_wall_m * std::sqrt(k) * normal(rng);
+
+  // Powers.
+  const double power_noise_db = p.power_sigma_db * normal(rng);
+  const double rx_dbm = MeanPower(p, p.path_loss_exponent, link.distance_m, walls) + power_noise_db;
+  const double link_dbm =
+      MeanPower(p, p.link_path_loss_exponent, link.distance_m, walls) + power_noise_db;
+  const double pd_mean = walls.empty() ? p.los_rx_minus_fp_db
+                                       : p.los_rx_minus_fp_db + k * p.nlos_rx_minus_fp_per_wall_db;
+  const double pd_sigma = walls.empty() ? p.los_rx_minus_fp_sigma_db : p.nlos_rx_minus_fp_sigma_db;
+  const double pd_db = std::max(0.0, pd_mean + pd_sigma * normal(rng));
+
+  // Register values C and N consistent with rx through the user manual's formula.
+  const double n_lo =
+      std::round(std::max(kMinPreamble, p.preamble_count_mean - 3.0 * p.preamble_count_sigma));
+  const double n_hi =
+      std::round(std::min(kMaxPreamble, p.preamble_count_mean + 3.0 * p.preamble_count_sigma));
+  const double preamble = std::clamp(
+      std::round(p.preamble_count_mean + p.preamble_count_sigma * normal(rng)), n_lo, n_hi);
+
+  if (link_dbm < p.sensitivity_dbm) return std::nullopt;
+
+  UwbObservation obs;
+  obs.range_m = std::max(0.0, link.distance_m + error_m);
+  obs.preamble_count = preamble;
+  obs.cir_power = std::pow(10.0, (rx_dbm + RxPowerConstantA(p.prf_mhz)) / 10.0) * preamble *
+                  preamble / 131072.0;
+  obs.rx_power_dbm = rx_dbm;
+  obs.fp_power_dbm = rx_dbm - pd_db;
+  return obs;
+}
+
+}  // namespace rovar::sim

@@ -1,0 +1,1 @@
+rovar_add_test(baselines_vo_only_test vo_only_test.cpp)

@@ -1,0 +1,1 @@
+rovar_add_test(learned_runtime_test runtime_test.cpp)

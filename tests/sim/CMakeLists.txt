@@ -1,0 +1,7 @@
+rovar_add_test(sim_environment_test environment_test.cpp)
+rovar_add_test(sim_wall_map_test wall_map_test.cpp)
+rovar_add_test(sim_motion_test motion_test.cpp)
+rovar_add_test(sim_uwb_model_test uwb_model_test.cpp)
+rovar_add_test(sim_calibration_test calibration_test.cpp)
+rovar_add_test(sim_vo_model_test vo_model_test.cpp)
+rovar_add_test(sim_simulator_test simulator_test.cpp)

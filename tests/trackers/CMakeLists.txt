@@ -1,0 +1,1 @@
+rovar_add_test(trackers_registry_test registry_test.cpp)

@@ -1,0 +1,35 @@
+#include "rovar/trackers/tracker.hpp"
+
+#include <algorithm>
+
+#include <gtest/gtest.h>
+
+#include "rovar/error.hpp"
+
+namespace rovar {
+namespace {
+
+TEST(TrackerRegistry, BuiltinsAreRegisteredOnce) {
+  RegisterBuiltinTrackers();
+  RegisterBuiltinTrackers();  // idempotent
+  const auto names = TrackerRegistry::Instance().Names();
+  ASSERT_FALSE(names.empty());
+  EXPECT_EQ(names.front(), "vo");
+  EXPECT_EQ(std::count(names.begin(), names.end(), "vo"), 1);
+  EXPECT_EQ(TrackerRegistry::Instance().Create("vo")->Name(), "vo");
+  EXPECT_FALSE(TrackerRegistry::Instance().Description("vo").empty());
+}
+
+TEST(TrackerRegistry, UnknownNameListsTheKnownOnes) {
+  RegisterBuiltinTrackers();
+  try {
+    TrackerRegistry::Instance().Create("nope");
+    FAIL() << "expected DataError";
+  } catch (const DataError& e) {
+    EXPECT_NE(std::string(e.what()).find("nope"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("vo"), std::string::npos);
+  }
+}
+
+}  // namespace
+}  // namespace rovar
