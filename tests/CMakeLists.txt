@@ -15,7 +15,7 @@ function(rovar_add_test name)
   add_executable(${name} ${ARGN})
   rovar_target_defaults(${name})
   target_link_libraries(${name} PRIVATE rovar_testing rovar_trackers GTest::gtest_main)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
 
 add_subdirectory(io)

@@ -1,5 +1,7 @@
 #include "rovar/sim/environment.hpp"
 
+#include <cctype>
+
 #include <gtest/gtest.h>
 
 #include <set>
@@ -202,7 +204,14 @@ INSTANTIATE_TEST_SUITE_P(
                 "walls:\n  - {a: [5.0, 0.0], b: [5.0, 1.5], material: drywall}\n"
                 "  - {a: [5.0, 2.5], b: [5.0, 4.0], material: glass, thickness_m: 0.05, "
                 "height_m: 2.5}\n",
-                "walls: 3\n", "walls", "list"}));
+                "walls: 3\n", "walls", "list"}),
+    [](const ::testing::TestParamInfo<BadCase>& info) {
+      std::string name;
+      for (const char* c = info.param.what; *c != '\0'; ++c) {
+        name += std::isalnum(static_cast<unsigned char>(*c)) ? *c : '_';
+      }
+      return name + "_" + std::to_string(info.index);
+    });
 
 TEST(EnvironmentTest, YamlSyntaxErrorNamesLine) {
   const LoadFailure failure = LoadExpectingError(Replace(kValid, "rooms:", "rooms: [\n"));
