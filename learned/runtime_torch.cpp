@@ -1,8 +1,8 @@
 // The learned runtime with libtorch built in.
-#include "rovar/learned/runtime.hpp"
-
 #include <torch/torch.h>
 #include <torch/version.h>
+
+#include "rovar/learned/runtime.hpp"
 
 namespace rovar::learned {
 

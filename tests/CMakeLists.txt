@@ -10,11 +10,13 @@ target_compile_definitions(rovar_testing PUBLIC
   ROVAR_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   ROVAR_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
 
-# rovar_add_test(NAME SOURCE...) : one gtest executable, discovered by ctest.
+# rovar_add_test(NAME SOURCE...) : one gtest executable on rovar_core, discovered by ctest.
+# Tests of the trackers or the learned part link those targets themselves (libtorch is
+# slow to load, so the core tests stay free of it).
 function(rovar_add_test name)
   add_executable(${name} ${ARGN})
   rovar_target_defaults(${name})
-  target_link_libraries(${name} PRIVATE rovar_testing rovar_trackers GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE rovar_testing GTest::gtest_main)
   gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
 

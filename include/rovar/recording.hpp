@@ -14,12 +14,11 @@
 // and what was expected. With ReadOptions::skip_bad_rows the row is skipped instead,
 // and counted and described in ReadReport, never dropped silently.
 
+#include <Eigen/Core>
 #include <map>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "rovar/types.hpp"
 
@@ -37,28 +36,28 @@ struct LightingZone {
 // error (strict loading, STYLE.md section 5).
 struct RecordingMeta {
   int format_version = 1;
-  std::string source;        // "simulator", or the dataset it was converted from
-  std::string environment;   // environment name (config/environments/NAME.yaml)
+  std::string source;           // "simulator", or the dataset it was converted from
+  std::string environment;      // environment name (config/environments/NAME.yaml)
   std::string environment_set;  // "trained" | "unseen" | "" (real data)
-  std::string conditions;    // "favorable" | "practical" | ""
-  std::string motion;        // "walk" | "run" | ""
+  std::string conditions;       // "favorable" | "practical" | ""
+  std::string motion;           // "walk" | "run" | ""
   std::optional<uint64_t> seed;
   double uwb_rate_hz = 0.0;  // epoch rate (all anchors ranged once per epoch)
   double vo_rate_hz = 0.0;
   double gt_rate_hz = 0.0;
-  double prf_mhz = 64.0;     // DW1000 pulse repetition frequency: 16 or 64
-  std::optional<double> tag_height_m;      // tag height above the floor (world z)
+  double prf_mhz = 64.0;                              // DW1000 pulse repetition frequency: 16 or 64
+  std::optional<double> tag_height_m;                 // tag height above the floor (world z)
   Eigen::Vector3d p_b_tag = Eigen::Vector3d::Zero();  // tag lever arm in the body frame
-  std::vector<std::string> nlos_anchors;   // anchors placed into NLoS for this run
+  std::vector<std::string> nlos_anchors;              // anchors placed into NLoS for this run
   std::vector<LightingZone> lighting_zones;
-  std::vector<std::string> agents;         // agent ids, in order
+  std::vector<std::string> agents;  // agent ids, in order
 
   bool operator==(const RecordingMeta& other) const;
 };
 
 struct Recording {
   std::vector<Anchor> anchors;
-  std::vector<UwbRange> uwb;               // sorted by (t, agent, anchor) on read
+  std::vector<UwbRange> uwb;  // sorted by (t, agent, anchor) on read
   std::vector<VoSample> vo;
   std::vector<ImuSample> imu;
   std::vector<InterAgentRange> inter_agent;

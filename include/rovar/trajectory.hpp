@@ -2,13 +2,12 @@
 // Estimated trajectories, one per agent, and their TUM text form
 // (`t x y z qx qy qz qw`, times in seconds), which evo and the TUM tools read.
 
+#include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <map>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
-#include <Eigen/Geometry>
 
 namespace rovar {
 

@@ -5,11 +5,10 @@
 // angles in radians, times as int64 nanoseconds (`t_ns`). CSV files carry times in
 // seconds; io converts exactly (decimal string <-> integer ns, no float rounding).
 
+#include <Eigen/Core>
 #include <cstdint>
 #include <optional>
 #include <string>
-
-#include <Eigen/Core>
 
 namespace rovar {
 

@@ -72,11 +72,13 @@ int RunTrack(const Flags& flags) {
 
 int RunEval(const Flags& flags) {
   const Recording recording = ReadRecording(flags.Get("gt"));
-  if (recording.gt.empty()) throw DataError(flags.Get("gt") + "/gt.csv", 0, 0, "", "no GT to evaluate against");
+  if (recording.gt.empty())
+    throw DataError(flags.Get("gt") + "/gt.csv", 0, 0, "", "no GT to evaluate against");
   eval::AteOptions options;
   options.alignment = eval::ParseAlignment(flags.Get("align"));
   options.max_gap_s = flags.GetDouble("max-gap");
-  const std::map<std::string, Trajectories> estimates = {{"estimate", ReadTrajectories(flags.Get("est"))}};
+  const std::map<std::string, Trajectories> estimates = {
+      {"estimate", ReadTrajectories(flags.Get("est"))}};
   const std::vector<eval::TrackerEvaluation> evaluations =
       eval::EvaluateTrackers(estimates, recording, options);
   std::cout << eval::FormatAteTable(evaluations);

@@ -18,7 +18,8 @@ int RunCalibrate(const Flags& flags) {
   const std::string out = flags.Get("out");
   const sim::UwbModelParams base = sim::LoadUwbModelParams(ResolvePath(flags.Get("base")));
   std::vector<sim::UwbLinkStats> real;
-  const fs::path jf = fs::path(data) /
+  const fs::path jf =
+      fs::path(data) /
       "JaronFontaine+UWB-dataset-from-an-office-industrial-and-university-environment";
   const fs::path cu = fs::path(data) / "cucudasluv+UWB-dataset";
   if (!fs::exists(jf)) throw DataError(jf.string(), 0, 0, "", "dataset folder not found");
@@ -41,8 +42,8 @@ int RunVersion(const Flags&) {
             << (ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE) ? "yes"
                                                                                       : "NO")
             << "\n"
-            << "libtorch: "
-            << (torch.available ? torch.torch_version : std::string("not built in")) << "\n"
+            << "libtorch: " << (torch.available ? torch.torch_version : std::string("not built in"))
+            << "\n"
             << "trackers:";
   for (const std::string& name : TrackerRegistry::Instance().Names()) std::cout << " " << name;
   std::cout << "\n";

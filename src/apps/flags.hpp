@@ -9,8 +9,8 @@
 namespace rovar::app {
 
 struct FlagSpec {
-  std::string name;           // without the leading dashes
-  std::string value_name;     // "" for a switch
+  std::string name;        // without the leading dashes
+  std::string value_name;  // "" for a switch
   std::string help;
   std::string default_value;  // shown in --help; "" = required or unset
 };

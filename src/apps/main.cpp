@@ -1,13 +1,13 @@
 // rovar: indoor multi-agent tracking by fusing UWB ranges and visual odometry.
 // `rovar VERB [flags]`; `rovar --help` lists the verbs, `rovar VERB --help` their flags.
 
+#include <ceres/ceres.h>
+#include <glog/logging.h>
+
 #include <exception>
 #include <iostream>
 #include <string>
 #include <vector>
-
-#include <ceres/ceres.h>
-#include <glog/logging.h>
 
 #include "commands.hpp"
 #include "rovar/error.hpp"

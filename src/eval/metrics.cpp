@@ -1,15 +1,14 @@
 #include "rovar/eval/metrics.hpp"
 
+#include <glog/logging.h>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <map>
 #include <utility>
-
-#include <glog/logging.h>
-
-#include <Eigen/Core>
-#include <Eigen/Geometry>
 
 #include "rovar/error.hpp"
 
@@ -30,9 +29,8 @@ bool Bracket(const std::vector<Sample>& samples,
              double* alpha) {
   if (samples.empty()) return false;
   if (t_ns < samples.front().t_ns || t_ns > samples.back().t_ns) return false;
-  const auto it = std::upper_bound(
-      samples.begin(), samples.end(), t_ns,
-      [](int64_t t, const Sample& sample) { return t < sample.t_ns; });
+  const auto it = std::upper_bound(samples.begin(), samples.end(), t_ns,
+                                   [](int64_t t, const Sample& sample) { return t < sample.t_ns; });
   const size_t hi = static_cast<size_t>(it - samples.begin());  // >= 1 here
   if (hi == samples.size()) {  // t_ns equals the last sample's time
     *k0 = *k1 = samples.size() - 1;
@@ -113,8 +111,7 @@ Eigen::Isometry3d AlignmentOf(const Association& association, Alignment alignmen
       sum_dot += a.dot(b);
       sum_cross += a.x() * b.y() - a.y() * b.x();
     }
-    const Eigen::Matrix2d R =
-        Eigen::Rotation2Dd(std::atan2(sum_cross, sum_dot)).toRotationMatrix();
+    const Eigen::Matrix2d R = Eigen::Rotation2Dd(std::atan2(sum_cross, sum_dot)).toRotationMatrix();
     T_gt_est.linear().topLeftCorner<2, 2>() = R;
     T_gt_est.translation().head<2>() = mean_dst - R * mean_src;
     return T_gt_est;

@@ -151,8 +151,8 @@ std::string FormatAteCsv(const std::vector<TrackerEvaluation>& evaluations) {
   for (const auto& [tracker, result] : AteRows(evaluations)) {
     const ErrorStats& s = result->stats;
     csv += CsvLine({tracker, result->agent, std::to_string(result->n_estimates),
-                    std::to_string(result->n_associated), Fixed(s.median, 6),
-                    Fixed(s.mean, 6), Fixed(s.rmse, 6), Fixed(s.p90, 6), Fixed(s.max, 6)});
+                    std::to_string(result->n_associated), Fixed(s.median, 6), Fixed(s.mean, 6),
+                    Fixed(s.rmse, 6), Fixed(s.p90, 6), Fixed(s.max, 6)});
   }
   return csv;
 }
@@ -168,25 +168,24 @@ std::string FormatPairTable(const std::vector<TrackerEvaluation>& evaluations) {
     }
   }
   return "Relative errors between agents (distance m, angle deg)\n" +
-         RenderTable({"tracker", "pair", "n", "dist_median", "dist_p90", "angle_median",
-                      "angle_p90"},
-                     {true, true, false, false, false, false, false}, rows);
+         RenderTable(
+             {"tracker", "pair", "n", "dist_median", "dist_p90", "angle_median", "angle_p90"},
+             {true, true, false, false, false, false, false}, rows);
 }
 
 std::string FormatPairCsv(const std::vector<TrackerEvaluation>& evaluations) {
-  std::string csv = CsvLine({"tracker", "agent_a", "agent_b", "n_epochs", "n_associated",
-                             "n_too_close", "dist_median_m", "dist_mean_m", "dist_p90_m",
-                             "dist_max_m", "angle_median_deg", "angle_mean_deg",
-                             "angle_p90_deg", "angle_max_deg"});
+  std::string csv =
+      CsvLine({"tracker", "agent_a", "agent_b", "n_epochs", "n_associated", "n_too_close",
+               "dist_median_m", "dist_mean_m", "dist_p90_m", "dist_max_m", "angle_median_deg",
+               "angle_mean_deg", "angle_p90_deg", "angle_max_deg"});
   for (const TrackerEvaluation& evaluation : evaluations) {
     for (const PairResult& pair : evaluation.pairs) {
       const ErrorStats& d = pair.distance_m;
       const ErrorStats& a = pair.angle_deg;
-      csv += CsvLine({evaluation.tracker, pair.agent_a, pair.agent_b,
-                      std::to_string(pair.n_epochs), std::to_string(pair.n_associated),
-                      std::to_string(pair.n_too_close), Fixed(d.median, 6), Fixed(d.mean, 6),
-                      Fixed(d.p90, 6), Fixed(d.max, 6), Fixed(a.median, 6), Fixed(a.mean, 6),
-                      Fixed(a.p90, 6), Fixed(a.max, 6)});
+      csv += CsvLine({evaluation.tracker, pair.agent_a, pair.agent_b, std::to_string(pair.n_epochs),
+                      std::to_string(pair.n_associated), std::to_string(pair.n_too_close),
+                      Fixed(d.median, 6), Fixed(d.mean, 6), Fixed(d.p90, 6), Fixed(d.max, 6),
+                      Fixed(a.median, 6), Fixed(a.mean, 6), Fixed(a.p90, 6), Fixed(a.max, 6)});
     }
   }
   return csv;

@@ -20,11 +20,7 @@ std::string Compose(const std::string& file,
 
 }  // namespace
 
-DataError::DataError(std::string file,
-                     int line,
-                     int column,
-                     std::string field,
-                     std::string message)
+DataError::DataError(std::string file, int line, int column, std::string field, std::string message)
     : std::runtime_error(Compose(file, line, column, field, message)),
       file_(std::move(file)),
       line_(line),
@@ -32,7 +28,6 @@ DataError::DataError(std::string file,
       field_(std::move(field)),
       message_(std::move(message)) {}
 
-DataError::DataError(const std::string& message)
-    : std::runtime_error(message), message_(message) {}
+DataError::DataError(const std::string& message) : std::runtime_error(message), message_(message) {}
 
 }  // namespace rovar

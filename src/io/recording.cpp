@@ -1,7 +1,6 @@
 // Small members of the recording types (include/rovar/recording.hpp) and the DW1000
 // received-power formula.
 
-
 #include "rovar/recording.hpp"
 
 #include <algorithm>

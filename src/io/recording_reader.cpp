@@ -11,8 +11,6 @@
 // nlos_anchors) always throw. After reading, each stream is stably sorted by
 // (t, agent[, anchor|peer]).
 
-#include "rovar/recording.hpp"
-
 #include <algorithm>
 #include <filesystem>
 #include <map>
@@ -22,6 +20,7 @@
 #include "io/csv.hpp"
 #include "rovar/error.hpp"
 #include "rovar/io/meta_yaml.hpp"
+#include "rovar/recording.hpp"
 
 namespace rovar {
 namespace {

@@ -13,8 +13,6 @@
 // non-empty streams (an existing optional file is removed otherwise, so the folder
 // never mixes two recordings). gt.csv has a z column only when some sample has z.
 
-#include "rovar/recording.hpp"
-
 #include <algorithm>
 #include <charconv>
 #include <filesystem>
@@ -23,6 +21,7 @@
 #include "io/csv.hpp"
 #include "rovar/error.hpp"
 #include "rovar/io/meta_yaml.hpp"
+#include "rovar/recording.hpp"
 
 namespace rovar {
 namespace {

@@ -8,14 +8,13 @@
 // exactly 9 decimals (integer arithmetic) and %.6f for the other seven columns, with
 // the quaternion normalised.
 
-#include "rovar/trajectory.hpp"
-
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
 
 #include "io/csv.hpp"
 #include "rovar/error.hpp"
+#include "rovar/trajectory.hpp"
 
 namespace rovar {
 namespace {

@@ -40,7 +40,7 @@ namespace {
 using internal::Iqr;
 using internal::Quantile;
 
-constexpr double kIqrToSigma = 1.349;   // IQR of a unit Gaussian
+constexpr double kIqrToSigma = 1.349;  // IQR of a unit Gaussian
 
 double Round4(double v) {
   char buffer[32];
@@ -273,9 +273,10 @@ std::string FitSummary(const std::vector<UwbLinkStats>& real, const UwbModelPara
     << "#   (likely the DW1000 estimate compressing strong signals), so the fit is an\n"
     << "#   effective one for the reported power. power_sigma_db = within-link rx std (the\n"
     << "#   rms about the fit also holds static per-link shadowing, not modelled).\n"
-    << "# - sensitivity_dbm = mean LoS link budget (n_link " << Fixed(fitted.link_path_loss_exponent, 1)
-    << ", physical) at " << Fixed(kLosMaxRangeM, 0)
-    << " m: LoS range ends at ~35-40 m (paper Sec. 4.2.1);\n#   a wall of A dB shortens it by 10^(A / "
+    << "# - sensitivity_dbm = mean LoS link budget (n_link "
+    << Fixed(fitted.link_path_loss_exponent, 1) << ", physical) at " << Fixed(kLosMaxRangeM, 0)
+    << " m: LoS range ends at ~35-40 m (paper Sec. 4.2.1);\n#   a wall of A dB shortens it by "
+       "10^(A / "
     << Fixed(10.0 * fitted.link_path_loss_exponent, 0) << ").\n"
     << "# Paper cross-check (Sec. 4.2.1): mean LoS rx at 30 m = " << Fixed(los_at(30.0), 1)
     << " dBm (paper: above -90);\n#   at 15 m less the real NLoS excess loss: "

@@ -73,8 +73,7 @@ double VoMedianAte(const std::vector<Case>& cases, const std::string& conditions
     if (c.conditions != conditions) continue;
     const Trajectories est = baselines::VoOnly(c.recording);
     for (const auto& [agent, trajectory] : est) {
-      const eval::AteResult ate =
-          eval::ComputeAte(trajectory, eval::GtOfAgent(c.recording, agent));
+      const eval::AteResult ate = eval::ComputeAte(trajectory, eval::GtOfAgent(c.recording, agent));
       errors.insert(errors.end(), ate.errors.begin(), ate.errors.end());
     }
   }
@@ -185,8 +184,8 @@ SimReport BuildSimReport(const UwbModelParams& uwb,
 
   auto add = [&report](std::string quantity, double simulated, std::optional<double> target,
                        std::optional<double> target_hi, std::string source, std::string note) {
-    report.rows.push_back({std::move(quantity), simulated, target, target_hi, std::move(source),
-                           std::move(note)});
+    report.rows.push_back(
+        {std::move(quantity), simulated, target, target_hi, std::move(source), std::move(note)});
   };
   auto real = [](const std::optional<UwbLinkStats>& s, double UwbLinkStats::*field) {
     return s ? std::optional<double>((*s).*field) : std::nullopt;
@@ -214,8 +213,8 @@ SimReport BuildSimReport(const UwbModelParams& uwb,
       real(jf, &UwbLinkStats::nlos_rx_minus_fp_median_db), std::nullopt, jf_name, "");
   add("LoS path-loss exponent", sim_stats.path_loss_exponent,
       real(jf, &UwbLinkStats::path_loss_exponent), std::nullopt, jf_name, "");
-  add("LoS rx power at 1 m [dBm]", sim_stats.p0_dbm, real(jf, &UwbLinkStats::p0_dbm),
-      std::nullopt, jf_name, "");
+  add("LoS rx power at 1 m [dBm]", sim_stats.p0_dbm, real(jf, &UwbLinkStats::p0_dbm), std::nullopt,
+      jf_name, "");
   {
     // The model's LoS reach: where the mean link budget meets the sensitivity. The floor
     // plans are smaller than that, so it is computed, not observed.
@@ -227,29 +226,29 @@ SimReport BuildSimReport(const UwbModelParams& uwb,
       link.distance_m = 0.5 * (lo + hi);
       (model.MeanLinkPowerDbm(link) > uwb.sensitivity_dbm ? lo : hi) = link.distance_m;
     }
-    add("LoS reach (mean link budget = sensitivity) [m]", lo, 35.0, 40.0, "paper Sec. 2.2 (35-40 m LoS)",
-        "from the model; the floor plans are smaller");
+    add("LoS reach (mean link budget = sensitivity) [m]", lo, 35.0, 40.0,
+        "paper Sec. 2.2 (35-40 m LoS)", "from the model; the floor plans are smaller");
   }
-  add("NLoS share of ranges, favorable", NlosShare(cases, "favorable"), std::nullopt,
-      std::nullopt, "", "favorable = all anchors LoS where the floor plan allows");
-  add("NLoS share of ranges, practical", NlosShare(cases, "practical"), std::nullopt,
-      std::nullopt, "", "practical moves 2-3 anchors behind walls");
+  add("NLoS share of ranges, favorable", NlosShare(cases, "favorable"), std::nullopt, std::nullopt,
+      "", "favorable = all anchors LoS where the floor plan allows");
+  add("NLoS share of ranges, practical", NlosShare(cases, "practical"), std::nullopt, std::nullopt,
+      "", "practical moves 2-3 anchors behind walls");
 
   std::vector<double> bright, dim;
   for (const Case& c : cases) CollectKeypoints(c, &bright, &dim);
-  add("VO matched keypoints, bright (lighting >= 0.8), median", Median(bright), 568.0,
-      std::nullopt, "paper Fig. 5a (568)", "");
+  add("VO matched keypoints, bright (lighting >= 0.8), median", Median(bright), 568.0, std::nullopt,
+      "paper Fig. 5a (568)", "");
   add("VO matched keypoints, dim (lighting <= 0.3), median", Median(dim), 252.0, std::nullopt,
       "paper Fig. 5b (252)", "");
   add("VO alone, median ATE, favorable [m]", VoMedianAte(cases, "favorable"), 0.30, 0.40,
       "paper Sec. 6 (VO 30-40 cm)", "start-aligned, pooled over all poses");
-  add("VO alone, median ATE, practical [m]", VoMedianAte(cases, "practical"), 0.40,
-      std::nullopt, "paper Fig. 9b (VO 40 cm)", "start-aligned, pooled over all poses");
-  for (const auto& [what, value] :
-       std::vector<std::pair<std::string, double>>{{"RF median ATE, all anchors LoS [m]", 0.2},
-                                                   {"RF median ATE, all anchors NLoS [m]", 1.0},
-                                                   {"RF median ATE, mixed LoS/NLoS [m]", 0.55},
-                                                   {"RF median ATE, best 3 of 5 anchors [m]", 0.25}}) {
+  add("VO alone, median ATE, practical [m]", VoMedianAte(cases, "practical"), 0.40, std::nullopt,
+      "paper Fig. 9b (VO 40 cm)", "start-aligned, pooled over all poses");
+  for (const auto& [what, value] : std::vector<std::pair<std::string, double>>{
+           {"RF median ATE, all anchors LoS [m]", 0.2},
+           {"RF median ATE, all anchors NLoS [m]", 1.0},
+           {"RF median ATE, mixed LoS/NLoS [m]", 0.55},
+           {"RF median ATE, best 3 of 5 anchors [m]", 0.25}}) {
     report.rows.push_back({what, std::nan(""), value, std::nullopt, "paper Fig. 3",
                            "needs the RF module's multilateration (issue 3)"});
   }

@@ -30,6 +30,9 @@
 
 #include "rovar/sim/vo_model.hpp"
 
+#include <glog/logging.h>
+#include <yaml-cpp/yaml.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -38,9 +41,6 @@
 #include <set>
 #include <sstream>
 #include <utility>
-
-#include <glog/logging.h>
-#include <yaml-cpp/yaml.h>
 
 #include "rovar/error.hpp"
 
@@ -232,8 +232,8 @@ VoSample VoSimulator::Step(const VoTruth& truth) {
   const VoModelParams& p = params_;
   double dt_s = 0.0;
   if (initialised_) {
-    CHECK_GT(truth.t_ns, last_truth_.t_ns) << "VoSimulator::Step for agent " << agent_
-                                           << ": frames must come in increasing time";
+    CHECK_GT(truth.t_ns, last_truth_.t_ns)
+        << "VoSimulator::Step for agent " << agent_ << ": frames must come in increasing time";
     dt_s = NsToSeconds(truth.t_ns - last_truth_.t_ns);
   }
   const double keypoints = DrawKeypoints(truth, dt_s);

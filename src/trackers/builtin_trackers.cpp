@@ -1,7 +1,6 @@
-#include "rovar/trackers/tracker.hpp"
-
 #include <memory>
 
+#include "rovar/trackers/tracker.hpp"
 #include "rovar/trackers/vo_tracker.hpp"
 
 namespace rovar {

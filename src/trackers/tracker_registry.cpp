@@ -1,8 +1,7 @@
-#include "rovar/trackers/tracker.hpp"
-
 #include <glog/logging.h>
 
 #include "rovar/error.hpp"
+#include "rovar/trackers/tracker.hpp"
 
 namespace rovar {
 

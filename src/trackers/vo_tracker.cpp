@@ -1,8 +1,8 @@
 #include "rovar/trackers/vo_tracker.hpp"
 
-#include <utility>
-
 #include <glog/logging.h>
+
+#include <utility>
 
 namespace rovar {
 

@@ -1,10 +1,10 @@
 // End-to-end tests of the rovar tool: the verbs chained as a user would, and the
 // one-line errors it prints for bad input.
+#include <gtest/gtest.h>
+
 #include <cstdio>
 #include <filesystem>
 #include <string>
-
-#include <gtest/gtest.h>
 
 #include "testing/temp_dir.hpp"
 
@@ -41,8 +41,10 @@ TEST(Cli, HelpListsTheVerbs) {
 TEST(Cli, SimulateInspectTrackEval) {
   testing::TempDir tmp;
   const std::string rec = tmp.File("rec");
-  Result r = RunRovar("simulate --env config/environments/home.yaml --conditions practical "
-                 "--agents 2 --seed 3 --out " + rec);
+  Result r = RunRovar(
+      "simulate --env config/environments/home.yaml --conditions practical "
+      "--agents 2 --seed 3 --out " +
+      rec);
   ASSERT_EQ(r.status, 0) << r.output;
 
   r = RunRovar("inspect " + rec);
@@ -89,14 +91,16 @@ TEST(Cli, EmbeddedSampleIsReproducible) {
   testing::TempDir tmp;
   const Result r = RunRovar(
       "simulate --env config/environments/home.yaml --conditions practical --motion walk "
-      "--agents 2 --laps 2 --seed 1 --out " + tmp.File("sample"));
+      "--agents 2 --laps 2 --seed 1 --out " +
+      tmp.File("sample"));
   ASSERT_EQ(r.status, 0) << r.output;
   const std::string sample = testing::SourcePath("data/sample/home-practical-walk");
   int files = 0;
   for (const auto& entry : std::filesystem::directory_iterator(sample)) {
     const std::string name = entry.path().filename().string();
     ASSERT_TRUE(std::filesystem::exists(tmp.File("sample/" + name))) << name;
-    EXPECT_EQ(testing::ReadFile(entry.path().string()), testing::ReadFile(tmp.File("sample/" + name)))
+    EXPECT_EQ(testing::ReadFile(entry.path().string()),
+              testing::ReadFile(tmp.File("sample/" + name)))
         << name << " differs from a fresh simulation: re-run the command in data/README.md";
     ++files;
   }

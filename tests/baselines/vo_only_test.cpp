@@ -1,8 +1,8 @@
 #include "rovar/baselines/vo_only.hpp"
 
-#include <cmath>
-
 #include <gtest/gtest.h>
+
+#include <cmath>
 
 #include "rovar/error.hpp"
 #include "rovar/vo/vo_deltas.hpp"
@@ -54,7 +54,7 @@ double MaxError(const Trajectory& est, const Recording& rec) {
 
 TEST(VoOnly, RecoversTheWorldFrameFromTheStart) {
   const Recording rec = CircleRecording(false);
-  
+
   const Trajectories est = baselines::VoOnly(rec);
   ASSERT_EQ(est.count("a0"), 1u);
   EXPECT_EQ(est.at("a0").points.size(), rec.vo.size());
@@ -67,7 +67,7 @@ TEST(VoOnly, RecoversTheWorldFrameFromTheStart) {
 
 TEST(VoOnly, NeverChainsAcrossAReset) {
   const Recording rec = CircleRecording(true);
-  
+
   const Trajectories est = baselines::VoOnly(rec);
   // The jump of 47 m is not motion; only the one frame of motion at the reset is lost
   // (1.25 m/s / 30 Hz = 4 cm), and its heading error swings the rest by a little.
@@ -77,7 +77,7 @@ TEST(VoOnly, NeverChainsAcrossAReset) {
 TEST(VoOnly, MissingStreamsAreClearErrors) {
   Recording rec = CircleRecording(false);
   rec.gt.clear();
-  
+
   try {
     baselines::VoOnly(rec);
     FAIL() << "expected DataError";
@@ -92,7 +92,7 @@ TEST(VoOnly, MissingStreamsAreClearErrors) {
 TEST(VoDeltas, DetectsJumpsAndGaps) {
   std::vector<VoSample> s = {{0, "a", 0, 0, 0, 300},
                              {SecondsToNs(0.1), "a", 0.1, 0, 0, 300},
-                             {SecondsToNs(0.2), "a", 5.0, 0, 0, 300},   // 49 m/s: a jump
+                             {SecondsToNs(0.2), "a", 5.0, 0, 0, 300},  // 49 m/s: a jump
                              {SecondsToNs(0.3), "a", 5.1, 0, 0, 300},
                              {SecondsToNs(2.0), "a", 5.2, 0, 0, 300}};  // a 1.7 s gap
   const auto d = vo::BodyDeltas(s);

@@ -1,13 +1,12 @@
 #include "rovar/eval/metrics.hpp"
 
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
 #include <cmath>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <gtest/gtest.h>
-
-#include <Eigen/Geometry>
 
 #include "rovar/error.hpp"
 
@@ -56,8 +55,7 @@ std::vector<GtSample> CurvyGt(bool with_z) {
 }
 
 // The GT path seen through T_est_gt (estimate = T_est_gt * gt), at the GT times.
-Trajectory TransformedEstimate(const std::vector<GtSample>& gt,
-                               const Eigen::Isometry3d& T_est_gt) {
+Trajectory TransformedEstimate(const std::vector<GtSample>& gt, const Eigen::Isometry3d& T_est_gt) {
   Trajectory estimate;
   estimate.agent = "a";
   for (const GtSample& sample : gt) {
@@ -189,13 +187,13 @@ TEST(ComputeAte, RefusesGapsAndTimesOutsideTheGtSpan) {
   const std::vector<GtSample> gt = {Gt("a", 0.0, 0.0, 0.0), Gt("a", 1.0, 1.0, 0.0)};
   AteOptions options;
   options.max_gap_s = 0.25;
-  const Trajectory estimate = Traj("a", {Pose(-0.01, 0.0, 0.0),   // before the span
-                                         Pose(0.25, 0.25, 0.0),   // exactly at the gap
-                                         Pose(0.26, 0.26, 0.0),   // beyond the gap
-                                         Pose(0.5, 0.5, 0.0),     // in a long GT gap
-                                         Pose(0.8, 0.8, 0.1),     // 0.2 s from GT
-                                         Pose(1.0, 1.0, 0.0),     // on the last sample
-                                         Pose(1.01, 1.01, 0.0)}); // after the span
+  const Trajectory estimate = Traj("a", {Pose(-0.01, 0.0, 0.0),    // before the span
+                                         Pose(0.25, 0.25, 0.0),    // exactly at the gap
+                                         Pose(0.26, 0.26, 0.0),    // beyond the gap
+                                         Pose(0.5, 0.5, 0.0),      // in a long GT gap
+                                         Pose(0.8, 0.8, 0.1),      // 0.2 s from GT
+                                         Pose(1.0, 1.0, 0.0),      // on the last sample
+                                         Pose(1.01, 1.01, 0.0)});  // after the span
   const AteResult r = ComputeAte(estimate, gt, options);
   EXPECT_EQ(r.n_estimates, 7);
   EXPECT_EQ(r.n_associated, 3);
@@ -230,7 +228,8 @@ TEST(ComputeAte, RotatedAndShiftedEstimateNeedsAlignment) {
       EXPECT_EQ(aligned.n_associated, 50);
       EXPECT_LT(aligned.stats.max, 1e-9) << AlignmentName(alignment) << " use_z " << use_z;
       EXPECT_TRUE(aligned.T_gt_est.isApprox(T_est_gt.inverse(), 1e-9))
-          << AlignmentName(alignment) << "\n" << aligned.T_gt_est.matrix();
+          << AlignmentName(alignment) << "\n"
+          << aligned.T_gt_est.matrix();
     }
   }
   // The standalone alignment equals the one ComputeAte applied.

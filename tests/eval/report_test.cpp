@@ -1,10 +1,10 @@
 #include "rovar/eval/report.hpp"
 
+#include <gtest/gtest.h>
+
 #include <map>
 #include <string>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 #include "rovar/error.hpp"
 #include "testing/temp_dir.hpp"

@@ -1,1 +1,2 @@
 rovar_add_test(learned_runtime_test runtime_test.cpp)
+target_link_libraries(learned_runtime_test PRIVATE rovar_learned)

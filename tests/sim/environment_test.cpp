@@ -1,9 +1,8 @@
 #include "rovar/sim/environment.hpp"
 
-#include <cctype>
-
 #include <gtest/gtest.h>
 
+#include <cctype>
 #include <set>
 #include <string>
 

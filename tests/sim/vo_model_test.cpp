@@ -1,12 +1,12 @@
 #include "rovar/sim/vo_model.hpp"
 
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <cmath>
 #include <functional>
 #include <iostream>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 #include "rovar/error.hpp"
 #include "testing/temp_dir.hpp"
@@ -114,8 +114,8 @@ LightingAt Constant(double lighting) {
 }
 
 std::vector<VoSample> Simulate(const VoModelParams& params,
-                          uint64_t seed,
-                          const std::vector<VoTruth>& frames) {
+                               uint64_t seed,
+                               const std::vector<VoTruth>& frames) {
   VoSimulator sim(params, "a", seed);
   std::vector<VoSample> samples;
   for (const VoTruth& truth : frames) samples.push_back(sim.Step(truth));
@@ -280,7 +280,8 @@ TEST(VoModelTest, KeypointMediansBrightVsDim) {
   // The whole bright-room range (lighting 0.9-1, texture 0.6-0.8) stays in the band.
   for (double l : {0.9, 1.0}) {
     for (double t : {0.6, 0.8}) {
-      const double m = Median(Keypoints(Simulate(params, 12, ArcWalk(10.0, 1.4, 0.0, Constant(l), t))));
+      const double m =
+          Median(Keypoints(Simulate(params, 12, ArcWalk(10.0, 1.4, 0.0, Constant(l), t))));
       EXPECT_GT(m, 570.0 * 0.75) << l << " " << t;
       EXPECT_LT(m, 570.0 * 1.25) << l << " " << t;
     }
@@ -289,9 +290,12 @@ TEST(VoModelTest, KeypointMediansBrightVsDim) {
 
 TEST(VoModelTest, RunningAndFastTurnsLowerKeypoints) {
   const VoModelParams params = CommittedParams();
-  const double walk = Median(Keypoints(Simulate(params, 5, ArcWalk(10.0, 1.4, 0.0, Constant(1.0), 0.7))));
-  const double run = Median(Keypoints(Simulate(params, 5, ArcWalk(10.0, 3.0, 0.0, Constant(1.0), 0.7))));
-  const double turn = Median(Keypoints(Simulate(params, 5, ArcWalk(10.0, 1.4, 3.0, Constant(1.0), 0.7))));
+  const double walk =
+      Median(Keypoints(Simulate(params, 5, ArcWalk(10.0, 1.4, 0.0, Constant(1.0), 0.7))));
+  const double run =
+      Median(Keypoints(Simulate(params, 5, ArcWalk(10.0, 3.0, 0.0, Constant(1.0), 0.7))));
+  const double turn =
+      Median(Keypoints(Simulate(params, 5, ArcWalk(10.0, 1.4, 3.0, Constant(1.0), 0.7))));
   std::cout << "median keypoints: walk " << walk << ", run " << run << ", fast turn " << turn
             << "\n";
   EXPECT_LT(run, 0.85 * walk);
@@ -383,13 +387,13 @@ TEST(VoModelTest, DimZoneMakesErrorsWorseAndRarelyLosesTracking) {
       lost += sim.tracking() ? 0 : 1;
       ++frames;
     }
-    if (sim.resets() == 0 && sim.tracking()) dim_medians.push_back(Median(StartAlignedErrors(dim, vo)));
+    if (sim.resets() == 0 && sim.tracking())
+      dim_medians.push_back(Median(StartAlignedErrors(dim, vo)));
     bright_medians.push_back(Median(StartAlignedErrors(bright, Simulate(params, seed, bright))));
   }
   const double lost_share = static_cast<double>(lost) / frames;
-  std::cout << "dim (lighting 0.15) 20 s walk: lost share " << lost_share
-            << ", median error dim " << Median(dim_medians) << " m vs bright "
-            << Median(bright_medians) << " m\n";
+  std::cout << "dim (lighting 0.15) 20 s walk: lost share " << lost_share << ", median error dim "
+            << Median(dim_medians) << " m vs bright " << Median(bright_medians) << " m\n";
   EXPECT_LT(lost_share, 0.2);  // dim-lit (~250 keypoints) still tracks (paper Fig. 5)
   ASSERT_FALSE(dim_medians.empty());
   EXPECT_GT(Median(dim_medians), 1.5 * Median(bright_medians));

@@ -1,12 +1,12 @@
 #include "testing/temp_dir.hpp"
 
+#include <unistd.h>
+
 #include <atomic>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
-
-#include <unistd.h>
 
 namespace rovar::testing {
 
@@ -16,8 +16,8 @@ TempDir::TempDir() {
   static std::atomic<int> counter{0};
   const fs::path base = fs::temp_directory_path();
   for (int attempt = 0;; ++attempt) {
-    fs::path candidate = base / ("rovar_test_" + std::to_string(::getpid()) + "_" +
-                                 std::to_string(counter++));
+    fs::path candidate =
+        base / ("rovar_test_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
     std::error_code ec;
     if (fs::create_directory(candidate, ec)) {
       path_ = candidate.string();

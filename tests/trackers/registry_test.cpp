@@ -1,10 +1,9 @@
-#include "rovar/trackers/tracker.hpp"
+#include <gtest/gtest.h>
 
 #include <algorithm>
 
-#include <gtest/gtest.h>
-
 #include "rovar/error.hpp"
+#include "rovar/trackers/tracker.hpp"
 
 namespace rovar {
 namespace {

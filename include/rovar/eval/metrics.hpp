@@ -6,12 +6,11 @@
 // int64 ns. Errors are metres (positions, distances) and degrees (relative angles).
 // Everything is planar (x, y) unless AteOptions::use_z asks for z and the GT has it.
 
+#include <Eigen/Geometry>
 #include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <Eigen/Geometry>
 
 #include "rovar/recording.hpp"
 #include "rovar/trajectory.hpp"
@@ -53,9 +52,9 @@ double Percentile(const std::vector<double>& sorted, double q);
 
 struct AteResult {
   std::string agent;
-  int n_estimates = 0;      // estimate poses given
-  int n_associated = 0;     // poses matched to GT within max_gap_s
-  ErrorStats stats;         // metres
+  int n_estimates = 0;         // estimate poses given
+  int n_associated = 0;        // poses matched to GT within max_gap_s
+  ErrorStats stats;            // metres
   std::vector<double> errors;  // per associated pose, metres
   std::vector<int64_t> times_ns;
   // The alignment applied to the estimate (p_gt ~ T_gt_est * p_est); identity for
@@ -110,9 +109,9 @@ AteResult ComputeAte(const Trajectory& estimate,
 // estimate is first aligned to its own GT as ComputeAte does.
 struct PairResult {
   std::string agent_a, agent_b;
-  int n_epochs = 0;       // agent_a's estimate poses
-  int n_associated = 0;   // epochs that gave an error
-  int n_too_close = 0;    // epochs skipped: GT distance < min_pair_distance_m
+  int n_epochs = 0;      // agent_a's estimate poses
+  int n_associated = 0;  // epochs that gave an error
+  int n_too_close = 0;   // epochs skipped: GT distance < min_pair_distance_m
   ErrorStats distance_m;
   ErrorStats angle_deg;
   std::vector<double> distance_errors_m, angle_errors_deg;

@@ -59,7 +59,6 @@ std::string FormatPoseErrorsCsv(const std::vector<TrackerEvaluation>& evaluation
 void WriteTextFile(const std::string& path, const std::string& text);
 
 // Convenience: WriteTextFile(path, FormatPoseErrorsCsv(evaluations)).
-void WritePoseErrorsCsv(const std::vector<TrackerEvaluation>& evaluations,
-                        const std::string& path);
+void WritePoseErrorsCsv(const std::vector<TrackerEvaluation>& evaluations, const std::string& path);
 
 }  // namespace rovar::eval

@@ -6,10 +6,9 @@
 // Loading is strict (STYLE.md section 5): unknown, missing or ill-typed keys throw
 // rovar::DataError naming the file and the key.
 
+#include <Eigen/Core>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "rovar/types.hpp"
 
@@ -58,15 +57,15 @@ struct Path {
 
 struct Environment {
   std::string name;
-  std::string set;            // "trained" | "unseen"
-  std::string file;           // the YAML it was loaded from
-  double resolution_m = 0.05; // OctoMap voxel size
+  std::string set;             // "trained" | "unseen"
+  std::string file;            // the YAML it was loaded from
+  double resolution_m = 0.05;  // OctoMap voxel size
   double ceiling_m = 2.8;
   double tag_height_m = 1.2;  // agent's UWB tag height above the floor
   std::vector<Wall> walls;
   std::vector<Room> rooms;
-  std::vector<Anchor> anchors;       // favorable positions
-  std::vector<DimZone> dim_zones;    // practical only
+  std::vector<Anchor> anchors;         // favorable positions
+  std::vector<DimZone> dim_zones;      // practical only
   std::vector<AnchorMove> nlos_moves;  // practical only
   std::vector<Path> paths;
 

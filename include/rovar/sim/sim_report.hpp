@@ -15,21 +15,21 @@
 namespace rovar::sim {
 
 struct SimReportOptions {
-  std::string data_dir = "../shared/data";           // real datasets (optional)
+  std::string data_dir = "../shared/data";  // real datasets (optional)
   std::string environments_dir = "config/environments";
   std::vector<std::string> environments = {"office-1", "office-2", "home", "office-3"};
   uint64_t seed = 1;
-  int seeds_per_case = 2;  // recordings per environment x conditions
+  int seeds_per_case = 2;   // recordings per environment x conditions
   double tolerance = 0.25;  // relative deviation counted as "ok"
 };
 
 struct SimReportRow {
   std::string quantity;  // what is measured, with its unit
   double simulated = 0.0;
-  std::optional<double> target;  // none when the source is unavailable
+  std::optional<double> target;     // none when the source is unavailable
   std::optional<double> target_hi;  // set when the target is a band [target, target_hi]
-  std::string source;    // where the target comes from
-  std::string note;      // why a deviation is expected, or what is missing
+  std::string source;               // where the target comes from
+  std::string note;                 // why a deviation is expected, or what is missing
   // "ok" (within tolerance or inside the band), "off", or "n/a" (no target available).
   std::string Status(double tolerance) const;
 };

@@ -18,13 +18,13 @@ struct SimOptions {
   std::string motion = "walk";           // "walk" | "run"
   int agents = 1;                        // 1..3, same path, alternating directions
   uint64_t seed = 1;
-  std::string path;                      // path name; empty = the environment's first
+  std::string path;  // path name; empty = the environment's first
   int laps = 1;
-  double uwb_rate_hz = 15.0;             // ranging epochs (all anchors in turn)
+  double uwb_rate_hz = 15.0;  // ranging epochs (all anchors in turn)
   double vo_rate_hz = 30.0;
   double gt_rate_hz = 50.0;
-  double agent_start_spacing_s = 2.0;    // start-time offset between agents
-  bool inter_agent_ranges = false;       // emit inter_agent_uwb.csv
+  double agent_start_spacing_s = 2.0;  // start-time offset between agents
+  bool inter_agent_ranges = false;     // emit inter_agent_uwb.csv
 
   bool IsValid(std::string* error) const;
 };

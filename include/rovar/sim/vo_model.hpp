@@ -28,7 +28,7 @@ struct VoModelParams {
   double keypoint_scene_tau_s = 2.0;  // correlation time of z, s
   // Noise inflation by keypoints: k(M) = min(max_inflation, 1 + (ref_keypoints / M)^p).
   double ref_keypoints = 300.0;
-  double keypoint_power = 2.0;        // p
+  double keypoint_power = 2.0;  // p
   double max_inflation = 10.0;
   // Per-frame noise, each times k(M): displacement sigma = sigma_per_m * step length (m,
   // per body axis), heading sigma = yaw_sigma_per_rad * |step turn| (rad).

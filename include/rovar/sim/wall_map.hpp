@@ -4,11 +4,10 @@
 // reports how many walls (and which materials) it crosses. OctoMap types stay in the
 // .cpp; this header is OctoMap-free.
 
+#include <Eigen/Core>
 #include <memory>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "rovar/sim/environment.hpp"
 
