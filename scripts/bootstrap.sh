@@ -11,6 +11,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libtorch-dev
   gnuplot-nox
+  clang-format
 )
 
 missing=()

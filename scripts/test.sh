@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Installs what is missing, builds rovar (Release, with libtorch) and runs the tests;
+# Installs what is missing, checks the formatting, builds rovar (Release, with libtorch)
+# and runs the tests;
 # then builds the core again under AddressSanitizer + UndefinedBehaviorSanitizer
 # (without libtorch) and runs the tests there too. Exits non-zero on any failure.
 #
@@ -10,6 +11,7 @@ cd "$(dirname "$0")/.."
 JOBS=${JOBS:-$(nproc)}
 
 scripts/bootstrap.sh
+scripts/check_format.sh
 
 start=$(date +%s)
 echo "== build (Release) =="
