@@ -1,5 +1,6 @@
 // rovar inspect, rovar track, rovar eval, rovar compare
 #include <chrono>
+#include <cstdio>
 #include <iostream>
 #include <map>
 #include <sstream>
@@ -103,7 +104,10 @@ int RunCompare(const Flags& flags) {
     estimates[method] = tracker->Track(recording);
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    std::cerr << "compare: " << method << " done in " << seconds << " s\n";
+    char line[160];
+    std::snprintf(line, sizeof(line), "compare: %s done in %.1f ms\n", method.c_str(),
+                  seconds * 1e3);
+    std::cerr << line;
     if (flags.Has("out")) WriteTrajectories(estimates[method], flags.Get("out") + "/" + method);
   }
   const std::vector<eval::TrackerEvaluation> evaluations =
