@@ -52,11 +52,13 @@ target_include_directories(rovar_core PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_include_directories(rovar_core SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
 target_link_libraries(rovar_core
   PUBLIC rovar_factors Eigen3::Eigen
-  PRIVATE yaml-cpp ${OCTOMAP_LIBRARIES})
+  PRIVATE yaml-cpp ${OCTOMAP_LIBRARIES} ${OpenCV_LIBS})
+target_include_directories(rovar_core SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 add_subdirectory(src/io)
 add_subdirectory(src/sim)
 add_subdirectory(src/eval)
 add_subdirectory(src/vo)
+add_subdirectory(src/rf)
 add_subdirectory(src/baselines)
 
 # --- rovar_learned: libtorch models, optional ------------------------------------

@@ -9,3 +9,4 @@ function(rovar_add_bench name)
 endfunction()
 
 rovar_add_bench(bench_foundation foundation_bench.cpp)
+rovar_add_bench(bench_rf rf_bench.cpp)

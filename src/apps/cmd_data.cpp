@@ -31,6 +31,15 @@ std::vector<std::string> SplitComma(const std::string& text) {
   return out;
 }
 
+// The settings each tracker gets from the flags: the anchor-selector model goes to the
+// trackers that select anchors.
+TrackerConfig ConfigFor(const std::string& method, const Flags& flags) {
+  TrackerConfig config;
+  if (method == "rf" && flags.Has("selector"))
+    config["selector"] = ResolvePath(flags.Get("selector"));
+  return config;
+}
+
 }  // namespace
 
 int RunInspect(const Flags& flags) {
@@ -62,7 +71,8 @@ int RunTrack(const Flags& flags) {
     }
     return 0;
   }
-  std::unique_ptr<Tracker> tracker = registry.Create(flags.Get("method"));
+  std::unique_ptr<Tracker> tracker =
+      registry.Create(flags.Get("method"), ConfigFor(flags.Get("method"), flags));
   const Recording recording = ReadRecording(flags.Get("data"));
   const Trajectories trajectories = tracker->Track(recording);
   const std::string out = flags.Get("out");
@@ -100,7 +110,7 @@ int RunCompare(const Flags& flags) {
   std::map<std::string, Trajectories> estimates;
   for (const std::string& method : methods) {
     const auto start = std::chrono::steady_clock::now();
-    std::unique_ptr<Tracker> tracker = registry.Create(method);
+    std::unique_ptr<Tracker> tracker = registry.Create(method, ConfigFor(method, flags));
     estimates[method] = tracker->Track(recording);
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

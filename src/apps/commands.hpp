@@ -33,5 +33,9 @@ int RunEval(const Flags& flags);
 int RunCompare(const Flags& flags);
 int RunCalibrate(const Flags& flags);
 int RunVersion(const Flags& flags);
+int RunImport(const Flags& flags);
+int RunNlosBenchmark(const Flags& flags);
+int RunTrainSelector(const Flags& flags);
+int RunRfReport(const Flags& flags);
 
 }  // namespace rovar::app

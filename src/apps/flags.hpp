@@ -27,6 +27,8 @@ class Flags {
   double GetDouble(const std::string& name) const;
   int GetInt(const std::string& name) const;
   uint64_t GetUint64(const std::string& name) const;
+  // Every value given for a flag, in order, commas splitting too ("a,b" -> a, b).
+  std::vector<std::string> GetAll(const std::string& name) const;
   const std::vector<std::string>& positionals() const { return positionals_; }
 
  private:

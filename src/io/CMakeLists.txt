@@ -7,4 +7,8 @@ target_sources(rovar_core PRIVATE
   recording_writer.cpp
   tum.cpp
   inspect.cpp
+  import_common.cpp
+  import_rcv.cpp
+  import_lias.cpp
+  import_cucudasluv.cpp
 )

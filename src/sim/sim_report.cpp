@@ -9,6 +9,7 @@
 #include "rovar/baselines/vo_only.hpp"
 #include "rovar/error.hpp"
 #include "rovar/eval/metrics.hpp"
+#include "rovar/rf/rf_report.hpp"
 #include "rovar/sim/calibration.hpp"
 #include "rovar/sim/environment.hpp"
 #include "rovar/sim/simulator.hpp"
@@ -244,13 +245,25 @@ SimReport BuildSimReport(const UwbModelParams& uwb,
       "paper Sec. 6 (VO 30-40 cm)", "start-aligned, pooled over all poses");
   add("VO alone, median ATE, practical [m]", VoMedianAte(cases, "practical"), 0.40, std::nullopt,
       "paper Fig. 9b (VO 40 cm)", "start-aligned, pooled over all poses");
-  for (const auto& [what, value] : std::vector<std::pair<std::string, double>>{
-           {"RF median ATE, all anchors LoS [m]", 0.2},
-           {"RF median ATE, all anchors NLoS [m]", 1.0},
-           {"RF median ATE, mixed LoS/NLoS [m]", 0.55},
-           {"RF median ATE, best 3 of 5 anchors [m]", 0.25}}) {
-    report.rows.push_back({what, std::nan(""), value, std::nullopt, "paper Fig. 3",
-                           "needs the RF module's multilateration (issue 3)"});
+  {
+    // The paper's Fig. 4, per epoch of the practical recordings: only LoS ranges, only
+    // NLoS ranges (by uwb_truth), all ranges, and the best 3 by GT.
+    std::vector<const Recording*> practical;
+    for (const Case& c : cases) {
+      if (c.conditions == "practical") practical.push_back(&c.recording);
+    }
+    const rf::SimRfFigures rf = rf::ComputeSimRfFigures(practical);
+    const std::string note = "per epoch, practical recordings; paper testbed: 5 anchors";
+    add("RF multilateration median, LoS ranges only [m]", rf.los_only.median,
+        rf::kPaperLosOnlyMedianM, std::nullopt, "paper Fig. 4 (0.2 m)", note);
+    add("RF multilateration median, NLoS ranges only [m]", rf.nlos_only.median,
+        rf::kPaperNlosOnlyMedianM, std::nullopt, "paper Fig. 4 (1 m)",
+        "the fitted NLoS bias is mild (real IIoT NLoS median +0.12 m)");
+    add("RF multilateration median, mixed (all ranges) [m]", rf.mixed.median,
+        rf::kPaperMixedMedianM, std::nullopt, "paper Fig. 4 (0.55 m)",
+        "6-7 anchors here, mostly LoS; the paper's mix had 5");
+    add("RF multilateration median, best 3 by GT [m]", rf.best3.median, rf::kPaperBest3MedianM,
+        std::nullopt, "paper Fig. 4 (0.25 m, best 3 of 5)", "oracle subset of 6-7 anchors");
   }
   if (jf) {
     report.notes.push_back(

@@ -2,6 +2,7 @@ add_library(rovar_trackers STATIC
   tracker_registry.cpp
   builtin_trackers.cpp
   vo_tracker.cpp
+  rf_tracker.cpp
 )
 add_library(rovar::trackers ALIAS rovar_trackers)
 rovar_target_defaults(rovar_trackers)

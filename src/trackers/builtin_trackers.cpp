@@ -1,5 +1,6 @@
 #include <memory>
 
+#include "rovar/trackers/rf_tracker.hpp"
 #include "rovar/trackers/tracker.hpp"
 #include "rovar/trackers/vo_tracker.hpp"
 
@@ -9,8 +10,14 @@ void RegisterBuiltinTrackers() {
   static const bool registered = [] {
     TrackerRegistry& registry = TrackerRegistry::Instance();
     // One line per tracker, in the order the result tables list them.
+    registry.Register(
+        "rf", "UWB alone: anchor selection + multilateration per epoch",
+        [](const TrackerConfig& config) { return std::make_unique<RfTracker>(config); });
     registry.Register("vo", "visual odometry alone, SE(2)-aligned to GT at the start",
-                      [] { return std::make_unique<VoTracker>(); });
+                      [](const TrackerConfig& config) {
+                        CheckTrackerConfig("vo", config, {});
+                        return std::make_unique<VoTracker>();
+                      });
     return true;
   }();
   (void)registered;

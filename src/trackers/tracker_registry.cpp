@@ -19,9 +19,10 @@ void TrackerRegistry::Register(const std::string& name,
   entries_.push_back({name, description, std::move(factory)});
 }
 
-std::unique_ptr<Tracker> TrackerRegistry::Create(const std::string& name) const {
+std::unique_ptr<Tracker> TrackerRegistry::Create(const std::string& name,
+                                                 const TrackerConfig& config) const {
   for (const Entry& entry : entries_) {
-    if (entry.name == name) return entry.factory();
+    if (entry.name == name) return entry.factory(config);
   }
   std::string known;
   for (const Entry& entry : entries_) known += (known.empty() ? "" : ", ") + entry.name;

@@ -7,3 +7,6 @@ rovar_add_test(io_meta_yaml_test meta_yaml_test.cpp)
 rovar_add_test(io_tum_test tum_test.cpp)
 rovar_add_test(io_inspect_test inspect_test.cpp)
 rovar_add_test(io_fuzz_test fuzz_test.cpp)
+rovar_add_test(io_importers_test importers_test.cpp)
+# importers_test also checks the internal exact parsers (src/io/import_common.hpp).
+target_include_directories(io_importers_test PRIVATE ${PROJECT_SOURCE_DIR}/src)

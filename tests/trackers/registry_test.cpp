@@ -13,7 +13,7 @@ TEST(TrackerRegistry, BuiltinsAreRegisteredOnce) {
   RegisterBuiltinTrackers();  // idempotent
   const auto names = TrackerRegistry::Instance().Names();
   ASSERT_FALSE(names.empty());
-  EXPECT_EQ(names.front(), "vo");
+  EXPECT_EQ(names.front(), "rf");
   EXPECT_EQ(std::count(names.begin(), names.end(), "vo"), 1);
   EXPECT_EQ(TrackerRegistry::Instance().Create("vo")->Name(), "vo");
   EXPECT_FALSE(TrackerRegistry::Instance().Description("vo").empty());
@@ -28,6 +28,15 @@ TEST(TrackerRegistry, UnknownNameListsTheKnownOnes) {
     EXPECT_NE(std::string(e.what()).find("nope"), std::string::npos);
     EXPECT_NE(std::string(e.what()).find("vo"), std::string::npos);
   }
+}
+
+TEST(TrackerRegistry, UnknownSettingsAreRejected) {
+  RegisterBuiltinTrackers();
+  EXPECT_THROW(TrackerRegistry::Instance().Create("vo", {{"selector", "x"}}), DataError);
+  EXPECT_THROW(TrackerRegistry::Instance().Create("rf", {{"bogus", "1"}}), DataError);
+  EXPECT_THROW(TrackerRegistry::Instance().Create("rf", {{"selector", "/nonexistent.yml"}}),
+               DataError);
+  EXPECT_EQ(TrackerRegistry::Instance().Create("rf")->Name(), "rf");
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 // and the experiments create trackers through the registry.
 
 #include <functional>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -22,9 +23,14 @@ class Tracker {
   virtual Trajectories Track(const Recording& recording) = 0;
 };
 
+// Settings a tracker takes from the command line or an experiment, by key (e.g.
+// "selector" -> the anchor-selector model file of `rf`). A tracker rejects keys it does
+// not know with a DataError naming them.
+using TrackerConfig = std::map<std::string, std::string>;
+
 class TrackerRegistry {
  public:
-  using Factory = std::function<std::unique_ptr<Tracker>()>;
+  using Factory = std::function<std::unique_ptr<Tracker>(const TrackerConfig&)>;
 
   static TrackerRegistry& Instance();
 
@@ -32,7 +38,7 @@ class TrackerRegistry {
   // programmer error (CHECK).
   void Register(const std::string& name, const std::string& description, Factory factory);
   // Creates the tracker; throws DataError listing the registered names when unknown.
-  std::unique_ptr<Tracker> Create(const std::string& name) const;
+  std::unique_ptr<Tracker> Create(const std::string& name, const TrackerConfig& config = {}) const;
   std::vector<std::string> Names() const;  // in registration order
   std::string Description(const std::string& name) const;
 

@@ -1,0 +1,137 @@
+#pragma once
+// Importers: real UWB datasets (../shared/data, each with its NOTES.md) -> rovar::Recording,
+// so that `rovar inspect`, the trackers and `rovar eval` run on them. Write the result
+// with rovar::WriteRecording; it passes rovar::ReadRecording (strict) unchanged.
+//
+// Common rules (every importer):
+// - Times become int64 ns exactly (decimal strings are never rounded through a double,
+//   except where the source itself writes times as a float, said below). t = 0 is the
+//   earliest time of any UWB or GT row of the run on the common clock (after any clock
+//   offset), so no row is lost to a negative time; ImportReport::origin_ns keeps the
+//   source time of t = 0.
+// - Lengths in metres, powers in dBm, world frame = the dataset's own (mocap or local
+//   metric) frame, x-y-z right-handed, z up.
+// - Every stream is sorted by time (stable, file order kept for equal times). A row
+//   exactly equal to an earlier one with the same key is a duplicate and is dropped; a
+//   row with the same key (t[, anchor]) but other values is dropped too, the first kept.
+//   Both are counted in ImportReport, as is every other skipped row or value (missing
+//   range, range <= 0 or > max_range_m, GT filter). Nothing is dropped silently.
+// - A parse problem (bad number, bad date, wrong column count, bad header, missing
+//   file, inconsistent anchor) throws rovar::DataError naming file, line and column.
+//
+// Datasets (kinds):
+//   "rcv"         cjhhalla/RCV_uwb_dataset sequenceN: one drone, 4 anchors a1..a4,
+//                 range + Rxpower [dBm] (no CIR power / preamble count), Qualisys GT
+//                 x,y,z. Times are local date-time strings without a timezone; both
+//                 anchor_K.csv and gt.csv are taken to be on the same wall clock (read
+//                 as naive time, no DST change inside a sequence).
+//   "lias"        LIAS-CUHKSZ planar trolley, Planar_Dataset/Dynamic, run fast | mid
+//                 (the slow UWB file is not in the snapshot): 8 anchors a0..a7, 3 tags ->
+//                 agents t0, t1, t2, GT per tag = mocap centroid + R(yaw) * lever arm;
+//                 meta tag_height_m = the median GT tag z (flat floor).
+//   "cucudasluv"  cucudasluv/UWB-dataset Dynamic_measurements run (e.g.
+//                 LOS/Trajectory_A/Case_1): one tag, 4 anchors A3 A5 A9 A12 (ids from
+//                 the A<id>.csv names), range + rssi / rssi_fp [dBm], RTK GT with the tag
+//                 1 m above the GT point.
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "rovar/recording.hpp"
+#include "rovar/trajectory.hpp"
+
+namespace rovar::io {
+
+struct ImportOptions {
+  // Which run of the dataset. rcv: optional sequence folder under the source folder
+  // (e.g. "sequence3"; empty: the source folder is the sequence). lias: "fast" | "mid"
+  // (required). cucudasluv: path of the case folder relative to the source folder
+  // (e.g. "LOS/Trajectory_A/Case_1"; empty: the source folder is the case folder).
+  std::string run;
+  // Ranges longer than this [m] are skipped and counted (ReadOptions::max_range_m, so
+  // the written recording reads back). Ranges <= 0 are always skipped (no measurement).
+  double max_range_m = 200.0;
+
+  // lias: added to the UWB times to put them on the mocap clock [s]: t_mocap = t_uwb +
+  // offset. NOTES.md suggests -0.2 s, but that was found with the quaternion order
+  // unresolved; with the orientation below, the tag range residuals (per-link bias
+  // removed) are tightest at ~0 s on run fast and ~-0.1 s (a flat minimum, 1.5% below
+  // 0 s) on the slower run mid, while -0.2 s widens them by ~45% on run fast
+  // (importers_test, OrientationAndClockOffsetFromData). Default 0: no correction.
+  double lias_uwb_clock_offset_s = 0.0;
+  // lias: how the 4 quaternion numbers c0..c3 of motion_capture_*.csv give the trolley
+  // orientation. "yaw" (default): yaw = 2 atan2(c2, c1), i.e. qw = c1, qz = c2, found
+  // from the data (tag range residuals 4x tighter than with the README order, and the
+  // direction of travel; src/io/import_lias.cpp); c0 and c3 are a tilt under 2.2 degrees
+  // whose x/y assignment the data cannot tell, ignored (< 1 cm at the tags).
+  // "readme_wxyz": the README's order qw,qx,qy,qz (contradicted by the data, kept for
+  // the check). "none": tags at centroid + lever arm, unrotated.
+  std::string lias_orientation = "yaw";
+
+  // cucudasluv: the tag is this far above the GT point [m] (authors' evaluation code):
+  // gt z = trajectory z + offset, and meta tag_height_m = offset (ground at z ~ 0).
+  double cucudasluv_tag_above_gt_m = 1.0;
+  // cucudasluv: GT rows with |trajectory z| >= this [m] are dropped, as the authors do.
+  double cucudasluv_max_abs_gt_z_m = 0.5;
+
+  bool IsValid(std::string* error) const;
+};
+
+// What one source file gave. Counts are rows, except for the lias UWB file where one
+// row carries 24 ranges: there `kept` and `skipped` count range values.
+struct ImportFileReport {
+  int rows_read = 0;                    // data rows parsed
+  int kept = 0;                         // measurements / samples imported from it
+  std::map<std::string, int> skipped;   // reason -> count
+  std::map<std::string, int> adjusted;  // kept, but a field changed or left empty: reason -> count
+};
+
+struct ImportReport {
+  std::string kind;
+  std::string source;                             // meta.source of the recording
+  std::map<std::string, ImportFileReport> files;  // file path relative to the run folder
+  std::vector<std::string> notes;                 // conversions and assumptions applied
+  int64_t origin_ns = 0;  // source time of t = 0 (ns since 1970 on the source clock)
+
+  int TotalSkipped() const;
+  int TotalKept() const;
+};
+
+// One readable line per file and note, deterministic.
+std::string FormatImportReport(const ImportReport& report);
+
+// src_dir: a sequenceN folder (or the dataset root with options.run = "sequenceN").
+Recording ImportRcv(const std::string& src_dir,
+                    const ImportOptions& options = {},
+                    ImportReport* report = nullptr);
+
+// src_dir: .../Planar_Dataset/Dynamic; options.run "fast" | "mid".
+Recording ImportLias(const std::string& src_dir,
+                     const ImportOptions& options,
+                     ImportReport* report = nullptr);
+
+// src_dir: .../Dynamic_measurements with options.run "LOS/Trajectory_A/Case_1" (or the
+// case folder itself with an empty run).
+Recording ImportCucudasluv(const std::string& src_dir,
+                           const ImportOptions& options,
+                           ImportReport* report = nullptr);
+
+// The authors' own estimates of a cucudasluv run (LS.csv, ESKF.csv: timestamp[ns],x,y,z)
+// as trajectories keyed "LS" and "ESKF", each for agent "tag", on the same clock and
+// t = 0 as ImportCucudasluv of that run (so they evaluate against its GT directly).
+// Positions as the authors give them (ESKF z is 0 in some runs: compare in x-y);
+// orientation identity. Points before t = 0 are skipped and counted.
+Trajectories ImportCucudasluvBaselines(const std::string& src_dir,
+                                       const std::string& run,
+                                       ImportReport* report = nullptr);
+
+// The registry: kind in ImportKinds(), else DataError listing the kinds. Throws
+// DataError for invalid options too.
+Recording ImportDataset(const std::string& kind,
+                        const std::string& src_dir,
+                        const ImportOptions& options,
+                        ImportReport* report = nullptr);
+std::vector<std::string> ImportKinds();  // {"rcv", "lias", "cucudasluv"}
+
+}  // namespace rovar::io

@@ -1,0 +1,454 @@
+// Shared parts of the dataset importers: exact parsers, the text table, bookkeeping,
+// final assembly, options, report and the registry (include/rovar/io/importers.hpp).
+
+#include "io/import_common.hpp"
+
+#include <glog/logging.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <limits>
+#include <map>
+#include <set>
+#include <type_traits>
+
+#include "io/csv.hpp"
+
+namespace rovar::io {
+namespace import {
+namespace {
+
+namespace fs = std::filesystem;
+
+bool IsDigit(char c) { return c >= '0' && c <= '9'; }
+
+std::string Quote(std::string_view text) {
+  constexpr size_t kMaxShown = 40;
+  std::string out = "'";
+  for (size_t i = 0; i < text.size() && i < kMaxShown; ++i) {
+    const unsigned char c = static_cast<unsigned char>(text[i]);
+    if (c >= 0x20 && c < 0x7f) {
+      out += static_cast<char>(c);
+    } else {
+      char buf[8];
+      std::snprintf(buf, sizeof(buf), "\\x%02x", c);
+      out += buf;
+    }
+  }
+  if (text.size() > kMaxShown) out += "...";
+  return out + "'";
+}
+
+// Reads exactly `min_digits`..`max_digits` digits at text[*i] into *value.
+bool Digits(std::string_view text, size_t* i, int min_digits, int max_digits, int* value) {
+  int n = 0;
+  *value = 0;
+  while (*i < text.size() && IsDigit(text[*i]) && n < max_digits) {
+    *value = *value * 10 + (text[*i] - '0');
+    ++*i;
+    ++n;
+  }
+  return n >= min_digits;
+}
+
+bool Expect(std::string_view text, size_t* i, char c) {
+  if (*i < text.size() && text[*i] == c) {
+    ++*i;
+    return true;
+  }
+  return false;
+}
+
+// Days since 1970-01-01 of a proleptic Gregorian date (H. Hinnant's days_from_civil).
+int64_t DaysFromCivil(int64_t y, int m, int d) {
+  y -= m <= 2;
+  const int64_t era = (y >= 0 ? y : y - 399) / 400;
+  const int64_t yoe = y - era * 400;
+  const int64_t doy = (153 * (m + (m > 2 ? -3 : 9)) + 2) / 5 + d - 1;
+  const int64_t doe = yoe * 365 + yoe / 4 - yoe / 100 + doy;
+  return era * 146097 + doe - 719468;
+}
+
+int DaysInMonth(int y, int m) {
+  static const int kDays[12] = {31, 28, 31, 30, 31, 30, 31, 31, 30, 31, 30, 31};
+  const bool leap = (y % 4 == 0 && y % 100 != 0) || y % 400 == 0;
+  return m == 2 && leap ? 29 : kDays[m - 1];
+}
+
+}  // namespace
+
+const char* const kReasonDuplicate = "exact duplicate of an earlier row";
+const char* const kReasonRepeatedKey = "repeated time (and anchor) with other values, first kept";
+const char* const kReasonNonPositive = "range <= 0 (no measurement)";
+const char* const kReasonTooLong = "range > max_range_m";
+
+bool ParseDateTimeNs(std::string_view text, int64_t* t_ns, std::string* error) {
+  size_t i = 0;
+  int year = 0, month = 0, day = 0, hour = 0, minute = 0, second = 0;
+  const bool shape =
+      Digits(text, &i, 4, 4, &year) && Expect(text, &i, '-') && Digits(text, &i, 2, 2, &month) &&
+      Expect(text, &i, '-') && Digits(text, &i, 2, 2, &day) &&
+      (Expect(text, &i, ' ') || Expect(text, &i, 'T')) && Digits(text, &i, 1, 2, &hour) &&
+      Expect(text, &i, ':') && Digits(text, &i, 2, 2, &minute) && Expect(text, &i, ':') &&
+      Digits(text, &i, 2, 2, &second);
+  int64_t fraction_ns = 0;
+  bool fraction_ok = true;
+  if (shape && Expect(text, &i, '.')) {
+    int n = 0;
+    while (i < text.size() && IsDigit(text[i]) && n < 9) {
+      fraction_ns = fraction_ns * 10 + (text[i++] - '0');
+      ++n;
+    }
+    fraction_ok = n > 0;
+    for (; n < 9; ++n) fraction_ns *= 10;
+  }
+  if (!shape || !fraction_ok || i != text.size()) {
+    *error =
+        "expected a date-time YYYY-MM-DD HH:MM:SS[.fraction, up to 9 digits], got " + Quote(text);
+    return false;
+  }
+  if (year < 1970 || year > 2200 || month < 1 || month > 12 || day < 1 ||
+      day > DaysInMonth(year, month) || hour > 23 || minute > 59 || second > 59) {
+    *error = "date-time field out of range in " + Quote(text);
+    return false;
+  }
+  const int64_t seconds =
+      DaysFromCivil(year, month, day) * 86400 + hour * 3600 + minute * 60 + second;
+  *t_ns = seconds * kNsPerSecond + fraction_ns;
+  return true;
+}
+
+bool ParseDecimalInteger(std::string_view text, int64_t* value, std::string* error) {
+  size_t i = 0;
+  const bool negative = i < text.size() && text[i] == '-';
+  if (i < text.size() && (text[i] == '+' || text[i] == '-')) ++i;
+  std::string digits;
+  long int_digits = 0;
+  while (i < text.size() && IsDigit(text[i])) digits += text[i++], ++int_digits;
+  if (i < text.size() && text[i] == '.') {
+    ++i;
+    while (i < text.size() && IsDigit(text[i])) digits += text[i++];
+  }
+  long exponent = 0;
+  bool ok = !digits.empty();
+  if (ok && i < text.size() && (text[i] == 'e' || text[i] == 'E')) {
+    ++i;
+    const bool exp_negative = i < text.size() && text[i] == '-';
+    if (i < text.size() && (text[i] == '+' || text[i] == '-')) ++i;
+    const size_t first = i;
+    while (i < text.size() && IsDigit(text[i]) && exponent < 1000) {
+      exponent = exponent * 10 + (text[i++] - '0');
+    }
+    ok = i > first;
+    if (exp_negative) exponent = -exponent;
+  }
+  if (!ok || i != text.size()) {
+    *error = "expected an integer (decimal, exponent allowed), got " + Quote(text);
+    return false;
+  }
+  const long point = int_digits + exponent;  // digits before the decimal point
+  const auto digit_at = [&](long k) -> int {
+    return (k >= 0 && k < static_cast<long>(digits.size())) ? digits[k] - '0' : 0;
+  };
+  constexpr uint64_t kMax = static_cast<uint64_t>(std::numeric_limits<int64_t>::max());
+  uint64_t magnitude = 0;
+  for (long k = 0; k < point; ++k) {
+    const int d = digit_at(k);
+    if (magnitude > (kMax - d) / 10) {
+      *error = "integer out of range: " + Quote(text);
+      return false;
+    }
+    magnitude = magnitude * 10 + d;
+  }
+  if (digit_at(point) >= 5) {
+    if (magnitude == kMax) {
+      *error = "integer out of range: " + Quote(text);
+      return false;
+    }
+    ++magnitude;
+  }
+  *value = negative ? -static_cast<int64_t>(magnitude) : static_cast<int64_t>(magnitude);
+  return true;
+}
+
+// ---- Row / Table --------------------------------------------------------------------
+
+DataError Row::Error(int column, const std::string& message) const {
+  if (column < 0) return DataError(table_->path(), line_, 0, "", message);
+  const auto& header = table_->header();
+  const std::string name = column < static_cast<int>(header.size()) ? header[column] : "";
+  return DataError(table_->path(), line_, column + 1, name, message);
+}
+
+void Row::CheckColumnCount(int count) const {
+  if (size() != count) {
+    throw Error(-1,
+                "expected " + std::to_string(count) + " columns, got " + std::to_string(size()));
+  }
+}
+
+double Row::Double(int column) const {
+  if (column >= size()) throw Error(column, "missing field");
+  if (Empty(column)) throw Error(column, "empty field, expected a number");
+  double value = 0.0;
+  std::string error;
+  if (!ParseFiniteDouble(Raw(column), &value, &error)) throw Error(column, error);
+  return value;
+}
+
+int64_t Row::Integer(int column) const {
+  if (column >= size()) throw Error(column, "missing field");
+  int64_t value = 0;
+  std::string error;
+  if (!ParseInt64(Raw(column), &value, &error)) throw Error(column, error);
+  return value;
+}
+
+int64_t Row::DateTimeNs(int column) const {
+  if (column >= size()) throw Error(column, "missing field");
+  int64_t value = 0;
+  std::string error;
+  if (!ParseDateTimeNs(Raw(column), &value, &error)) throw Error(column, error);
+  return value;
+}
+
+int64_t Row::DecimalIntegerNs(int column) const {
+  if (column >= size()) throw Error(column, "missing field");
+  int64_t value = 0;
+  std::string error;
+  if (!ParseDecimalInteger(Raw(column), &value, &error)) throw Error(column, error);
+  if (value < 0) throw Error(column, "negative time " + Quote(Raw(column)));
+  return value;
+}
+
+Table::Table(const std::string& path, std::string name) : path_(path), name_(std::move(name)) {
+  if (!fs::is_regular_file(path)) throw DataError(path, 0, 0, "", "missing file " + name_);
+  if (!ReadWholeFile(path, &text_)) throw DataError(path, 0, 0, "", "cannot read file");
+  if (text_.compare(0, 3, "\xEF\xBB\xBF") == 0) pos_ = 3;
+}
+
+void Table::ExpectHeader(const std::vector<std::string>& columns) {
+  Row row;
+  if (!Next(&row)) throw DataError(path_, 1, 0, "", "empty file, expected a header line");
+  std::vector<std::string> got;
+  for (std::string_view field : row.fields_) got.emplace_back(field);
+  for (size_t k = 0; k < std::max(got.size(), columns.size()); ++k) {
+    const std::string expected = k < columns.size() ? columns[k] : "(none)";
+    const std::string found = k < got.size() ? got[k] : "(none)";
+    if (expected != found) {
+      throw DataError(path_, row.line(), static_cast<int>(k) + 1, "",
+                      "bad header: column " + std::to_string(k + 1) + " is " + Quote(found) +
+                          ", expected " + Quote(expected) + " (header " + JoinList(columns) + ")");
+    }
+  }
+  header_ = columns;
+}
+
+size_t Table::LineCount() const {
+  return static_cast<size_t>(std::count(text_.begin(), text_.end(), '\n')) + 1;
+}
+
+bool Table::Next(Row* row) {
+  if (pos_ >= text_.size()) return false;
+  // Empty lines at the very end are not rows.
+  if (text_.find_first_not_of("\r\n", pos_) == std::string::npos) return false;
+  size_t end = text_.find('\n', pos_);
+  if (end == std::string::npos) end = text_.size();
+  std::string_view line(text_.data() + pos_, end - pos_);
+  if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+  pos_ = end + 1;
+  ++line_;
+  row->table_ = this;
+  row->line_ = line_;
+  row->text_ = line;
+  row->fields_.clear();
+  size_t start = 0;
+  while (true) {
+    const size_t comma = line.find(',', start);
+    row->fields_.push_back(
+        Trim(line.substr(start, comma == std::string_view::npos ? comma : comma - start)));
+    if (comma == std::string_view::npos) break;
+    start = comma + 1;
+  }
+  return true;
+}
+
+// ---- bookkeeping --------------------------------------------------------------------
+
+bool AcceptRange(double range_m, const ImportOptions& options, FileLog* log) {
+  if (!(range_m > 0.0)) {
+    log->Skip(kReasonNonPositive);
+    return false;
+  }
+  if (range_m > options.max_range_m) {
+    log->Skip(kReasonTooLong);
+    return false;
+  }
+  return true;
+}
+
+namespace {
+
+// Mean over agents of count / divisor / span, rounded to 0.01.
+template <typename T>
+double MeanRate(const std::vector<T>& items, bool per_anchor) {
+  struct Acc {
+    int64_t first = 0, last = 0;
+    int count = 0;
+    std::set<std::string> anchors;
+  };
+  std::map<std::string, Acc> by_agent;
+  for (const T& item : items) {
+    Acc& acc = by_agent[item.agent];
+    if (acc.count == 0 || item.t_ns < acc.first) acc.first = item.t_ns;
+    if (acc.count == 0 || item.t_ns > acc.last) acc.last = item.t_ns;
+    ++acc.count;
+    if constexpr (std::is_same_v<T, UwbRange>) {
+      if (per_anchor) acc.anchors.insert(item.anchor);
+    }
+  }
+  double sum = 0.0;
+  int n = 0;
+  for (const auto& [agent, acc] : by_agent) {
+    if (acc.last <= acc.first) continue;
+    const double divisor = per_anchor ? std::max<double>(1.0, acc.anchors.size()) : 1.0;
+    sum += acc.count / divisor / NsToSeconds(acc.last - acc.first);
+    ++n;
+  }
+  return n ? std::round(sum / n * 100.0) / 100.0 : 0.0;
+}
+
+}  // namespace
+
+void FinishRecording(const std::vector<std::string>& agents,
+                     int64_t origin_ns,
+                     Recording* recording,
+                     ImportReport* report) {
+  for (UwbRange& r : recording->uwb) {
+    CHECK_GE(r.t_ns, origin_ns) << "UWB time before the origin";
+    r.t_ns -= origin_ns;
+  }
+  for (GtSample& s : recording->gt) {
+    CHECK_GE(s.t_ns, origin_ns) << "GT time before the origin";
+    s.t_ns -= origin_ns;
+  }
+  recording->meta.agents = agents;
+  recording->meta.uwb_rate_hz = MeanRate(recording->uwb, true);
+  recording->meta.gt_rate_hz = MeanRate(recording->gt, false);
+  report->origin_ns = origin_ns;
+  report->source = recording->meta.source;
+}
+
+std::string JoinPath(const std::string& dir, const std::string& name) {
+  return (fs::path(dir) / name).string();
+}
+
+std::string JoinList(const std::vector<std::string>& items) {
+  std::string out;
+  for (size_t i = 0; i < items.size(); ++i) out += (i ? ", " : "") + items[i];
+  return out;
+}
+
+std::string PathTail(const std::string& dir, int n) {
+  fs::path path = fs::absolute(dir).lexically_normal();
+  if (path.filename().empty()) path = path.parent_path();  // trailing separator
+  std::vector<std::string> parts;
+  for (; n > 0 && path.has_filename(); --n, path = path.parent_path()) {
+    parts.insert(parts.begin(), path.filename().string());
+  }
+  std::string out;
+  for (size_t i = 0; i < parts.size(); ++i) out += (i ? "/" : "") + parts[i];
+  return out;
+}
+
+void RequireFile(const std::string& path, const std::string& what) {
+  if (!fs::is_regular_file(path)) throw DataError(path, 0, 0, "", "missing file: " + what);
+}
+
+void RequireDir(const std::string& path, const std::string& what) {
+  if (!fs::is_directory(path)) throw DataError(path, 0, 0, "", "not a folder: " + what);
+}
+
+}  // namespace import
+
+// ---- options, report, registry --------------------------------------------------------
+
+bool ImportOptions::IsValid(std::string* error) const {
+  const auto fail = [&](const std::string& message) {
+    if (error) *error = message;
+    return false;
+  };
+  if (!(std::isfinite(max_range_m) && max_range_m > 0.0)) return fail("max_range_m must be > 0");
+  if (!(std::isfinite(lias_uwb_clock_offset_s) && std::abs(lias_uwb_clock_offset_s) <= 10.0)) {
+    return fail("lias_uwb_clock_offset_s must be finite, within +-10 s");
+  }
+  if (lias_orientation != "yaw" && lias_orientation != "readme_wxyz" &&
+      lias_orientation != "none") {
+    return fail("lias_orientation must be one of yaw, readme_wxyz, none (got '" + lias_orientation +
+                "')");
+  }
+  if (!(std::isfinite(cucudasluv_tag_above_gt_m) && cucudasluv_tag_above_gt_m >= 0.0 &&
+        cucudasluv_tag_above_gt_m <= 10.0)) {
+    return fail("cucudasluv_tag_above_gt_m must be within [0, 10] m");
+  }
+  if (!(std::isfinite(cucudasluv_max_abs_gt_z_m) && cucudasluv_max_abs_gt_z_m > 0.0)) {
+    return fail("cucudasluv_max_abs_gt_z_m must be > 0");
+  }
+  return true;
+}
+
+int ImportReport::TotalSkipped() const {
+  int total = 0;
+  for (const auto& [name, file] : files) {
+    for (const auto& [reason, count] : file.skipped) total += count;
+  }
+  return total;
+}
+
+int ImportReport::TotalKept() const {
+  int total = 0;
+  for (const auto& [name, file] : files) total += file.kept;
+  return total;
+}
+
+std::string FormatImportReport(const ImportReport& report) {
+  std::string out = "import " + report.kind + ": " + report.source + ", t = 0 at source time " +
+                    FormatSecondsNs(report.origin_ns) + " s\n";
+  for (const auto& [name, file] : report.files) {
+    int skipped = 0;
+    for (const auto& [reason, count] : file.skipped) skipped += count;
+    out += "  " + name + ": " + std::to_string(file.rows_read) + " rows read, " +
+           std::to_string(file.kept) + " kept, " + std::to_string(skipped) + " skipped";
+    bool first = true;
+    for (const auto& [reason, count] : file.skipped) {
+      out += std::string(first ? " (" : "; ") + reason + ": " + std::to_string(count);
+      first = false;
+    }
+    out += first ? "" : ")";
+    for (const auto& [reason, count] : file.adjusted) {
+      out += "; adjusted " + std::to_string(count) + " (" + reason + ")";
+    }
+    out += "\n";
+  }
+  for (const std::string& note : report.notes) out += "  note: " + note + "\n";
+  return out;
+}
+
+std::vector<std::string> ImportKinds() { return {"rcv", "lias", "cucudasluv"}; }
+
+Recording ImportDataset(const std::string& kind,
+                        const std::string& src_dir,
+                        const ImportOptions& options,
+                        ImportReport* report) {
+  std::string error;
+  if (!options.IsValid(&error)) throw DataError("ImportOptions: " + error);
+  if (kind == "rcv") return ImportRcv(src_dir, options, report);
+  if (kind == "lias") return ImportLias(src_dir, options, report);
+  if (kind == "cucudasluv") return ImportCucudasluv(src_dir, options, report);
+  throw DataError("unknown dataset kind '" + kind + "' (known: " + import::JoinList(ImportKinds()) +
+                  ")");
+}
+
+}  // namespace rovar::io

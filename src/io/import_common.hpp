@@ -1,0 +1,178 @@
+#pragma once
+// Internal helpers of the dataset importers (include/rovar/io/importers.hpp): a
+// comma-separated text reader with line/column errors (header optional), exact parsers
+// for date-time strings and float-written integers, per-file bookkeeping, sort +
+// de-duplicate, and the final assembly of a Recording (t = 0, agents, rates).
+
+#include <algorithm>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "rovar/error.hpp"
+#include "rovar/io/importers.hpp"
+#include "rovar/recording.hpp"
+
+namespace rovar::io::import {
+
+// ---- exact parsers (false + *error on failure; the caller adds the location) ---------
+
+// "YYYY-MM-DD H[H]:MM:SS[.F]" (one space or 'T' between date and time, 1..9 fraction
+// digits) as a naive wall-clock time: ns since 1970-01-01 00:00:00 of the same clock,
+// no timezone or DST applied. Fields are range-checked (month, day of month, 0..23,
+// 0..59, 0..59).
+bool ParseDateTimeNs(std::string_view text, int64_t* t_ns, std::string* error);
+
+// An integer written as a decimal, maybe with an exponent ("1.7345014855003267e+18"),
+// converted exactly from its digits (rounded half up to an integer), no double involved.
+bool ParseDecimalInteger(std::string_view text, int64_t* value, std::string* error);
+
+// ---- text table ---------------------------------------------------------------------
+
+class Table;
+
+// One data line: fields split at ',' (no quoting), ASCII spaces/tabs trimmed.
+class Row {
+ public:
+  int line() const { return line_; }
+  int size() const { return static_cast<int>(fields_.size()); }
+  std::string_view Raw(int column) const { return fields_.at(column); }
+  bool Empty(int column) const { return fields_.at(column).empty(); }
+  // The whole line (for exact-duplicate checks).
+  std::string_view Text() const { return text_; }
+
+  // Throws unless the row has exactly `count` fields.
+  void CheckColumnCount(int count) const;
+  double Double(int column) const;  // finite
+  int64_t Integer(int column) const;
+  int64_t DateTimeNs(int column) const;
+  int64_t DecimalIntegerNs(int column) const;
+
+  // An error at this row and 0-based column (-1: the whole row), named after the
+  // table's header when it has one.
+  DataError Error(int column, const std::string& message) const;
+
+ private:
+  friend class Table;
+  const Table* table_ = nullptr;
+  int line_ = 0;
+  std::string_view text_;
+  std::vector<std::string_view> fields_;
+};
+
+class Table {
+ public:
+  // Reads `path`; throws DataError when it is missing or unreadable. `name` is the
+  // file's label in ImportReport (its path relative to the run folder).
+  Table(const std::string& path, std::string name);
+
+  // Reads line 1 and checks it equals `columns` exactly (after trimming); throws a
+  // DataError naming file, line 1 and the first column that differs.
+  void ExpectHeader(const std::vector<std::string>& columns);
+  // Next data line; false at the end. Empty lines at the end of the file are ignored;
+  // elsewhere an empty line is a row (and fails its column-count check).
+  bool Next(Row* row);
+
+  const std::string& path() const { return path_; }
+  const std::string& name() const { return name_; }
+  // Number of lines in the file (for reserving).
+  size_t LineCount() const;
+  const std::vector<std::string>& header() const { return header_; }
+
+ private:
+  std::string path_;
+  std::string name_;
+  std::string text_;
+  std::vector<std::string> header_;
+  size_t pos_ = 0;
+  int line_ = 0;
+};
+
+// ---- bookkeeping --------------------------------------------------------------------
+
+// Counts of one source file, written into the ImportReport.
+class FileLog {
+ public:
+  FileLog(ImportReport* report, const std::string& name) : file_(&report->files[name]) {}
+  void Read() { ++file_->rows_read; }
+  void Skip(const std::string& reason, int count = 1) {
+    if (count > 0) file_->skipped[reason] += count;
+  }
+  void Adjust(const std::string& reason) { ++file_->adjusted[reason]; }
+  void SetKept(int kept) { file_->kept = kept; }
+
+ private:
+  ImportFileReport* file_;
+};
+
+extern const char* const kReasonDuplicate;    // exactly equal to an earlier row
+extern const char* const kReasonRepeatedKey;  // same key, other values (first kept)
+extern const char* const kReasonNonPositive;  // range <= 0: no measurement
+extern const char* const kReasonTooLong;      // range > max_range_m
+
+// Sorts *items by key (stable) and removes later items whose key equals an earlier
+// one: counted as duplicates when `same` says the values are equal too, else as
+// repeated keys. `key` returns something comparable with < and ==.
+template <typename T, typename Key, typename Same>
+void SortAndDedupe(std::vector<T>* items, Key key, Same same, FileLog* log) {
+  const auto less = [&](const T& a, const T& b) { return key(a) < key(b); };
+  if (!std::is_sorted(items->begin(), items->end(), less)) {
+    std::stable_sort(items->begin(), items->end(), less);
+  }
+  size_t kept = 0;  // in place: items [0, kept) are the unique ones so far
+  for (size_t i = 0; i < items->size(); ++i) {
+    T& item = (*items)[i];
+    if (kept > 0 && key((*items)[kept - 1]) == key(item)) {
+      log->Skip(same((*items)[kept - 1], item) ? kReasonDuplicate : kReasonRepeatedKey);
+      continue;
+    }
+    if (kept != i) (*items)[kept] = std::move(item);
+    ++kept;
+  }
+  items->erase(items->begin() + kept, items->end());
+}
+
+// Skips (and counts) a range that is not a measurement or is over the limit; true when
+// the range is usable.
+bool AcceptRange(double range_m, const ImportOptions& options, FileLog* log);
+
+// The earliest time seen, over every parsed UWB and GT row (skipped ones included, so
+// t = 0 does not depend on the filters).
+class Earliest {
+ public:
+  void See(int64_t t_ns) {
+    if (!seen_ || t_ns < t_ns_) t_ns_ = t_ns;
+    seen_ = true;
+  }
+  bool seen() const { return seen_; }
+  int64_t t_ns() const { return t_ns_; }
+
+ private:
+  bool seen_ = false;
+  int64_t t_ns_ = 0;
+};
+
+// Shifts every uwb and gt time by -origin_ns (which must be <= all of them), fills
+// meta.agents (in the given order), uwb_rate_hz (ranges per agent and anchor per
+// second of that agent's UWB span, mean over agents) and gt_rate_hz (samples per
+// second of each agent's GT span, mean), rounded to 0.01 Hz, and report->origin_ns.
+// The streams must already be sorted and de-duplicated.
+void FinishRecording(const std::vector<std::string>& agents,
+                     int64_t origin_ns,
+                     Recording* recording,
+                     ImportReport* report);
+
+// Path join and a readable "A, B, C" list.
+std::string JoinPath(const std::string& dir, const std::string& name);
+std::string JoinList(const std::vector<std::string>& items);
+// The last n components of the absolute, normalised path ("LOS/Trajectory_A/Case_1").
+std::string PathTail(const std::string& dir, int n);
+
+// Throws DataError(path, "missing file ...") unless `path` is a regular file.
+void RequireFile(const std::string& path, const std::string& what);
+// Throws DataError unless `path` is a folder.
+void RequireDir(const std::string& path, const std::string& what);
+
+}  // namespace rovar::io::import

@@ -1,0 +1,172 @@
+#include "rovar/rf/epochs.hpp"
+
+// Epochs and motion propagation.
+//
+// Grouping: an epoch collects consecutive ranges of one agent; the next range starts a
+// new epoch when it is more than max_span_s after the epoch's first range or repeats an
+// anchor already in it. The epoch time is its last range's time, so the fix is as
+// recent as the data allows (what an online tracker would output).
+//
+// Propagation (EpochOptions::propagation):
+//  - "constant_velocity" (default): the tag moves at constant velocity v during the
+//    epoch, v = (p_last - p_ref) / (t_last - t_ref) from the agent's previous successful
+//    fixes: the last one and the oldest one within velocity_window_s (default 0.5 s)
+//    before it, at least the one before it. The range to anchor i taken at t_i then
+//    refers to the tag at p(t_epoch) + v (t_i - t_epoch), i.e.
+//    offset_i = v (t_i - t_epoch) (t_i <= t_epoch: the offset points back along the
+//    motion). The velocity is planar (z velocity 0: the tag height of a walking person
+//    or a ground robot is about constant, and a 3-D fix's z is too noisy to
+//    differentiate). It is reset when two fixes are more than velocity_reset_gap_s
+//    (1 s) apart or the epoch is more than that after the last fix (the motion may have
+//    changed completely). Without a valid velocity the offsets are 0.
+//    Why a window: the two previous fixes alone (velocity_window_s = 0) are 1 / 15 s
+//    apart, so ~0.1 m of fix noise becomes ~1 m/s of velocity noise, and because each
+//    fix feeds the next velocity an error rings and dies out only slowly. On the
+//    simulator (office-1 favorable; corridor, open_loop, rooms x seeds 1-3, walk and
+//    run; median ATE of agent a0) the two-fix velocity gave 0.112-0.163 m
+//    walking and 0.113-0.164 m running, no propagation 0.110-0.140 m and 0.120-0.145 m,
+//    and every window from 0.35 to 1 s 0.100-0.140 m and 0.100-0.144 m: the best, in
+//    each case about alike.
+//  - "none": zero offsets; the epoch is treated as one instant.
+// The simulator spreads an epoch of 7 anchors over 6 / 105 s; at a walking 1.4 m/s the
+// first range is then 8 cm behind the epoch time, a running 3 m/s gives 17 cm.
+
+#include <glog/logging.h>
+
+#include <cmath>
+#include <set>
+
+#include "rovar/error.hpp"
+
+namespace rovar::rf {
+
+MotionPropagation ParseMotionPropagation(const std::string& text) {
+  if (text == "none") return MotionPropagation::kNone;
+  if (text == "constant_velocity") return MotionPropagation::kConstantVelocity;
+  throw DataError(
+      "", 0, 0, "propagation",
+      "unknown motion propagation '" + text + "'; valid values: none, constant_velocity");
+}
+
+const char* ToString(MotionPropagation propagation) {
+  switch (propagation) {
+    case MotionPropagation::kNone:
+      return "none";
+    case MotionPropagation::kConstantVelocity:
+      return "constant_velocity";
+  }
+  return "unknown";
+}
+
+bool EpochOptions::IsValid(std::string* error) const {
+  const char* why = nullptr;
+  if (!std::isfinite(max_span_s) || !(max_span_s > 0.0)) {
+    why = "max_span_s must be finite and > 0";
+  } else if (!std::isfinite(velocity_reset_gap_s) || !(velocity_reset_gap_s > 0.0)) {
+    why = "velocity_reset_gap_s must be finite and > 0";
+  } else if (!std::isfinite(velocity_window_s) || velocity_window_s < 0.0) {
+    why = "velocity_window_s must be finite and >= 0";
+  } else if (propagation != MotionPropagation::kNone &&
+             propagation != MotionPropagation::kConstantVelocity) {
+    why = "propagation must be none or constant_velocity";
+  } else {
+    return true;
+  }
+  if (error) *error = std::string("EpochOptions: ") + why;
+  return false;
+}
+
+std::vector<RangeEpoch> GroupEpochs(const std::vector<UwbRange>& ranges,
+                                    const EpochOptions& options) {
+  std::string error;
+  if (!options.IsValid(&error)) throw DataError(error);
+  const int64_t max_span_ns = SecondsToNs(options.max_span_s);
+  std::vector<RangeEpoch> epochs;
+  std::set<std::string> anchors_in_epoch;
+  for (size_t i = 0; i < ranges.size(); ++i) {
+    const UwbRange& r = ranges[i];
+    if (r.agent != ranges[0].agent) {
+      throw DataError("uwb", 0, 0, "agent",
+                      "GroupEpochs takes one agent's ranges; got '" + ranges[0].agent + "' and '" +
+                          r.agent + "'");
+    }
+    if (i > 0 && r.t_ns < ranges[i - 1].t_ns) {
+      throw DataError("uwb", 0, 0, "t",
+                      "ranges of agent '" + r.agent + "' are not in time order at t = " +
+                          std::to_string(NsToSeconds(r.t_ns)) + " s");
+    }
+    const bool start_new = epochs.empty() ||
+                           r.t_ns - epochs.back().ranges.front().t_ns > max_span_ns ||
+                           anchors_in_epoch.count(r.anchor) > 0;
+    if (start_new) {
+      epochs.emplace_back();
+      epochs.back().agent = r.agent;
+      anchors_in_epoch.clear();
+    }
+    epochs.back().ranges.push_back(r);
+    epochs.back().t_ns = r.t_ns;
+    anchors_in_epoch.insert(r.anchor);
+  }
+  return epochs;
+}
+
+std::vector<RangeEpoch> GroupEpochs(const Recording& recording,
+                                    const std::string& agent,
+                                    const EpochOptions& options) {
+  std::vector<UwbRange> ranges;
+  for (const UwbRange& r : recording.uwb) {
+    if (r.agent != agent) continue;
+    if (recording.FindAnchor(r.anchor) == nullptr) {
+      throw DataError("uwb.csv", 0, 0, "anchor",
+                      "range of agent '" + agent +
+                          "' at t = " + std::to_string(NsToSeconds(r.t_ns)) + " s names anchor '" +
+                          r.anchor + "', which anchors.csv does not list");
+    }
+    ranges.push_back(r);
+  }
+  return GroupEpochs(ranges, options);
+}
+
+MotionPropagator::MotionPropagator(const EpochOptions& options) : options_(options) {
+  std::string error;
+  CHECK(options_.IsValid(&error)) << error;
+}
+
+void MotionPropagator::Reset() { fixes_.clear(); }
+
+void MotionPropagator::AddFix(int64_t t_ns, const Eigen::Vector3d& p_w_tag) {
+  if (!p_w_tag.allFinite()) return;
+  if (!fixes_.empty()) {
+    if (t_ns <= fixes_.back().t_ns) return;
+    if (NsToSeconds(t_ns - fixes_.back().t_ns) > options_.velocity_reset_gap_s) fixes_.clear();
+  }
+  fixes_.push_back({t_ns, p_w_tag});
+  // The front becomes the oldest fix within the window, or the one before the last.
+  const int64_t window_ns = SecondsToNs(options_.velocity_window_s);
+  while (fixes_.size() > 2 && t_ns - fixes_[0].t_ns > window_ns) fixes_.pop_front();
+}
+
+std::optional<Eigen::Vector3d> MotionPropagator::Velocity(int64_t t_ns) const {
+  if (fixes_.size() < 2) return std::nullopt;
+  const Fix& last = fixes_.back();
+  if (NsToSeconds(t_ns - last.t_ns) > options_.velocity_reset_gap_s) return std::nullopt;
+  const Fix& ref = fixes_.front();
+  const double dt_s = NsToSeconds(last.t_ns - ref.t_ns);
+  if (!(dt_s > 0.0)) return std::nullopt;
+  Eigen::Vector3d v = (last.p_w_tag - ref.p_w_tag) / dt_s;
+  v.z() = 0.0;
+  return v;
+}
+
+std::vector<Eigen::Vector3d> MotionPropagator::Offsets(const RangeEpoch& epoch) const {
+  std::vector<Eigen::Vector3d> offsets(epoch.ranges.size(), Eigen::Vector3d::Zero());
+  if (options_.propagation == MotionPropagation::kNone) return offsets;
+  const std::optional<Eigen::Vector3d> v = Velocity(epoch.t_ns);
+  if (!v) return offsets;
+  for (size_t i = 0; i < epoch.ranges.size(); ++i) {
+    offsets[i] = *v * NsToSeconds(epoch.ranges[i].t_ns - epoch.t_ns);
+  }
+  return offsets;
+}
+
+}  // namespace rovar::rf

@@ -1,0 +1,6 @@
+rovar_add_test(rf_multilateration_test multilateration_test.cpp)
+rovar_add_test(rf_epochs_test epochs_test.cpp)
+rovar_add_test(rf_features_test rf_features_test.cpp)
+rovar_add_test(rf_anchor_selector_test anchor_selector_test.cpp)
+rovar_add_test(rf_nlos_classifier_test nlos_classifier_test.cpp)
+rovar_add_test(rf_report_test rf_report_test.cpp)

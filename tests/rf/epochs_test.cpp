@@ -1,0 +1,175 @@
+#include "rovar/rf/epochs.hpp"
+
+#include <gtest/gtest.h>
+
+#include "rovar/error.hpp"
+
+namespace rovar::rf {
+namespace {
+
+UwbRange Range(double t_s, const std::string& anchor, const std::string& agent = "a0") {
+  UwbRange r;
+  r.t_ns = SecondsToNs(t_s);
+  r.agent = agent;
+  r.anchor = anchor;
+  r.range_m = 5.0;
+  return r;
+}
+
+// The simulator's pattern: anchors A0..A(n-1) ranged in turn within each 1 / 15 s epoch.
+std::vector<UwbRange> SimulatorPattern(int epochs, int anchors) {
+  std::vector<UwbRange> out;
+  for (int e = 0; e < epochs; ++e) {
+    for (int j = 0; j < anchors; ++j) {
+      out.push_back(Range(e / 15.0 + j / (15.0 * anchors), "A" + std::to_string(j)));
+    }
+  }
+  return out;
+}
+
+TEST(Epochs, GroupsTheSimulatorPatternOneEpochPerRound) {
+  const std::vector<RangeEpoch> epochs = GroupEpochs(SimulatorPattern(10, 7));
+  ASSERT_EQ(epochs.size(), 10u);
+  for (size_t e = 0; e < epochs.size(); ++e) {
+    EXPECT_EQ(epochs[e].ranges.size(), 7u);
+    EXPECT_EQ(epochs[e].agent, "a0");
+    EXPECT_EQ(epochs[e].t_ns, epochs[e].ranges.back().t_ns);
+    EXPECT_EQ(epochs[e].ranges.front().anchor, "A0");
+  }
+}
+
+TEST(Epochs, RepeatedAnchorOrLongSpanStartsANewEpoch) {
+  // A0 A1 | A1 (repeat) A2 | A0 at +0.25 s (span) | A2 0.05 s later (within span).
+  std::vector<UwbRange> ranges = {Range(0.00, "A0"), Range(0.01, "A1"), Range(0.02, "A1"),
+                                  Range(0.03, "A2"), Range(0.25, "A0"), Range(0.30, "A2")};
+  const std::vector<RangeEpoch> epochs = GroupEpochs(ranges);
+  ASSERT_EQ(epochs.size(), 3u);
+  EXPECT_EQ(epochs[0].ranges.size(), 2u);
+  EXPECT_EQ(epochs[1].ranges.size(), 2u);
+  EXPECT_EQ(epochs[1].t_ns, SecondsToNs(0.03));
+  EXPECT_EQ(epochs[2].ranges.size(), 2u);
+
+  // A range more than max_span_s after the epoch's first one.
+  EpochOptions options;
+  options.max_span_s = 0.02;
+  ranges = {Range(0.00, "A0"), Range(0.01, "A1"), Range(0.02, "A2"), Range(0.021, "A3")};
+  const std::vector<RangeEpoch> short_epochs = GroupEpochs(ranges, options);
+  ASSERT_EQ(short_epochs.size(), 2u);
+  EXPECT_EQ(short_epochs[0].ranges.size(), 3u);  // 0.02 after the first: still in
+  EXPECT_EQ(short_epochs[1].ranges.size(), 1u);
+  EXPECT_TRUE(GroupEpochs(std::vector<UwbRange>{}).empty());
+}
+
+TEST(Epochs, BadStreamsAreDataErrors) {
+  EXPECT_THROW(GroupEpochs({Range(0.0, "A0"), Range(0.01, "A1", "a1")}), DataError);
+  EXPECT_THROW(GroupEpochs({Range(0.1, "A0"), Range(0.0, "A1")}), DataError);
+
+  Recording rec;
+  rec.anchors = {{"A0", {0, 0, 2}}, {"A1", {5, 0, 2}}};
+  rec.uwb = {Range(0.0, "A0"), Range(0.01, "A1"), Range(0.0, "A0", "a1"), Range(0.01, "B9", "a1")};
+  EXPECT_EQ(GroupEpochs(rec, "a0").size(), 1u);
+  try {
+    GroupEpochs(rec, "a1");
+    FAIL() << "expected DataError";
+  } catch (const DataError& e) {
+    EXPECT_NE(std::string(e.what()).find("B9"), std::string::npos) << e.what();
+  }
+  EpochOptions bad;
+  bad.max_span_s = 0.0;
+  EXPECT_THROW(GroupEpochs(SimulatorPattern(1, 3), bad), DataError);
+}
+
+TEST(Epochs, OptionsAndParsing) {
+  std::string error;
+  EXPECT_TRUE(EpochOptions{}.IsValid(&error)) << error;
+  EXPECT_EQ(EpochOptions{}.propagation, MotionPropagation::kConstantVelocity);
+  EpochOptions o;
+  o.velocity_reset_gap_s = -1.0;
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_NE(error.find("velocity_reset_gap_s"), std::string::npos);
+  o = {};
+  o.velocity_window_s = -0.1;
+  EXPECT_FALSE(o.IsValid(nullptr));
+  EXPECT_EQ(ParseMotionPropagation("none"), MotionPropagation::kNone);
+  EXPECT_EQ(ParseMotionPropagation("constant_velocity"), MotionPropagation::kConstantVelocity);
+  EXPECT_STREQ(ToString(MotionPropagation::kConstantVelocity), "constant_velocity");
+  try {
+    ParseMotionPropagation("spline");
+    FAIL();
+  } catch (const DataError& e) {
+    EXPECT_NE(std::string(e.what()).find("constant_velocity"), std::string::npos) << e.what();
+  }
+}
+
+TEST(MotionPropagator, ConstantVelocityFromTheTwoPreviousFixes) {
+  EpochOptions two_fixes;
+  two_fixes.velocity_window_s = 0.0;
+  MotionPropagator propagator(two_fixes);
+  const RangeEpoch epoch = GroupEpochs(SimulatorPattern(3, 4))[2];  // t = 2/15 .. 2/15 + 3/60
+  // No fixes yet: zero offsets.
+  for (const auto& o : propagator.Offsets(epoch)) EXPECT_TRUE(o.isZero());
+  EXPECT_FALSE(propagator.Velocity(epoch.t_ns));
+  propagator.AddFix(SecondsToNs(0.05), {1.0, 2.0, 1.2});
+  EXPECT_FALSE(propagator.Velocity(epoch.t_ns));  // one fix: no velocity
+  propagator.AddFix(SecondsToNs(0.10), {1.1, 1.95, 1.3});
+  const std::optional<Eigen::Vector3d> v = propagator.Velocity(epoch.t_ns);
+  ASSERT_TRUE(v);
+  EXPECT_NEAR(v->x(), 2.0, 1e-9);
+  EXPECT_NEAR(v->y(), -1.0, 1e-9);
+  EXPECT_EQ(v->z(), 0.0);  // planar
+  const std::vector<Eigen::Vector3d> offsets = propagator.Offsets(epoch);
+  ASSERT_EQ(offsets.size(), 4u);
+  for (size_t i = 0; i < offsets.size(); ++i) {
+    const double dt = NsToSeconds(epoch.ranges[i].t_ns - epoch.t_ns);
+    EXPECT_NEAR(offsets[i].x(), 2.0 * dt, 1e-9);
+    EXPECT_NEAR(offsets[i].y(), -1.0 * dt, 1e-9);
+  }
+  EXPECT_TRUE(offsets.back().isZero());  // the last range is at the epoch time
+  EXPECT_LT(offsets.front().x(), 0.0);
+
+  // A third fix: only the last two count (window 0).
+  propagator.AddFix(SecondsToNs(0.20), {1.1, 1.95, 1.3});
+  EXPECT_NEAR(propagator.Velocity(SecondsToNs(0.25))->norm(), 0.0, 1e-12);
+}
+
+TEST(MotionPropagator, ResetsAfterAGapAndNoneGivesZero) {
+  EpochOptions two_fixes;
+  two_fixes.velocity_window_s = 0.0;
+  MotionPropagator propagator(two_fixes);
+  propagator.AddFix(SecondsToNs(0.0), {0, 0, 0});
+  propagator.AddFix(SecondsToNs(0.1), {0.1, 0, 0});
+  EXPECT_TRUE(propagator.Velocity(SecondsToNs(0.5)));
+  EXPECT_FALSE(propagator.Velocity(SecondsToNs(1.2)));  // > 1 s after the last fix
+  propagator.AddFix(SecondsToNs(1.5), {5.0, 0, 0});     // > 1 s gap: history restarts
+  EXPECT_FALSE(propagator.Velocity(SecondsToNs(1.6)));
+  propagator.AddFix(SecondsToNs(1.6), {5.1, 0, 0});
+  EXPECT_NEAR(propagator.Velocity(SecondsToNs(1.6))->x(), 1.0, 1e-9);
+  propagator.AddFix(SecondsToNs(1.6), {9.0, 0, 0});  // same time: ignored
+  EXPECT_NEAR(propagator.Velocity(SecondsToNs(1.6))->x(), 1.0, 1e-9);
+  propagator.Reset();
+  EXPECT_FALSE(propagator.Velocity(SecondsToNs(1.6)));
+
+  EpochOptions none;
+  none.propagation = MotionPropagation::kNone;
+  MotionPropagator still(none);
+  still.AddFix(SecondsToNs(0.0), {0, 0, 0});
+  still.AddFix(SecondsToNs(0.1), {0.5, 0, 0});
+  const RangeEpoch epoch = GroupEpochs(SimulatorPattern(2, 5))[1];
+  for (const auto& o : still.Offsets(epoch)) EXPECT_TRUE(o.isZero());
+}
+
+TEST(MotionPropagator, AVelocityWindowAveragesOverOlderFixes) {
+  EpochOptions options;
+  options.velocity_window_s = 0.5;
+  MotionPropagator propagator(options);
+  // Fixes every 0.1 s on a 1 m/s line, with +-5 cm alternating noise.
+  for (int i = 0; i <= 10; ++i) {
+    propagator.AddFix(SecondsToNs(0.1 * i), {0.1 * i + (i % 2 ? 0.05 : -0.05), 0, 0});
+  }
+  // The oldest fix within 0.5 s of the last (t = 1.0, x = 0.95) is t = 0.5 (x = 0.55):
+  // v = 0.4 / 0.5; the two last fixes alone would give (0.95 - 0.95) / 0.1 = 0.
+  EXPECT_NEAR(propagator.Velocity(SecondsToNs(1.0))->x(), 0.8, 1e-9);
+}
+
+}  // namespace
+}  // namespace rovar::rf
