@@ -353,4 +353,16 @@ std::vector<PairResult> ComputeRelativeErrors(const Trajectories& estimates,
   return results;
 }
 
+std::vector<double> PooledAteErrors(const Trajectories& estimates,
+                                    const Recording& recording,
+                                    const AteOptions& options) {
+  std::vector<double> errors;
+  for (const auto& [agent, trajectory] : estimates) {
+    if (trajectory.points.empty()) continue;
+    const AteResult ate = ComputeAte(trajectory, GtOfAgent(recording, agent), options);
+    errors.insert(errors.end(), ate.errors.begin(), ate.errors.end());
+  }
+  return errors;
+}
+
 }  // namespace rovar::eval

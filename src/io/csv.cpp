@@ -15,23 +15,6 @@ namespace {
 
 bool IsDigit(char c) { return c >= '0' && c <= '9'; }
 
-std::string Quote(std::string_view text) {
-  constexpr size_t kMaxShown = 40;
-  std::string out = "'";
-  for (size_t i = 0; i < text.size() && i < kMaxShown; ++i) {
-    const unsigned char c = static_cast<unsigned char>(text[i]);
-    if (c >= 0x20 && c < 0x7f) {
-      out += static_cast<char>(c);
-    } else {
-      char buf[8];
-      std::snprintf(buf, sizeof(buf), "\\x%02x", c);
-      out += buf;
-    }
-  }
-  if (text.size() > kMaxShown) out += "...";
-  return out + "'";
-}
-
 std::string Join(const std::vector<std::string>& names) {
   std::string out;
   for (size_t i = 0; i < names.size(); ++i) out += (i ? "," : "") + names[i];
@@ -70,7 +53,7 @@ bool ParseSecondsToNs(std::string_view text, bool lenient, int64_t* t_ns, std::s
   size_t i = 0;
   if (i < text.size() && text[i] == '+') ++i;
   if (i < text.size() && text[i] == '-') {
-    *error = "time must be >= 0, got " + Quote(text);
+    *error = "time must be >= 0, got " + QuoteForError(text);
     return false;
   }
   std::string digits;  // integer and fraction digits, without the point
@@ -95,11 +78,12 @@ bool ParseSecondsToNs(std::string_view text, bool lenient, int64_t* t_ns, std::s
   }
   if (digits.empty() || i != text.size()) {
     *error = std::string("expected a time in seconds (") +
-             (lenient ? "decimal" : "digits with at most 9 decimals") + "), got " + Quote(text);
+             (lenient ? "decimal" : "digits with at most 9 decimals") + "), got " +
+             QuoteForError(text);
     return false;
   }
   if (!lenient && frac_digits > 9) {
-    *error = "time has more than 9 decimals (nanosecond resolution): " + Quote(text);
+    *error = "time has more than 9 decimals (nanosecond resolution): " + QuoteForError(text);
     return false;
   }
   // Position of the decimal point within `digits` after applying the exponent.
@@ -112,7 +96,7 @@ bool ParseSecondsToNs(std::string_view text, bool lenient, int64_t* t_ns, std::s
   for (long k = 0; k < point; ++k) {
     seconds = seconds * 10 + digit_at(k);
     if (seconds > kMaxSeconds) {
-      *error = "time out of range: " + Quote(text);
+      *error = "time out of range: " + QuoteForError(text);
       return false;
     }
   }
@@ -132,11 +116,11 @@ bool ParseFiniteDouble(std::string_view text, double* value, std::string* error)
   const auto result = std::from_chars(body.data(), end, parsed, std::chars_format::general);
   if (body.empty() || (plus && (body[0] == '+' || body[0] == '-')) ||
       result.ec == std::errc::invalid_argument || result.ptr != end) {
-    *error = "expected a number, got " + Quote(text);
+    *error = "expected a number, got " + QuoteForError(text);
     return false;
   }
   if (result.ec == std::errc::result_out_of_range || !std::isfinite(parsed)) {
-    *error = "expected a finite number, got " + Quote(text);
+    *error = "expected a finite number, got " + QuoteForError(text);
     return false;
   }
   *value = parsed;
@@ -152,7 +136,7 @@ bool ParseInt64(std::string_view text, int64_t* value, std::string* error) {
   const auto result = std::from_chars(body.data(), end, parsed);
   if (body.empty() || (plus && (body[0] == '+' || body[0] == '-')) || result.ec != std::errc() ||
       result.ptr != end) {
-    *error = "expected an integer, got " + Quote(text);
+    *error = "expected an integer, got " + QuoteForError(text);
     return false;
   }
   *value = parsed;
@@ -188,6 +172,23 @@ bool IsValidId(std::string_view id) {
     if (!ok) return false;
   }
   return true;
+}
+
+std::string QuoteForError(std::string_view text) {
+  constexpr size_t kMaxShown = 40;
+  std::string out = "'";
+  for (size_t i = 0; i < text.size() && i < kMaxShown; ++i) {
+    const unsigned char c = static_cast<unsigned char>(text[i]);
+    if (c >= 0x20 && c < 0x7f) {
+      out += static_cast<char>(c);
+    } else {
+      char buf[8];
+      std::snprintf(buf, sizeof(buf), "\\x%02x", c);
+      out += buf;
+    }
+  }
+  if (text.size() > kMaxShown) out += "...";
+  return out + "'";
 }
 
 std::string_view Trim(std::string_view text) {
@@ -265,7 +266,7 @@ int CsvRow::NonNegativeInt(int column) const {
   std::string error;
   if (Raw(column).empty() || !ParseInt64(Raw(column), &value, &error) || value < 0 ||
       value > std::numeric_limits<int>::max()) {
-    throw Error(column, "expected a non-negative integer, got " + Quote(Raw(column)));
+    throw Error(column, "expected a non-negative integer, got " + QuoteForError(Raw(column)));
   }
   return static_cast<int>(value);
 }
@@ -273,7 +274,7 @@ int CsvRow::NonNegativeInt(int column) const {
 std::string CsvRow::Id(int column) const {
   if (!IsValidId(Raw(column))) {
     throw Error(column, "expected an id (1-64 characters of A-Z a-z 0-9 _ - . :), got " +
-                            Quote(Raw(column)));
+                            QuoteForError(Raw(column)));
   }
   return std::string(Raw(column));
 }
@@ -331,7 +332,7 @@ int CsvFile::ExpectHeader(const std::vector<std::vector<std::string>>& candidate
     if (diff(i) < diff(best)) best = i;
   }
   throw DataError(file_, 1, 0, "",
-                  "bad header " + Quote(line) + ", expected " + expected_text + " (" +
+                  "bad header " + QuoteForError(line) + ", expected " + expected_text + " (" +
                       DescribeHeaderDiff(got, candidates[best]) + ")");
 }
 

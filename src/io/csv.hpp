@@ -49,6 +49,10 @@ bool IsValidId(std::string_view id);
 // Trims ASCII spaces and tabs at both ends.
 std::string_view Trim(std::string_view text);
 
+// `text` in single quotes for an error message: at most 40 characters, non-printable
+// bytes as \xNN.
+std::string QuoteForError(std::string_view text);
+
 // Reads a whole file into *contents; false if it cannot be opened or read.
 bool ReadWholeFile(const std::string& path, std::string* contents);
 // Writes a file; throws DataError naming the path on failure.

@@ -24,23 +24,6 @@ namespace fs = std::filesystem;
 
 bool IsDigit(char c) { return c >= '0' && c <= '9'; }
 
-std::string Quote(std::string_view text) {
-  constexpr size_t kMaxShown = 40;
-  std::string out = "'";
-  for (size_t i = 0; i < text.size() && i < kMaxShown; ++i) {
-    const unsigned char c = static_cast<unsigned char>(text[i]);
-    if (c >= 0x20 && c < 0x7f) {
-      out += static_cast<char>(c);
-    } else {
-      char buf[8];
-      std::snprintf(buf, sizeof(buf), "\\x%02x", c);
-      out += buf;
-    }
-  }
-  if (text.size() > kMaxShown) out += "...";
-  return out + "'";
-}
-
 // Reads exactly `min_digits`..`max_digits` digits at text[*i] into *value.
 bool Digits(std::string_view text, size_t* i, int min_digits, int max_digits, int* value) {
   int n = 0;
@@ -105,13 +88,13 @@ bool ParseDateTimeNs(std::string_view text, int64_t* t_ns, std::string* error) {
     for (; n < 9; ++n) fraction_ns *= 10;
   }
   if (!shape || !fraction_ok || i != text.size()) {
-    *error =
-        "expected a date-time YYYY-MM-DD HH:MM:SS[.fraction, up to 9 digits], got " + Quote(text);
+    *error = "expected a date-time YYYY-MM-DD HH:MM:SS[.fraction, up to 9 digits], got " +
+             QuoteForError(text);
     return false;
   }
   if (year < 1970 || year > 2200 || month < 1 || month > 12 || day < 1 ||
       day > DaysInMonth(year, month) || hour > 23 || minute > 59 || second > 59) {
-    *error = "date-time field out of range in " + Quote(text);
+    *error = "date-time field out of range in " + QuoteForError(text);
     return false;
   }
   const int64_t seconds =
@@ -145,7 +128,7 @@ bool ParseDecimalInteger(std::string_view text, int64_t* value, std::string* err
     if (exp_negative) exponent = -exponent;
   }
   if (!ok || i != text.size()) {
-    *error = "expected an integer (decimal, exponent allowed), got " + Quote(text);
+    *error = "expected an integer (decimal, exponent allowed), got " + QuoteForError(text);
     return false;
   }
   const long point = int_digits + exponent;  // digits before the decimal point
@@ -157,14 +140,14 @@ bool ParseDecimalInteger(std::string_view text, int64_t* value, std::string* err
   for (long k = 0; k < point; ++k) {
     const int d = digit_at(k);
     if (magnitude > (kMax - d) / 10) {
-      *error = "integer out of range: " + Quote(text);
+      *error = "integer out of range: " + QuoteForError(text);
       return false;
     }
     magnitude = magnitude * 10 + d;
   }
   if (digit_at(point) >= 5) {
     if (magnitude == kMax) {
-      *error = "integer out of range: " + Quote(text);
+      *error = "integer out of range: " + QuoteForError(text);
       return false;
     }
     ++magnitude;
@@ -219,7 +202,7 @@ int64_t Row::DecimalIntegerNs(int column) const {
   int64_t value = 0;
   std::string error;
   if (!ParseDecimalInteger(Raw(column), &value, &error)) throw Error(column, error);
-  if (value < 0) throw Error(column, "negative time " + Quote(Raw(column)));
+  if (value < 0) throw Error(column, "negative time " + QuoteForError(Raw(column)));
   return value;
 }
 
@@ -239,8 +222,9 @@ void Table::ExpectHeader(const std::vector<std::string>& columns) {
     const std::string found = k < got.size() ? got[k] : "(none)";
     if (expected != found) {
       throw DataError(path_, row.line(), static_cast<int>(k) + 1, "",
-                      "bad header: column " + std::to_string(k + 1) + " is " + Quote(found) +
-                          ", expected " + Quote(expected) + " (header " + JoinList(columns) + ")");
+                      "bad header: column " + std::to_string(k + 1) + " is " +
+                          QuoteForError(found) + ", expected " + QuoteForError(expected) +
+                          " (header " + JoinList(columns) + ")");
     }
   }
   header_ = columns;

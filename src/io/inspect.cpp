@@ -16,13 +16,6 @@ namespace {
 
 using TruthKey = std::tuple<int64_t, std::string, std::string>;
 
-double Percentile(const std::vector<double>& sorted, double p) {
-  const double index = p * static_cast<double>(sorted.size() - 1);
-  const size_t lo = static_cast<size_t>(index);
-  const size_t hi = std::min(lo + 1, sorted.size() - 1);
-  return sorted[lo] + (index - static_cast<double>(lo)) * (sorted[hi] - sorted[lo]);
-}
-
 std::optional<double> Median(std::vector<double> values) {
   if (values.empty()) return std::nullopt;
   return ComputeStats(std::move(values)).median;
@@ -117,19 +110,6 @@ bool SummaryOptions::IsValid(std::string* error) const {
     return false;
   }
   return true;
-}
-
-ErrorStats ComputeStats(std::vector<double> values) {
-  ErrorStats stats;
-  if (values.empty()) return stats;
-  std::sort(values.begin(), values.end());
-  stats.count = static_cast<int>(values.size());
-  double sum = 0.0;
-  for (double v : values) sum += v;
-  stats.mean = sum / static_cast<double>(values.size());
-  stats.median = Percentile(values, 0.5);
-  stats.p90 = Percentile(values, 0.9);
-  return stats;
 }
 
 RecordingSummary Summarize(const Recording& rec, const SummaryOptions& options) {

@@ -78,17 +78,6 @@ RfReportRow NoteRow(const std::string& table, const std::string& note) {
   return row;
 }
 
-// ATE errors of every agent's estimate against its GT, pooled.
-std::vector<double> PooledAteErrors(const Trajectories& estimates, const Recording& recording) {
-  std::vector<double> errors;
-  for (const auto& [agent, trajectory] : estimates) {
-    if (trajectory.points.empty()) continue;
-    const eval::AteResult ate = eval::ComputeAte(trajectory, eval::GtOfAgent(recording, agent));
-    errors.insert(errors.end(), ate.errors.begin(), ate.errors.end());
-  }
-  return errors;
-}
-
 // range - |p_tag(t) - p_anchor| for every range with GT within kGtMaxGapS; the tag z from
 // GT when it has z, else meta.tag_height_m, else the range is skipped.
 std::vector<double> RangeResiduals(const Recording& recording) {
@@ -230,7 +219,7 @@ void AddRcvRows(const RfReportOptions& options,
       baselines::RfOnlyReport report;
       const Trajectories est = baselines::RfOnly(rec, rf, &report);
       RfReportRow row = ErrorRow(table, names[i], std::string("rf all-4 ") + v.suffix,
-                                 PooledAteErrors(est, rec), FailureSummary(report));
+                                 eval::PooledAteErrors(est, rec), FailureSummary(report));
       if (*v.note) row.note = std::string(v.note) + "; " + row.note;
       row.bias_m = v.bias_m;
       rows->push_back(row);
@@ -250,7 +239,7 @@ void AddRcvRows(const RfReportOptions& options,
         const Trajectories est = baselines::RfOnly(rec, wall, &report);
         RfReportRow row =
             ErrorRow(table, names[i], std::string("rf all-4 one-wall ") + v.suffix,
-                     PooledAteErrors(est, rec),
+                     eval::PooledAteErrors(est, rec),
                      "geometry ratio 0.005, xy bounds = GT area + 1 m; " + FailureSummary(report));
         row.bias_m = v.bias_m;
         rows->push_back(row);
@@ -377,7 +366,7 @@ void AddLiasRows(const RfReportOptions& options,
           if (m.nearest_k > 0) rf.select = SelectNearestK(m.nearest_k);
           baselines::RfOnlyReport report;
           const Trajectories est = baselines::RfOnly(agent_rec, rf, &report);
-          const std::vector<double> e = PooledAteErrors(est, agent_rec);
+          const std::vector<double> e = eval::PooledAteErrors(est, agent_rec);
           errors.insert(errors.end(), e.begin(), e.end());
           total.epochs += report.epochs;
           total.fixes += report.fixes;
@@ -467,7 +456,7 @@ void AddCucudasluvRows(const RfReportOptions& options,
         std::sort(rf_times_ns.begin(), rf_times_ns.end());
       }
       RfReportRow row = ErrorRow(table, names[i], std::string("rf all-4 ") + v.suffix,
-                                 PooledAteErrors(est, rec), FailureSummary(report));
+                                 eval::PooledAteErrors(est, rec), FailureSummary(report));
       if (*v.note) row.note = std::string(v.note) + "; " + row.note;
       row.bias_m = v.bias_m;
       rows->push_back(row);

@@ -229,16 +229,6 @@ RuleScore Score(const std::vector<SelectorSample>& samples,
   return score;
 }
 
-std::vector<double> PooledAte(const Trajectories& estimates, const Recording& recording) {
-  std::vector<double> errors;
-  for (const auto& [agent, trajectory] : estimates) {
-    if (trajectory.points.empty()) continue;
-    const eval::AteResult ate = eval::ComputeAte(trajectory, eval::GtOfAgent(recording, agent));
-    errors.insert(errors.end(), ate.errors.begin(), ate.errors.end());
-  }
-  return errors;
-}
-
 void AddFig4Rows(const std::vector<SimCase>& cases,
                  bool quick,
                  std::vector<RfReportRow>* rows,
@@ -431,7 +421,8 @@ void AddSelectionRows(const std::vector<SimCase>& cases,
           rf.select = [](const std::vector<AnchorReading>& r) { return NearestK(r, kK); };
         }
         if (m.mode == 3) rf.oracle_k = kK;
-        const std::vector<double> e = PooledAte(baselines::RfOnly(c->recording, rf), c->recording);
+        const std::vector<double> e =
+            eval::PooledAteErrors(baselines::RfOnly(c->recording, rf), c->recording);
         errors.insert(errors.end(), e.begin(), e.end());
       }
       rows->push_back(

@@ -72,11 +72,9 @@ double VoMedianAte(const std::vector<Case>& cases, const std::string& conditions
   std::vector<double> errors;
   for (const Case& c : cases) {
     if (c.conditions != conditions) continue;
-    const Trajectories est = baselines::VoOnly(c.recording);
-    for (const auto& [agent, trajectory] : est) {
-      const eval::AteResult ate = eval::ComputeAte(trajectory, eval::GtOfAgent(c.recording, agent));
-      errors.insert(errors.end(), ate.errors.begin(), ate.errors.end());
-    }
+    const std::vector<double> pooled =
+        eval::PooledAteErrors(baselines::VoOnly(c.recording), c.recording);
+    errors.insert(errors.end(), pooled.begin(), pooled.end());
   }
   return Median(errors);
 }

@@ -99,6 +99,12 @@ AteResult ComputeAte(const Trajectory& estimate,
                      const std::vector<GtSample>& gt,
                      const AteOptions& options = {});
 
+// The per-pose ATE errors of every agent's estimate against its GT in `recording`,
+// pooled (agents with an empty estimate contribute nothing).
+std::vector<double> PooledAteErrors(const Trajectories& estimates,
+                                    const Recording& recording,
+                                    const AteOptions& options = {});
+
 // For every pair of agents (i < j, sorted ids, both with a non-empty estimate), at the
 // times of agent i's estimates: agent j's estimate and both GTs are interpolated (each
 // refused beyond max_gap_s / outside its span). Relative distance error

@@ -24,6 +24,7 @@
 #include <string>
 #include <vector>
 
+#include "rovar/eval/metrics.hpp"
 #include "rovar/recording.hpp"
 
 namespace rovar::io {
@@ -37,14 +38,9 @@ struct SummaryOptions {
   bool IsValid(std::string* error) const;
 };
 
-// Median, mean and 90th percentile of a sample; count == 0 means no data (others 0).
-struct ErrorStats {
-  int count = 0;
-  double median = 0.0;
-  double mean = 0.0;
-  double p90 = 0.0;
-};
-ErrorStats ComputeStats(std::vector<double> values);
+// Sample statistics are the evaluation's (median, mean, p90, ...; count == 0: no data).
+using eval::ComputeStats;
+using eval::ErrorStats;
 
 struct StreamStats {
   int samples = 0;
