@@ -1,6 +1,8 @@
 // RF module benchmarks: multilateration per epoch (7 anchors, known tag height), anchor
-// selection by the shipped classifier chain, and both together - the issue's "selection +
-// multilateration per epoch with 7 anchors" (paper: 1.8 ms on a desktop for RF).
+// selection by the shipped classifier chain (its context features come from a preliminary
+// all-anchor fix, rf::AnnotateReadings), and the whole per-epoch pipeline - the issue's
+// "selection + multilateration per epoch with 7 anchors" (paper: 1.8 ms on a desktop for
+// RF): annotate + select + multilaterate.
 // Run: build/bench/bench_rf
 #include <benchmark/benchmark.h>
 
@@ -23,6 +25,7 @@ std::string Source(const std::string& relative) {
 // The 7-anchor epochs of a simulated office-1 recording (practical, walking).
 struct Epochs {
   std::vector<std::vector<rovar::rf::AnchorReading>> readings;
+  std::vector<std::vector<rovar::rf::AnchorReading>> annotated;  // AnnotateReadings run
   double tag_height_m = 1.2;
 };
 
@@ -40,6 +43,10 @@ const Epochs& SevenAnchorEpochs() {
     for (const rovar::rf::RangeEpoch& epoch : rovar::rf::GroupEpochs(rec, "a0")) {
       if (epoch.ranges.size() != 7) continue;
       out.readings.push_back(rovar::rf::BuildAnchorReadings(rec, epoch));
+      out.annotated.push_back(out.readings.back());
+      rovar::rf::MultilaterationOptions lateration;
+      lateration.tag_height_m = out.tag_height_m;
+      rovar::rf::AnnotateReadings(&out.annotated.back(), lateration);
     }
     return out;
   }();
@@ -76,7 +83,7 @@ void BM_Select7(benchmark::State& state) {
   const Epochs& epochs = SevenAnchorEpochs();
   size_t i = 0;
   for (auto _ : state) {
-    benchmark::DoNotOptimize(Selector().Select(epochs.readings[i++ % epochs.readings.size()]));
+    benchmark::DoNotOptimize(Selector().Select(epochs.annotated[i++ % epochs.annotated.size()]));
   }
 }
 BENCHMARK(BM_Select7)->Unit(benchmark::kMicrosecond);
@@ -87,7 +94,8 @@ void BM_SelectAndMultilaterate7(benchmark::State& state) {
   options.tag_height_m = epochs.tag_height_m;
   size_t i = 0;
   for (auto _ : state) {
-    const auto& readings = epochs.readings[i++ % epochs.readings.size()];
+    std::vector<rovar::rf::AnchorReading> readings = epochs.readings[i++ % epochs.readings.size()];
+    rovar::rf::AnnotateReadings(&readings, options);
     benchmark::DoNotOptimize(
         rovar::rf::Multilaterate(Ranges(readings, Selector().Select(readings)), options));
   }

@@ -1,8 +1,11 @@
 #!/usr/bin/env bash
-# Reproduces data/models/anchor_selector.yml, the anchor selector the `rf` tracker uses by
-# default: simulated recordings of the TRAINED environments only (office-1, office-2),
+# Reproduces data/models/anchor_selector.yml, the anchor selector that
+# `rovar track --method rf --selector data/models/anchor_selector.yml` uses:
+# simulated recordings of the TRAINED environments only (office-1, office-2),
 # favorable and practical, walking and running, 2 agents; a logistic-regression chain
-# (fast at run time: ~1 us per epoch). Deterministic: fixed seeds.
+# (fast at run time: ~1 us per epoch) on range + power + the context of a preliminary fix
+# (no map: `rovar rf-report` measures that the ray-cast wall counts do not help).
+# Deterministic: fixed seeds.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ROVAR=${ROVAR:-build/src/apps/rovar}

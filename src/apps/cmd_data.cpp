@@ -1,4 +1,5 @@
 // rovar inspect, rovar track, rovar eval, rovar compare
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <iostream>
@@ -31,16 +32,33 @@ std::vector<std::string> SplitComma(const std::string& text) {
   return out;
 }
 
-// The settings each tracker gets from the flags: the anchor-selector model goes to the
-// trackers that select anchors.
-TrackerConfig ConfigFor(const std::string& method, const Flags& flags) {
+// The settings each tracker gets from the flags: the anchor-selector model and the
+// environment map go to the trackers that select anchors.
+TrackerConfig ConfigFor(const std::string& method,
+                        const Flags& flags,
+                        const Recording& recording,
+                        const std::string& recording_dir) {
   TrackerConfig config;
-  if (method == "rf" && flags.Has("selector"))
-    config["selector"] = ResolvePath(flags.Get("selector"));
+  if (method != "rf") return config;
+  if (flags.Has("selector")) config["selector"] = ResolvePath(flags.Get("selector"));
+  if (flags.Has("map")) {
+    config["map"] = EnvironmentMapPath(flags.Get("map"), recording, recording_dir);
+  }
   return config;
 }
 
 }  // namespace
+
+std::string EnvironmentMapPath(const std::string& map_flag,
+                               const Recording& recording,
+                               const std::string& recording_dir) {
+  if (map_flag != "auto") return ResolvePath(map_flag);
+  if (recording.meta.environment.empty()) {
+    throw DataError(recording_dir + "/meta.yaml", 0, 0, "environment",
+                    "--map auto needs the recording's environment name; give --map FILE");
+  }
+  return ResolvePath("config/environments/" + recording.meta.environment + ".yaml");
+}
 
 int RunInspect(const Flags& flags) {
   const std::string dir = OnlyPositional(flags, "the recording folder");
@@ -71,9 +89,13 @@ int RunTrack(const Flags& flags) {
     }
     return 0;
   }
-  std::unique_ptr<Tracker> tracker =
-      registry.Create(flags.Get("method"), ConfigFor(flags.Get("method"), flags));
+  const std::string method = flags.Get("method");
+  const std::vector<std::string> names = registry.Names();
+  // An unknown name fails first, with the list of the known ones.
+  if (std::find(names.begin(), names.end(), method) == names.end()) registry.Create(method);
   const Recording recording = ReadRecording(flags.Get("data"));
+  std::unique_ptr<Tracker> tracker =
+      registry.Create(method, ConfigFor(method, flags, recording, flags.Get("data")));
   const Trajectories trajectories = tracker->Track(recording);
   const std::string out = flags.Get("out");
   WriteTrajectories(trajectories, out);
@@ -110,7 +132,8 @@ int RunCompare(const Flags& flags) {
   std::map<std::string, Trajectories> estimates;
   for (const std::string& method : methods) {
     const auto start = std::chrono::steady_clock::now();
-    std::unique_ptr<Tracker> tracker = registry.Create(method, ConfigFor(method, flags));
+    std::unique_ptr<Tracker> tracker =
+        registry.Create(method, ConfigFor(method, flags, recording, data));
     estimates[method] = tracker->Track(recording);
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

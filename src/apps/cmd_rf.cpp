@@ -2,6 +2,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <memory>
 
 #include "commands.hpp"
 #include "rovar/error.hpp"
@@ -11,6 +12,8 @@
 #include "rovar/rf/nlos_classifier.hpp"
 #include "rovar/rf/rf_report.hpp"
 #include "rovar/rf/selector_training.hpp"
+#include "rovar/sim/environment.hpp"
+#include "rovar/sim/wall_map.hpp"
 #include "rovar/trajectory.hpp"
 
 namespace rovar::app {
@@ -79,6 +82,12 @@ int RunTrainSelector(const Flags& flags) {
   if (dirs.empty()) throw DataError("train-selector: give one or more recordings with --data");
   for (size_t i = 0; i < dirs.size(); ++i) {
     const Recording recording = ReadRecording(dirs[i]);
+    std::unique_ptr<sim::WallMap> map;
+    if (flags.Has("map")) {
+      map = std::make_unique<sim::WallMap>(
+          sim::LoadEnvironment(EnvironmentMapPath(flags.Get("map"), recording, dirs[i])));
+    }
+    label.wall_map = map.get();
     const std::vector<rf::SelectorSample> part = rf::BuildSelectorSamples(recording, label);
     samples.insert(samples.end(), part.begin(), part.end());
     std::cerr << "train-selector: [" << i + 1 << "/" << dirs.size() << "] " << dirs[i] << ": "
@@ -95,9 +104,9 @@ int RunTrainSelector(const Flags& flags) {
   rf::SelectorTrainReport report;
   const rf::AnchorSelector selector = rf::AnchorSelector::Train(samples, options, &report);
   selector.Save(flags.Get("out"));
-  std::cout << "model " << report.model
-            << (report.uses_power ? " (range + power)" : " (range only)") << ", "
-            << report.train_samples << " train / " << report.validation_samples
+  std::cout << "model " << report.model << (report.uses_power ? " (range + power" : " (range only")
+            << (report.uses_context ? ", fit context" : "") << (report.uses_los ? ", map" : "")
+            << "), " << report.train_samples << " train / " << report.validation_samples
             << " validation epochs\n";
   for (const auto& [model, accuracy] : report.validation_accuracy) {
     std::cout << "  validation subset accuracy " << model << ": " << accuracy << "\n";

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "flags.hpp"
+#include "rovar/recording.hpp"
 
 namespace rovar::app {
 
@@ -25,6 +26,12 @@ const std::vector<Command>& Commands();
 // ../shared/data are found from any directory). Returns the path as given when neither
 // exists, so that the reader names it in its error.
 std::string ResolvePath(const std::string& path);
+// The environment YAML that --map names for `recording`: "auto" is
+// config/environments/<meta.yaml environment>.yaml; anything else a path (ResolvePath).
+// Throws DataError when "auto" meets a recording without an environment.
+std::string EnvironmentMapPath(const std::string& map_flag,
+                               const Recording& recording,
+                               const std::string& recording_dir);
 
 int RunSimulate(const Flags& flags);
 int RunInspect(const Flags& flags);

@@ -69,6 +69,9 @@ Trajectories RfOnly(const Recording& recording,
         const auto bias = options.anchor_range_bias_m.find(reading.range.anchor);
         if (bias != options.anchor_range_bias_m.end()) reading.range.range_m -= bias->second;
       }
+      if (options.select && options.oracle_k == 0) {
+        rf::AnnotateReadings(&readings, multilateration, options.wall_map);
+      }
       rf::AnchorSelectionFn select = options.select;
       if (options.oracle_k > 0) {
         Eigen::Vector2d p_gt;

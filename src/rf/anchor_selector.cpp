@@ -7,9 +7,13 @@
 // goes to slot j, up to max_slots (8; farther anchors are never selected). Per slot the
 // features are [mask, range_m] for a range-only model and [mask, range_m, rx_dbm, fp_dbm,
 // rx_dbm - fp_dbm] for a power model (fp terms only when the training data carries
-// first-path power). The mask is +1 for a heard slot and -1 for an empty one; every
-// other feature is standardised by the training split's mean and std (over the entries
-// present; saved with the model), and a missing value (empty slot, no fp) is 0 after
+// first-path power), then, when the training readings were annotated by
+// rf::AnnotateReadings, the context of a preliminary fix with every heard anchor:
+// [fit_residual_m, loo_residual_m, leverage] (GT-free signs of an NLoS or multipath
+// range: its residual against the fix of the others, and how much the geometry leans on
+// it) and [walls_predicted] when a map was given. The mask is +1 for a heard slot and -1 for an
+// empty one; every other feature is standardised by the training split's mean and std (over the
+// entries present; saved with the model), and a missing value (empty slot, no fp) is 0 after
 // standardisation, i.e. the training mean.
 //
 // Chain. One binary classifier per slot j = 0 .. max_slots-1, trained on the epochs where
@@ -75,7 +79,7 @@ using selector::SlotOrder;
 
 namespace {
 
-constexpr int kFormatVersion = 1;
+constexpr int kFormatVersion = 2;
 constexpr double kMinRxDbm = -120.0, kMaxRxDbm = -40.0;
 constexpr double kMinFpDbm = -130.0, kMaxFpDbm = -40.0;
 constexpr int kMinSamples = 10;
@@ -146,10 +150,42 @@ std::vector<const SelectorSample*> WithPower(const std::vector<const SelectorSam
   return out;
 }
 
-// Which features the main chain takes; `note` says why power or fp is left out.
-FeatureLayout DecideLayout(const std::vector<const SelectorSample*>& samples,
-                           const AnchorSelectorOptions& options,
-                           std::string* note) {
+// The fraction of slotted readings of `samples` for which `has` holds.
+template <typename Has>
+double SlottedFraction(const std::vector<const SelectorSample*>& samples, int max_slots, Has has) {
+  long yes = 0, all = 0;
+  for (const SelectorSample* s : samples) {
+    for (int i : SlotOrder(s->readings, max_slots)) {
+      ++all;
+      yes += has(s->readings[i]) ? 1 : 0;
+    }
+  }
+  return all > 0 ? static_cast<double>(yes) / all : 0.0;
+}
+
+// The context features (residuals and leverage; walls) are taken when the options allow
+// them and at least half the slotted training readings carry them.
+void DecideContext(const std::vector<const SelectorSample*>& samples,
+                   const AnchorSelectorOptions& options,
+                   FeatureLayout* layout,
+                   std::string* note) {
+  const double context = SlottedFraction(samples, options.max_slots, [](const AnchorReading& r) {
+    return r.fit_residual_m.has_value();
+  });
+  const double los = SlottedFraction(samples, options.max_slots, [](const AnchorReading& r) {
+    return r.walls_predicted.has_value();
+  });
+  layout->context = options.use_context && context >= 0.5;
+  layout->los = options.use_los && los >= 0.5;
+  *note += layout->context ? "; context features (fit residuals, leverage)"
+                           : "; no context features (readings not annotated)";
+  if (layout->los) *note += "; ray-cast wall counts";
+}
+
+// The power part of the layout; `note` says why power or fp is left out.
+FeatureLayout DecidePowerLayout(const std::vector<const SelectorSample*>& samples,
+                                const AnchorSelectorOptions& options,
+                                std::string* note) {
   FeatureLayout layout;
   layout.max_slots = options.max_slots;
   if (!options.use_power) {
@@ -194,6 +230,15 @@ FeatureLayout DecideLayout(const std::vector<const SelectorSample*>& samples,
   } else {
     *note += "; fp_power absent or off-scale: rx_power only";
   }
+  return layout;
+}
+
+// Which features the main chain takes; `note` says which and why.
+FeatureLayout DecideLayout(const std::vector<const SelectorSample*>& samples,
+                           const AnchorSelectorOptions& options,
+                           std::string* note) {
+  FeatureLayout layout = DecidePowerLayout(samples, options, note);
+  DecideContext(samples, options, &layout, note);
   return layout;
 }
 
@@ -266,6 +311,7 @@ struct AnchorSelector::Impl {
   Chain main;
   std::optional<Chain> range_only;  // set when `main` takes power
   mutable std::atomic<bool> fallback_used{false};
+  mutable std::atomic<bool> unannotated_seen{false};
 };
 
 AnchorSelector::AnchorSelector() : impl_(std::make_unique<Impl>()) {}
@@ -279,6 +325,8 @@ std::string AnchorSelector::model() const {
   return trained() ? ToString(impl_->main.kind()) : std::string();
 }
 bool AnchorSelector::uses_power() const { return trained() && impl_->main.layout().power; }
+bool AnchorSelector::uses_context() const { return trained() && impl_->main.layout().context; }
+bool AnchorSelector::uses_los() const { return trained() && impl_->main.layout().los; }
 bool AnchorSelector::uses_power_fallback() const { return impl_ && impl_->fallback_used.load(); }
 
 AnchorSelector AnchorSelector::Train(const std::vector<SelectorSample>& samples,
@@ -363,6 +411,8 @@ AnchorSelector AnchorSelector::Train(const std::vector<SelectorSample>& samples,
   if (layout.power) {
     FeatureLayout range_layout;
     range_layout.max_slots = layout.max_slots;
+    range_layout.context = layout.context;
+    range_layout.los = layout.los;
     const std::vector<const SelectorSample*> range_train =
         Subsample(train_all, options.max_train_samples, options.seed);
     impl.range_only =
@@ -380,6 +430,8 @@ AnchorSelector AnchorSelector::Train(const std::vector<SelectorSample>& samples,
 
   out.model = ToString(kind);
   out.uses_power = layout.power;
+  out.uses_context = layout.context;
+  out.uses_los = layout.los;
   out.train_samples = static_cast<int>(train.size());
   out.validation_samples = static_cast<int>(validation.size());
   out.hyperparameters = impl.main.hyper().Describe(kind);
@@ -397,6 +449,13 @@ std::vector<int> AnchorSelector::Select(const std::vector<AnchorReading>& readin
   if (readings.empty()) return {};
   const Impl& impl = *impl_;
   const std::vector<int> order = SlotOrder(readings, impl.options.max_slots);
+  const FeatureLayout& layout = impl.main.layout();
+  if ((layout.context || layout.los) && !readings.front().annotated &&
+      !impl.unannotated_seen.exchange(true)) {
+    LOG(WARNING) << "anchor selector: the model takes context features but the readings were "
+                    "not annotated (rf::AnnotateReadings); they take the training mean (said "
+                    "once)";
+  }
   if (impl.main.layout().power && !selector::HasPower(readings, order)) {
     CHECK(impl.range_only.has_value());
     if (!impl.fallback_used.exchange(true)) {
@@ -420,7 +479,8 @@ void AnchorSelector::Save(const std::string& path) const {
     fs << "options"
        << "{";
     fs << "k" << impl.options.k << "model" << impl.options.model << "use_power"
-       << (impl.options.use_power ? 1 : 0) << "validation_fraction"
+       << (impl.options.use_power ? 1 : 0) << "use_context" << (impl.options.use_context ? 1 : 0)
+       << "use_los" << (impl.options.use_los ? 1 : 0) << "validation_fraction"
        << impl.options.validation_fraction << "seed" << std::to_string(impl.options.seed)
        << "max_slots" << impl.options.max_slots << "max_train_samples"
        << impl.options.max_train_samples;
@@ -462,13 +522,15 @@ AnchorSelector AnchorSelector::Load(const std::string& path) {
     }
     const cv::FileNode opt = root["options"];
     if (!opt.isMap()) throw DataError(path, 0, 0, "options", "missing");
-    for (const char* key : {"k", "model", "use_power", "validation_fraction", "seed", "max_slots",
-                            "max_train_samples"}) {
+    for (const char* key : {"k", "model", "use_power", "use_context", "use_los",
+                            "validation_fraction", "seed", "max_slots", "max_train_samples"}) {
       if (opt[key].empty()) throw DataError(path, 0, 0, std::string("options.") + key, "missing");
     }
     impl.options.k = static_cast<int>(opt["k"]);
     opt["model"] >> impl.options.model;
     impl.options.use_power = static_cast<int>(opt["use_power"]) != 0;
+    impl.options.use_context = static_cast<int>(opt["use_context"]) != 0;
+    impl.options.use_los = static_cast<int>(opt["use_los"]) != 0;
     impl.options.validation_fraction = static_cast<double>(opt["validation_fraction"]);
     std::string seed;
     opt["seed"] >> seed;
@@ -487,12 +549,15 @@ AnchorSelector AnchorSelector::Load(const std::string& path) {
     if (impl.main.layout().max_slots != impl.options.max_slots) {
       throw DataError(path, 0, 0, "main.max_slots", "differs from options.max_slots");
     }
+    const bool layout_context = impl.main.layout().context;
+    const bool layout_los = impl.main.layout().los;
     if (impl.main.layout().power) {
       if (!root["range_only"].isMap()) {
         throw DataError(path, 0, 0, "range_only", "missing (required by a power model)");
       }
       impl.range_only = Chain::Read(root["range_only"], path);
-      if (impl.range_only->layout().power ||
+      if (impl.range_only->layout().power || impl.range_only->layout().context != layout_context ||
+          impl.range_only->layout().los != layout_los ||
           impl.range_only->layout().max_slots != impl.options.max_slots) {
         throw DataError(path, 0, 0, "range_only", "not a range-only chain of max_slots slots");
       }

@@ -2,11 +2,13 @@
 
 #include <glog/logging.h>
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <limits>
 #include <numeric>
 
 #include "rovar/error.hpp"
+#include "rovar/sim/wall_map.hpp"
 
 namespace rovar::rf {
 namespace {
@@ -89,6 +91,62 @@ std::vector<AnchorReading> BuildAnchorReadings(const Recording& recording,
     readings.push_back(std::move(reading));
   }
   return readings;
+}
+
+MultilaterationResult AnnotateReadings(std::vector<AnchorReading>* readings,
+                                       const MultilaterationOptions& options,
+                                       const sim::WallMap* wall_map) {
+  CHECK(readings != nullptr);
+  constexpr double kMaxLeverage = 0.95;
+  std::vector<RangeObs> ranges;
+  ranges.reserve(readings->size());
+  for (AnchorReading& r : *readings) {
+    r.annotated = true;
+    r.fit_residual_m.reset();
+    r.loo_residual_m.reset();
+    r.leverage.reset();
+    r.walls_predicted.reset();
+    ranges.push_back(r.range);
+  }
+  MultilaterationResult fix = Multilaterate(ranges, options);
+  if (!fix.ok()) return fix;
+  const int dim = fix.z_estimated ? 3 : 2;
+  const int n = static_cast<int>(readings->size());
+  Eigen::MatrixXd jacobian(n, dim);
+  Eigen::VectorXd weight(n);
+  for (int i = 0; i < n; ++i) {
+    const RangeObs& r = ranges[i];
+    const Eigen::Vector3d d = fix.p_w_tag + r.offset_w - r.p_w_anchor;
+    const double norm = d.norm();
+    jacobian.row(i).setZero();
+    if (norm > 1e-9) jacobian.row(i) = (d / norm).head(dim).transpose();
+    const double sigma = r.sigma_m > 0.0 ? r.sigma_m : options.range_sigma_m;
+    weight(i) = 1.0 / (sigma * sigma);
+  }
+  const Eigen::MatrixXd normal = jacobian.transpose() * weight.asDiagonal() * jacobian;
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(normal);
+  const bool invertible = eigen.info() == Eigen::Success &&
+                          eigen.eigenvalues().minCoeff() > 1e-9 * eigen.eigenvalues().maxCoeff();
+  const Eigen::MatrixXd normal_inverse =
+      invertible
+          ? Eigen::MatrixXd(eigen.eigenvectors() * eigen.eigenvalues().cwiseInverse().asDiagonal() *
+                            eigen.eigenvectors().transpose())
+          : Eigen::MatrixXd::Zero(dim, dim);
+  for (int i = 0; i < n; ++i) {
+    AnchorReading& r = (*readings)[i];
+    r.fit_residual_m = fix.residuals_m[i];
+    if (invertible) {
+      const Eigen::VectorXd j = jacobian.row(i).transpose();
+      const double h = std::clamp(weight(i) * j.dot(normal_inverse * j), 0.0, 1.0);
+      r.leverage = h;
+      if (h <= kMaxLeverage) r.loo_residual_m = fix.residuals_m[i] / (1.0 - h);
+    }
+    if (wall_map != nullptr) {
+      const Eigen::Vector3d p_w_at_range = fix.p_w_tag + r.range.offset_w;
+      r.walls_predicted = wall_map->Link(p_w_at_range, r.range.p_w_anchor).walls_crossed;
+    }
+  }
+  return fix;
 }
 
 RfFeatures ComputeRfFeatures(int64_t t_ns,

@@ -5,8 +5,7 @@
 //
 // Real data, for every sequence / run:
 // - rf = baselines::RfOnly (epochs of 0.1 s, constant-velocity propagation, selection,
-//   multilateration with max_iterations 100: the default 25 leaves ~35% of the bounded
-//   3-D fixes of RCV sequence 3 at kNoConvergence), ATE by eval::ComputeAte (planar, no
+//   multilateration with the default options), ATE by eval::ComputeAte (planar, no
 //   alignment, 0.1 s association), errors of every agent pooled.
 // - Range bias: residual = range - |p_tag(t_range) - p_anchor| with the GT tag position
 //   interpolated at the range time (3-D when the GT has z). "oracle-bias" subtracts the
@@ -142,11 +141,7 @@ std::vector<BiasVariant> BiasVariants(double oracle_bias_m, double loso_bias_m) 
   return variants;
 }
 
-baselines::RfOnlyOptions ReportRfOptions() {
-  baselines::RfOnlyOptions options;
-  options.multilateration.max_iterations = 100;
-  return options;
-}
+baselines::RfOnlyOptions ReportRfOptions() { return baselines::RfOnlyOptions{}; }
 
 // ---- RCV ------------------------------------------------------------------------------
 

@@ -21,6 +21,7 @@
 #include <filesystem>
 #include <limits>
 #include <map>
+#include <memory>
 #include <numeric>
 #include <sstream>
 #include <tuple>
@@ -33,6 +34,7 @@
 #include "rovar/rf/selector_training.hpp"
 #include "rovar/sim/environment.hpp"
 #include "rovar/sim/simulator.hpp"
+#include "rovar/sim/wall_map.hpp"
 
 namespace rovar::rf {
 namespace {
@@ -71,11 +73,7 @@ RfReportRow ErrorRow(const std::string& table,
   return row;
 }
 
-MultilaterationOptions ReportLateration() {
-  MultilaterationOptions options;
-  options.max_iterations = 100;
-  return options;
-}
+MultilaterationOptions ReportLateration() { return MultilaterationOptions{}; }
 
 int LapsForLength(const sim::Path& path, double length_m) {
   double lap_m = 0.0;
@@ -90,6 +88,7 @@ struct SimCase {
   std::string environment;
   std::string set;  // "trained" | "unseen"
   Recording recording;
+  std::shared_ptr<const sim::WallMap> map;  // the environment's, shared by its cases
 };
 
 std::vector<SimCase> SimulateCases(const RfReportOptions& options,
@@ -115,6 +114,7 @@ std::vector<SimCase> SimulateCases(const RfReportOptions& options,
         paths.push_back(&environment.paths[p]);
     }
     if (paths.empty()) throw DataError(environment.file, 0, 0, "paths", "no such path index");
+    const auto map = std::make_shared<const sim::WallMap>(environment);
     uint64_t k = 0;
     for (int s = 0; s < seeds; ++s) {
       for (const sim::Path* path : paths) {
@@ -127,7 +127,7 @@ std::vector<SimCase> SimulateCases(const RfReportOptions& options,
         sim.laps = options.quick ? 1 : LapsForLength(*path, kTraceLengthM);
         Say(progress, "rf-report: simulate " + name + " practical " + path->name + " seed " +
                           std::to_string(sim.seed));
-        cases.push_back({name, environment.set, sim::Simulate(environment, uwb, vo, sim)});
+        cases.push_back({name, environment.set, sim::Simulate(environment, uwb, vo, sim), map});
       }
     }
   }
@@ -177,6 +177,13 @@ bool Restrict(const SelectorSample& sample,
   for (int i : order) out->readings.push_back(sample.readings[i]);
   MultilaterationOptions options = base;
   options.tag_height_m = sample.tag_height_m;
+  if (sample.readings.front().annotated) {
+    // The context of the n available; the wall counts stay those of the full fix.
+    std::vector<std::optional<double>> walls;
+    for (const AnchorReading& r : out->readings) walls.push_back(r.walls_predicted);
+    AnnotateReadings(&out->readings, options);
+    for (size_t i = 0; i < walls.size(); ++i) out->readings[i].walls_predicted = walls[i];
+  }
   const Eigen::Vector2d p_gt = sample.p_w_gt.head<2>();
   out->best_subset = SelectBestKByGt(p_gt, kK, options)(out->readings);
   std::sort(out->best_subset.begin(), out->best_subset.end());
@@ -299,6 +306,7 @@ void AddSelectionRows(const std::vector<SimCase>& cases,
   std::map<std::string, int> test_by_environment;
   for (const SimCase& c : cases) {
     Say(progress, "rf-report: label " + c.environment + " (" + c.set + ")");
+    label.wall_map = c.map.get();
     std::vector<SelectorSample> samples = BuildSelectorSamples(c.recording, label);
     std::vector<SelectorSample>& into = c.set == "trained" ? train : test;
     if (c.set != "trained") test_by_environment[c.environment] += static_cast<int>(samples.size());
@@ -321,8 +329,15 @@ void AddSelectionRows(const std::vector<SimCase>& cases,
   if (options.quick) selector_options.max_train_samples = 1500;
   Say(progress, "rf-report: train the selector (" + selector_options.model + ") on " +
                     std::to_string(train.size()) + " epochs");
+  // Two chains on the same samples: without the map (the paper's inputs plus the
+  // preliminary fix's context) and with the ray-cast wall counts.
+  selector_options.use_los = false;
   SelectorTrainReport train_report;
   const AnchorSelector selector = AnchorSelector::Train(train, selector_options, &train_report);
+  selector_options.use_los = true;
+  Say(progress, "rf-report: train the selector with the map's wall counts");
+  SelectorTrainReport los_report;
+  const AnchorSelector los_selector = AnchorSelector::Train(train, selector_options, &los_report);
   if (notes) {
     std::ostringstream note;
     note << "Figs. 7-8: chain K=3 trained on " << train.size() << " epochs of the trained envs ("
@@ -338,6 +353,8 @@ void AddSelectionRows(const std::vector<SimCase>& cases,
     note.unsetf(std::ios::fixed);
     note << "; " << train_report.train_seconds << " s to train";
     if (!train_report.note.empty()) note << "; " << train_report.note;
+    note << "; with the map: kept " << los_report.model << " (" << los_report.hyperparameters
+         << ")";
     notes->push_back(note.str());
     std::ostringstream tested;
     tested << "Figs. 7-8: tested on the unseen envs:";
@@ -365,19 +382,26 @@ void AddSelectionRows(const std::vector<SimCase>& cases,
       continue;
     }
     Say(progress, "rf-report: selection accuracy, " + case_name);
-    const SelectionAccuracyReport accuracy = SelectionAccuracy(selector, restricted);
-    const RuleScore chain =
-        Score(restricted, base,
-              [&selector](const std::vector<AnchorReading>& r) { return selector.Select(r); });
+    for (const AnchorSelector* chain_selector : {&selector, &los_selector}) {
+      const SelectionAccuracyReport accuracy = SelectionAccuracy(*chain_selector, restricted);
+      const RuleScore chain =
+          Score(restricted, base, [chain_selector](const std::vector<AnchorReading>& r) {
+            return chain_selector->Select(r);
+          });
+      const std::string name =
+          std::string(chain_selector->uses_los() ? "chain + map (" : "chain (") +
+          chain_selector->model() + ")";
+      RfReportRow row =
+          ErrorRow(table, case_name, name, chain.errors, "fix error of the selected 3 vs GT");
+      row.n = accuracy.samples;
+      row.subset_accuracy = accuracy.subset_accuracy;
+      row.per_anchor_accuracy = accuracy.per_anchor_accuracy;
+      rows->push_back(row);
+    }
     const RuleScore nearest = Score(
         restricted, base, [](const std::vector<AnchorReading>& r) { return NearestK(r, kK); });
-    RfReportRow row = ErrorRow(table, case_name, "chain (" + selector.model() + ")", chain.errors,
-                               "fix error of the selected 3 vs GT");
-    row.n = accuracy.samples;
-    row.subset_accuracy = accuracy.subset_accuracy;
-    row.per_anchor_accuracy = accuracy.per_anchor_accuracy;
-    rows->push_back(row);
-    row = ErrorRow(table, case_name, "nearest 3", nearest.errors, "the 3 shortest ranges");
+    RfReportRow row =
+        ErrorRow(table, case_name, "nearest 3", nearest.errors, "the 3 shortest ranges");
     row.n = nearest.samples;
     row.subset_accuracy =
         nearest.samples > 0 ? static_cast<double>(nearest.exact) / nearest.samples : kNan;
@@ -405,9 +429,10 @@ void AddSelectionRows(const std::vector<SimCase>& cases,
     Say(progress, "rf-report: rf ATE on " + environment);
     struct Method {
       std::string name;
-      int mode;  // 0 all, 1 chain, 2 nearest, 3 oracle
+      int mode;  // 0 all, 1 chain, 2 nearest, 3 oracle, 4 chain + map
     };
     const std::vector<Method> methods = {{"rf ATE, chain", 1},
+                                         {"rf ATE, chain + map", 4},
                                          {"rf ATE, all anchors", 0},
                                          {"rf ATE, nearest 3", 2},
                                          {"rf ATE, oracle best 3", 3}};
@@ -417,6 +442,10 @@ void AddSelectionRows(const std::vector<SimCase>& cases,
         baselines::RfOnlyOptions rf;
         rf.multilateration = ReportLateration();
         if (m.mode == 1) rf.select = SelectWith(selector);
+        if (m.mode == 4) {
+          rf.select = SelectWith(los_selector);
+          rf.wall_map = c->map.get();
+        }
         if (m.mode == 2) {
           rf.select = [](const std::vector<AnchorReading>& r) { return NearestK(r, kK); };
         }

@@ -174,15 +174,26 @@ void RawFeatures(const FeatureLayout& layout,
       continue;
     }
     const AnchorReading& r = readings[order[s]];
+    auto put = [&f](int column, const std::optional<double>& value) {
+      if (value) f[column] = static_cast<float>(*value);
+    };
     f[0] = 1.0f;
     f[1] = static_cast<float>(r.range.range_m);
-    if (!layout.power) continue;
-    const std::optional<double>& rx = r.rx_power_dbm;
-    if (rx) f[2] = static_cast<float>(*rx);
-    if (!layout.fp) continue;
-    const std::optional<double>& fp = r.fp_power_dbm;
-    if (fp) f[3] = static_cast<float>(*fp);
-    if (rx && fp) f[4] = static_cast<float>(*rx - *fp);
+    int column = 2;
+    if (layout.power) put(column++, r.rx_power_dbm);
+    if (layout.fp) {
+      put(column++, r.fp_power_dbm);
+      if (r.rx_power_dbm && r.fp_power_dbm)
+        f[column] = static_cast<float>(*r.rx_power_dbm - *r.fp_power_dbm);
+      ++column;
+    }
+    if (layout.context) {
+      put(column++, r.fit_residual_m);
+      put(column++, r.loo_residual_m);
+      put(column++, r.leverage);
+    }
+    if (layout.los) put(column++, r.walls_predicted);
+    DCHECK_EQ(column, per_slot);
   }
 }
 
@@ -481,7 +492,8 @@ std::vector<int> Chain::Select(const std::vector<AnchorReading>& readings,
 void Chain::Write(cv::FileStorage& fs) const {
   fs << "kind" << ToString(kind_);
   fs << "max_slots" << layout_.max_slots << "power" << (layout_.power ? 1 : 0) << "fp"
-     << (layout_.fp ? 1 : 0);
+     << (layout_.fp ? 1 : 0) << "context" << (layout_.context ? 1 : 0) << "los"
+     << (layout_.los ? 1 : 0);
   fs << "c" << hyper_.c << "gamma_scale" << hyper_.gamma_scale << "learning_rate"
      << hyper_.learning_rate << "iterations" << hyper_.iterations << "max_depth" << hyper_.max_depth
      << "min_samples" << hyper_.min_samples << "trees" << hyper_.trees;
@@ -509,6 +521,8 @@ Chain Chain::Read(const cv::FileNode& node, const std::string& file) {
   chain.layout_.max_slots = static_cast<int>(RequireReal(node, "max_slots", file));
   chain.layout_.power = RequireReal(node, "power", file) != 0.0;
   chain.layout_.fp = RequireReal(node, "fp", file) != 0.0;
+  chain.layout_.context = RequireReal(node, "context", file) != 0.0;
+  chain.layout_.los = RequireReal(node, "los", file) != 0.0;
   if (chain.layout_.max_slots < 1 || chain.layout_.max_slots > 16 ||
       (chain.layout_.fp && !chain.layout_.power)) {
     throw DataError(file, 0, 0, "max_slots", "invalid feature layout in the anchor selector model");

@@ -34,12 +34,17 @@ struct Hyper {
 // The grid searched for each kind (small, so training stays fast).
 std::vector<Hyper> HyperGrid(ClassifierKind kind);
 
-// Which features a chain takes per slot: [mask, range] + [rx] + [fp, rx - fp].
+// Which features a chain takes per slot: [mask, range] + [rx] + [fp, rx - fp] +
+// [fit residual, leave-one-out residual, leverage] + [walls predicted].
 struct FeatureLayout {
   int max_slots = 8;
-  bool power = false;  // rx power
-  bool fp = false;     // first-path power and rx - fp (only with power)
-  int PerSlot() const { return 2 + (power ? 1 : 0) + (fp ? 2 : 0); }
+  bool power = false;    // rx power
+  bool fp = false;       // first-path power and rx - fp (only with power)
+  bool context = false;  // the preliminary fix's residuals and leverage (AnnotateReadings)
+  bool los = false;      // the ray-cast wall count (AnnotateReadings with a map)
+  int PerSlot() const {
+    return 2 + (power ? 1 : 0) + (fp ? 2 : 0) + (context ? 3 : 0) + (los ? 1 : 0);
+  }
   int BaseDim() const { return max_slots * PerSlot(); }
   // Base features plus the chain's label inputs y_0 .. y_{max_slots-2}.
   int FullDim() const { return BaseDim() + max_slots - 1; }

@@ -11,7 +11,9 @@
 // max_anchors heard anchors is multilaterated (no initial guess: the linear start, as at
 // run time) and the one with the lowest planar error to GT is the label. The tag height is
 // meta.tag_height_m when known, else GT z when the GT carries z, else unknown (a 3-D fix
-// where the anchors allow it). The tag lever arm (meta.p_b_tag) is ignored.
+// where the anchors allow it). The tag lever arm (meta.p_b_tag) is ignored. With
+// `annotate`, the readings get their context features (rf::AnnotateReadings) from a fix
+// with every heard anchor under the same options and GT motion offsets.
 
 #include <algorithm>
 #include <cmath>
@@ -148,6 +150,8 @@ std::vector<SelectorSample> BuildSelectorSamples(const Recording& recording,
       sample.tag_height_m = lateration.tag_height_m;
       sample.p_w_gt = *p_gt;
       if (lateration.tag_height_m) sample.p_w_gt.z() = *lateration.tag_height_m;
+
+      if (options.annotate) AnnotateReadings(&sample.readings, lateration, options.wall_map);
 
       std::vector<int> candidates = selector::SlotOrder(sample.readings, options.max_anchors);
       double best_error = std::numeric_limits<double>::infinity();

@@ -5,6 +5,8 @@
 #include <algorithm>
 
 #include "rovar/error.hpp"
+#include "rovar/sim/environment.hpp"
+#include "rovar/sim/wall_map.hpp"
 
 namespace rovar {
 
@@ -23,16 +25,30 @@ void CheckTrackerConfig(const std::string& tracker,
 }
 
 RfTracker::RfTracker(const TrackerConfig& config) {
-  CheckTrackerConfig("rf", config, {"selector"});
+  CheckTrackerConfig("rf", config, {"selector", "map"});
   const auto it = config.find("selector");
   if (it != config.end() && !it->second.empty()) {
     selector_ = rf::AnchorSelector::Load(it->second);
   }
+  const auto map = config.find("map");
+  if (map != config.end() && !map->second.empty()) {
+    if (!selector_)
+      throw DataError("tracker rf: 'map' is used by the anchor selector; give 'selector' too");
+    if (!selector_->uses_los()) {
+      LOG(WARNING) << "rf: the anchor selector was trained without wall counts; the map "
+                      "is not used";
+    } else {
+      map_ = std::make_unique<sim::WallMap>(sim::LoadEnvironment(map->second));
+    }
+  }
 }
+
+RfTracker::~RfTracker() = default;
 
 Trajectories RfTracker::Track(const Recording& recording) {
   baselines::RfOnlyOptions options;
   if (selector_) options.select = rf::SelectWith(*selector_);
+  options.wall_map = map_.get();
   baselines::RfOnlyReport report;
   Trajectories out = baselines::RfOnly(recording, options, &report);
   LOG(INFO) << "rf: " << report.fixes << "/" << report.epochs << " epochs fixed"

@@ -65,6 +65,25 @@ TEST(Cli, SimulateInspectTrackEval) {
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_TRUE(std::filesystem::exists(tmp.File("cmp/vo/a1.tum")));
   EXPECT_TRUE(std::filesystem::exists(tmp.File("cmp/pose_errors.csv")));
+
+  // rf with the shipped anchor selector.
+  r = RunRovar("track --method rf --selector data/models/anchor_selector.yml --data " + rec +
+               " --out " + tmp.File("rf"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(std::filesystem::exists(tmp.File("rf/a1.tum")));
+  EXPECT_EQ(r.output.find("not annotated"), std::string::npos) << r.output;
+
+  // A selector with the map's wall counts, trained and used through the recording's map.
+  r = RunRovar("train-selector --data " + rec + " --model logreg --map auto --out " +
+               tmp.File("sel.yml"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("map"), std::string::npos) << r.output;
+  r = RunRovar("track --method rf --selector " + tmp.File("sel.yml") + " --map auto --data " + rec +
+               " --out " + tmp.File("rf_map"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(std::filesystem::exists(tmp.File("rf_map/a0.tum")));
+  EXPECT_EQ(r.output.find("not annotated"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("not used"), std::string::npos) << r.output;
 }
 
 TEST(Cli, BadInputIsOneClearLine) {

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <iterator>
 #include <map>
 #include <random>
 #include <set>
@@ -19,6 +20,7 @@
 #include "rovar/sim/simulator.hpp"
 #include "rovar/sim/uwb_model.hpp"
 #include "rovar/sim/vo_model.hpp"
+#include "rovar/sim/wall_map.hpp"
 #include "testing/temp_dir.hpp"
 
 namespace rovar::rf {
@@ -374,7 +376,7 @@ TEST(AnchorSelectorTest, LoadRejectsMissingAndCorruptFiles) {
   WriteFile(dir.File("truncated.yaml"), text.substr(0, text.size() / 2));
   expect_data_error(dir.File("truncated.yaml"));
   std::string wrong_version = text;
-  const size_t at = wrong_version.find("format_version: 1");
+  const size_t at = wrong_version.find("format_version: 2");
   ASSERT_NE(at, std::string::npos);
   wrong_version.replace(at, 17, "format_version: 7");
   WriteFile(dir.File("version.yaml"), wrong_version);
@@ -450,6 +452,90 @@ TEST(BuildSelectorSamplesTest, LabelsSimulatedEpochs) {
   EXPECT_GT(acc.subset_accuracy, 0.1);
   std::printf("[ labels ] logreg on simulated labels: subset accuracy %.3f, per-anchor %.3f\n",
               acc.subset_accuracy, acc.per_anchor_accuracy);
+}
+
+// The context features name the biased ranges without GT or power: a range-only chain
+// with them finds the LoS set on held-out epochs where one without them cannot.
+TEST(AnchorSelectorTest, ContextFeaturesFindTheBiasedRangesWithoutPower) {
+  MultilaterationOptions lateration;
+  lateration.tag_height_m = 1.2;
+  auto annotated = [&](std::vector<SelectorSample> samples) {
+    for (SelectorSample& s : samples) AnnotateReadings(&s.readings, lateration);
+    return samples;
+  };
+  const std::vector<SelectorSample> train = annotated(WithoutPower(Synthetic(400, 11, 6, 7)));
+  const std::vector<SelectorSample> test = annotated(WithoutPower(Synthetic(300, 12, 6, 7)));
+  AnchorSelectorOptions with = Options("rtrees");
+  AnchorSelectorOptions without = with;
+  without.use_context = false;
+  SelectorTrainReport with_report, without_report;
+  const AnchorSelector context = AnchorSelector::Train(train, with, &with_report);
+  const AnchorSelector plain = AnchorSelector::Train(train, without, &without_report);
+  EXPECT_TRUE(context.uses_context()) << with_report.note;
+  EXPECT_TRUE(with_report.uses_context);
+  EXPECT_FALSE(plain.uses_context()) << without_report.note;
+  EXPECT_FALSE(context.uses_power());
+  EXPECT_FALSE(context.uses_los());
+  const SelectionAccuracyReport a = SelectionAccuracy(context, test);
+  const SelectionAccuracyReport b = SelectionAccuracy(plain, test);
+  EXPECT_GE(a.subset_accuracy, 0.5);
+  EXPECT_GT(a.subset_accuracy, b.subset_accuracy + 0.2);
+  std::printf("[ context ] range-only subset accuracy %.3f with context, %.3f without\n",
+              a.subset_accuracy, b.subset_accuracy);
+
+  // The context layout travels in the file.
+  TempDir dir;
+  context.Save(dir.File("context.yml"));
+  const AnchorSelector loaded = AnchorSelector::Load(dir.File("context.yml"));
+  EXPECT_TRUE(loaded.uses_context());
+  for (const SelectorSample& s : test)
+    EXPECT_EQ(loaded.Select(s.readings), context.Select(s.readings));
+  // Readings never annotated still get exactly K (context at the training mean).
+  const std::vector<SelectorSample> raw = WithoutPower(Synthetic(20, 13, 6, 7));
+  for (const SelectorSample& s : raw) {
+    ExpectValidSelection(context.Select(s.readings), 3, static_cast<int>(s.readings.size()));
+  }
+}
+
+// The ray-cast wall counts from the all-anchor fix agree with the simulator's truth.
+TEST(AnnotateReadingsTest, WallCountsFromTheMapMatchTheSimulatorTruth) {
+  const sim::Environment env =
+      sim::LoadEnvironment(SourcePath("config/environments/office-1.yaml"));
+  const sim::UwbModelParams uwb = sim::LoadUwbModelParams(SourcePath("config/sim/uwb_model.yaml"));
+  const sim::VoModelParams vo = sim::LoadVoModelParams(SourcePath("config/sim/vo_model.yaml"));
+  sim::SimOptions sim_options;
+  sim_options.conditions = "practical";
+  sim_options.seed = 5;
+  const Recording rec = sim::Simulate(env, uwb, vo, sim_options);
+  const sim::WallMap map(env);
+  // Per anchor, time -> walls crossed (one agent); an epoch's range of an anchor is its
+  // last truth row at or before the epoch time (the epoch's last range).
+  std::map<std::string, std::map<int64_t, int>> truth;
+  for (const UwbRangeTruth& t : rec.uwb_truth) truth[t.anchor][t.t_ns] = t.walls_crossed;
+
+  SelectorLabelOptions options;
+  options.wall_map = &map;
+  const std::vector<SelectorSample> samples = BuildSelectorSamples(rec, options);
+  ASSERT_GT(samples.size(), 100u);
+  int agree = 0, total = 0, nlos = 0;
+  for (const SelectorSample& s : samples) {
+    for (const AnchorReading& r : s.readings) {
+      EXPECT_TRUE(r.annotated);
+      if (!r.walls_predicted) continue;
+      ++total;
+      const std::map<int64_t, int>& rows = truth.at(r.range.anchor);
+      auto it = rows.upper_bound(s.t_ns);
+      ASSERT_NE(it, rows.begin());
+      const int walls = std::prev(it)->second;
+      nlos += walls > 0 ? 1 : 0;
+      agree += (*r.walls_predicted > 0) == (walls > 0) ? 1 : 0;
+    }
+  }
+  ASSERT_GT(total, 500);
+  EXPECT_GT(nlos, total / 10) << "the practical recording should have NLoS ranges";
+  EXPECT_GT(static_cast<double>(agree) / total, 0.85);
+  std::printf("[ walls ] LoS/NLoS from the map agrees with truth on %.1f%% of %d ranges\n",
+              100.0 * agree / total, total);
 }
 
 }  // namespace

@@ -173,5 +173,71 @@ TEST(RfFeatures, OracleSelectionAvoidsTheBiasedAnchor) {
   EXPECT_EQ(SelectBestKByGt(p_tag.head<2>(), 7, KnownHeight(1.2))(readings).size(), 5u);
 }
 
+std::vector<AnchorReading> RoomReadings(const Recording& rec) {
+  std::vector<AnchorReading> readings;
+  for (const UwbRange& r : rec.uwb) {
+    AnchorReading reading;
+    reading.range.anchor = r.anchor;
+    reading.range.p_w_anchor = rec.FindAnchor(r.anchor)->p_w_anchor;
+    reading.range.range_m = r.range_m;
+    readings.push_back(reading);
+  }
+  return readings;
+}
+
+TEST(AnnotateReadings, NoiselessRangesFitExactlyAndLeveragesSumToTheUnknowns) {
+  const Eigen::Vector3d p_tag(3.0, 5.0, 1.1);
+  std::vector<AnchorReading> readings = RoomReadings(RoomRecording(p_tag));
+  const MultilaterationResult fix = AnnotateReadings(&readings, KnownHeight(1.1));
+  ASSERT_TRUE(fix.ok());
+  EXPECT_NEAR((fix.p_w_tag - p_tag).norm(), 0.0, 1e-6);
+  double leverage_sum = 0.0;
+  for (const AnchorReading& r : readings) {
+    EXPECT_TRUE(r.annotated);
+    ASSERT_TRUE(r.fit_residual_m && r.loo_residual_m && r.leverage);
+    EXPECT_NEAR(*r.fit_residual_m, 0.0, 1e-6);
+    EXPECT_NEAR(*r.loo_residual_m, 0.0, 1e-6);
+    EXPECT_GE(*r.leverage, 0.0);
+    EXPECT_LE(*r.leverage, 1.0);
+    EXPECT_FALSE(r.walls_predicted) << "no map given";
+    leverage_sum += *r.leverage;
+  }
+  // The trace of the hat matrix is the number of unknowns: x and y at a known height.
+  EXPECT_NEAR(leverage_sum, 2.0, 1e-9);
+}
+
+TEST(AnnotateReadings, TheLeaveOneOutResidualPointsAtTheBiasedRange) {
+  const Eigen::Vector3d p_tag(6.0, 3.0, 1.1);
+  Recording rec = RoomRecording(p_tag);
+  rec.uwb[2].range_m += 1.5;  // A2 behind a wall
+  std::vector<AnchorReading> readings = RoomReadings(rec);
+  ASSERT_TRUE(AnnotateReadings(&readings, KnownHeight(1.1)).ok());
+  int worst = -1;
+  double worst_loo = 0.0;
+  for (int i = 0; i < static_cast<int>(readings.size()); ++i) {
+    ASSERT_TRUE(readings[i].loo_residual_m);
+    // The PRESS residual is the fit residual scaled up by 1 / (1 - leverage).
+    EXPECT_GE(std::abs(*readings[i].loo_residual_m), std::abs(*readings[i].fit_residual_m) - 1e-12);
+    if (std::abs(*readings[i].loo_residual_m) > worst_loo) {
+      worst_loo = std::abs(*readings[i].loo_residual_m);
+      worst = i;
+    }
+  }
+  EXPECT_EQ(worst, 2);
+  EXPECT_GT(*readings[2].loo_residual_m, 0.5) << "a positive bias reads as a long range";
+}
+
+TEST(AnnotateReadings, AFailedFixLeavesTheFeaturesUnset) {
+  std::vector<AnchorReading> readings = RoomReadings(RoomRecording({3.0, 5.0, 1.1}));
+  readings.resize(2);
+  readings[0].fit_residual_m = 9.0;  // stale values are cleared
+  const MultilaterationResult fix = AnnotateReadings(&readings, KnownHeight(1.1));
+  EXPECT_EQ(fix.status, MultilaterationStatus::kTooFewRanges);
+  for (const AnchorReading& r : readings) {
+    EXPECT_TRUE(r.annotated);
+    EXPECT_FALSE(r.fit_residual_m || r.loo_residual_m || r.leverage || r.walls_predicted);
+  }
+}
+
 }  // namespace
 }  // namespace rovar::rf

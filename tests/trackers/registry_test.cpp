@@ -36,6 +36,9 @@ TEST(TrackerRegistry, UnknownSettingsAreRejected) {
   EXPECT_THROW(TrackerRegistry::Instance().Create("rf", {{"bogus", "1"}}), DataError);
   EXPECT_THROW(TrackerRegistry::Instance().Create("rf", {{"selector", "/nonexistent.yml"}}),
                DataError);
+  EXPECT_THROW(TrackerRegistry::Instance().Create("rf", {{"map", "config/environments/home.yaml"}}),
+               DataError)
+      << "the map serves the anchor selector";
   EXPECT_EQ(TrackerRegistry::Instance().Create("rf")->Name(), "rf");
 }
 

@@ -22,8 +22,11 @@ struct RfOnlyOptions {
   // estimated (or taken mid-bounds) as MultilaterationOptions says.
   rf::MultilaterationOptions multilateration;
   rf::EpochOptions epochs;
-  // The anchors of each epoch; empty: all anchors heard.
+  // The anchors of each epoch; empty: all anchors heard. With a selection function the
+  // readings are annotated first (rf::AnnotateReadings: the context features of the
+  // anchor selector), with wall_map's ray casts when a map is given (not owned).
   rf::AnchorSelectionFn select;
+  const sim::WallMap* wall_map = nullptr;
   // > 0: the oracle instead of `select`: the best oracle_k anchors by GT
   // (rf::SelectBestKByGt at the epoch time; needs gt.csv). For the simulator tables.
   int oracle_k = 0;

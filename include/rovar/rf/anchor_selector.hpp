@@ -23,6 +23,13 @@ struct AnchorReading {
   RangeObs range;                      // anchor id, position, range
   std::optional<double> rx_power_dbm;  // total received power
   std::optional<double> fp_power_dbm;  // first-path power
+  // Context from a preliminary fix with every heard anchor, filled by
+  // rf::AnnotateReadings (rf/rf_features.hpp); unset when that fix failed.
+  bool annotated = false;                 // AnnotateReadings has run on this epoch
+  std::optional<double> fit_residual_m;   // range - |fix - anchor|, m
+  std::optional<double> loo_residual_m;   // leave-one-out (PRESS) residual, m
+  std::optional<double> leverage;         // the range's weight in the fix, [0, 1]
+  std::optional<double> walls_predicted;  // walls on the ray fix -> anchor (map given)
 };
 
 // A training example: the readings of one epoch and the best K-subset (indices into
@@ -47,6 +54,11 @@ struct AnchorSelectorOptions {
   int k = 3;                   // anchors to select
   std::string model = "auto";  // "svm" | "logreg" | "rtrees" | "auto" (best on validation)
   bool use_power = true;       // false: a range-only model
+  // Take the readings' context features when the training data carries them: the fit
+  // and leave-one-out residuals and leverage of the preliminary fix (use_context), the
+  // walls a ray cast through the environment's map predicts (use_los).
+  bool use_context = true;
+  bool use_los = true;
   double validation_fraction = 0.2;
   uint64_t seed = 42;
   int max_slots = 8;             // anchors the chain sees (the nearest ones), 1..16
@@ -55,8 +67,9 @@ struct AnchorSelectorOptions {
 };
 
 struct SelectorTrainReport {
-  std::string model;        // the kept model
-  bool uses_power = false;  // false when the data had no usable power fields
+  std::string model;                            // the kept model
+  bool uses_power = false;                      // false when the data had no usable power fields
+  bool uses_context = false, uses_los = false;  // the context features taken
   // Subset accuracy (exact-set match) on the validation split, per model kind tried (its
   // best grid point); a power model adds "range_only_<kind>" for its fallback chain.
   std::vector<std::pair<std::string, double>> validation_accuracy;
@@ -85,7 +98,9 @@ class AnchorSelector {
   static AnchorSelector Load(const std::string& path);
 
   // Indices into `readings` of the selected anchors, ascending: exactly min(K, heard) of
-  // them, chosen among the max_slots nearest (by range).
+  // them, chosen among the max_slots nearest (by range). A model with context features
+  // expects readings annotated by rf::AnnotateReadings; a missing context value takes
+  // the training mean (readings never annotated are logged once as a warning).
   // Without power fields in `readings` while the model uses power, falls back to its
   // range-only chain (say so once via uses_power_fallback()).
   std::vector<int> Select(const std::vector<AnchorReading>& readings) const;
@@ -94,6 +109,8 @@ class AnchorSelector {
   bool trained() const;
   std::string model() const;  // "svm" | "logreg" | "rtrees"; empty when untrained
   bool uses_power() const;    // the main chain takes power features
+  bool uses_context() const;  // it takes the preliminary fix's residuals and leverage
+  bool uses_los() const;      // it takes the ray-cast wall count
   // True once Select has met an epoch without power on a power model and used the
   // range-only chain (logged once per selector as a warning).
   bool uses_power_fallback() const;

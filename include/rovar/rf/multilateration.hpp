@@ -49,7 +49,8 @@ struct MultilaterationOptions {
   // The anchors' planar geometry is degenerate when the smaller singular value of the
   // centred anchor positions (x, y) is under this fraction of the larger one.
   double min_geometry_ratio = 0.05;
-  int max_iterations = 25;
+  // Ceres iterations; 25 left ~35% of the bounded 3-D fixes of RCV sequence 3 unconverged.
+  int max_iterations = 100;
 
   bool IsValid(std::string* error) const;
 };

@@ -19,6 +19,10 @@
 #include "rovar/rf/epochs.hpp"
 #include "rovar/rf/multilateration.hpp"
 
+namespace rovar::sim {
+class WallMap;
+}  // namespace rovar::sim
+
 namespace rovar::rf {
 
 // Picks the anchors to multilaterate with: indices into the readings, distinct.
@@ -68,6 +72,22 @@ struct RfFeatures {
 std::vector<AnchorReading> BuildAnchorReadings(const Recording& recording,
                                                const RangeEpoch& epoch,
                                                const std::vector<Eigen::Vector3d>& offsets_w = {});
+
+// Fills the context features of the readings (AnchorReading::fit_residual_m and after)
+// from one preliminary fix with every reading, and returns that fix. Per reading i, with
+// J_i the gradient of |p + offset_i - anchor_i| over the fix's unknowns (x, y, and z when
+// it was estimated) and w_i = 1 / sigma_i^2:
+//   fit_residual_i = range_i - |fix + offset_i - anchor_i|
+//   leverage_i     = w_i J_i (sum_j w_j J_j^T J_j)^-1 J_i^T  (the hat matrix diagonal)
+//   loo_residual_i = fit_residual_i / (1 - leverage_i)   (the PRESS residual: the range's
+//                    residual against the fix without it, to first order; unset when
+//                    leverage_i > 0.95, i.e. the other ranges cannot check it)
+//   walls_predicted_i = walls crossed by the ray from the fix to anchor_i in `wall_map`
+//                    (only when a map is given).
+// Every reading is marked annotated; the features stay unset when the fix fails.
+MultilaterationResult AnnotateReadings(std::vector<AnchorReading>* readings,
+                                       const MultilaterationOptions& options,
+                                       const sim::WallMap* wall_map = nullptr);
 
 // Multilaterates the readings chosen by `select` (empty function: all) and collects the
 // features. A selection with an index out of range or repeated is a programmer error

@@ -14,6 +14,7 @@
 #include "rovar/recording.hpp"
 #include "rovar/rf/anchor_selector.hpp"
 #include "rovar/rf/multilateration.hpp"
+#include "rovar/rf/rf_features.hpp"
 
 namespace rovar::rf {
 
@@ -32,6 +33,11 @@ struct SelectorLabelOptions {
   // fix where the anchors allow it).
   MultilaterationOptions lateration;
   std::string agent;  // only this agent; empty = every agent
+  // Annotate each epoch's readings (rf::AnnotateReadings with `lateration`) so that the
+  // selector can take the context features; wall_map (not owned, may be null) adds the
+  // ray-cast wall counts.
+  bool annotate = true;
+  const sim::WallMap* wall_map = nullptr;
 
   bool IsValid(std::string* error) const;
 };

@@ -3,6 +3,7 @@
 // by the trained classifier chain when a model is given, else all anchors heard, then
 // geometry-constrained multilateration per epoch.
 
+#include <memory>
 #include <optional>
 #include <string>
 
@@ -14,13 +15,17 @@ namespace rovar {
 
 class RfTracker : public Tracker {
  public:
-  // Config keys: "selector" (anchor-selector model file; empty or absent: all anchors).
+  // Config keys: "selector" (anchor-selector model file; empty or absent: all anchors),
+  // "map" (an environment YAML: its walls, built into an OctoMap, give the selector's
+  // ray-cast wall counts; needs "selector").
   explicit RfTracker(const TrackerConfig& config = {});
+  ~RfTracker() override;
   std::string Name() const override { return "rf"; }
   Trajectories Track(const Recording& recording) override;
 
  private:
   std::optional<rf::AnchorSelector> selector_;
+  std::unique_ptr<sim::WallMap> map_;
 };
 
 // Throws DataError naming the first key of `config` not in `known`.
