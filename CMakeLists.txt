@@ -15,7 +15,7 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Ceres REQUIRED)
 find_package(octomap REQUIRED)
 find_package(yaml-cpp REQUIRED)
-find_package(OpenCV REQUIRED COMPONENTS core imgproc features2d calib3d ml)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs features2d calib3d ml)
 if(ROVAR_WITH_TORCH)
   find_package(Torch REQUIRED)
 endif()
@@ -50,10 +50,11 @@ target_include_directories(rovar_core PUBLIC
   $<INSTALL_INTERFACE:include>)
 target_include_directories(rovar_core PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_include_directories(rovar_core SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
+# OpenCV is public: the camera front end and renderer take and give cv::Mat images.
 target_link_libraries(rovar_core
-  PUBLIC rovar_factors Eigen3::Eigen
-  PRIVATE yaml-cpp ${OCTOMAP_LIBRARIES} ${OpenCV_LIBS})
-target_include_directories(rovar_core SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+  PUBLIC rovar_factors Eigen3::Eigen ${OpenCV_LIBS}
+  PRIVATE yaml-cpp ${OCTOMAP_LIBRARIES})
+target_include_directories(rovar_core SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 add_subdirectory(src/io)
 add_subdirectory(src/sim)
 add_subdirectory(src/eval)
