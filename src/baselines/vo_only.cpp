@@ -13,7 +13,7 @@ bool VoOnlyOptions::IsValid(std::string* error) const {
     if (error) *error = "VoOnlyOptions: align_s must be > 0 and align_min_path_m >= 0";
     return false;
   }
-  return deltas.IsValid(error);
+  return features.IsValid(error);
 }
 
 Trajectories VoOnly(const Recording& recording, const VoOnlyOptions& options) {
@@ -26,10 +26,7 @@ Trajectories VoOnly(const Recording& recording, const VoOnlyOptions& options) {
   const double z = recording.meta.tag_height_m.value_or(0.0);
   Trajectories out;
   for (const std::string& agent : recording.Agents()) {
-    std::vector<VoSample> vo;
-    for (const VoSample& s : recording.vo) {
-      if (s.agent == agent) vo.push_back(s);
-    }
+    const std::vector<VoSample> vo = vo::VoOfAgent(recording.vo, agent);
     if (vo.size() < 2) continue;
     const std::vector<GtSample> gt = eval::GtOfAgent(recording, agent);
     if (gt.size() < 2) {
@@ -37,13 +34,16 @@ Trajectories VoOnly(const Recording& recording, const VoOnlyOptions& options) {
     }
 
     // Chain body-frame motion in the odometry frame (origin = the first VO pose).
-    const std::vector<vo::VoDelta> deltas = vo::BodyDeltas(vo, options.deltas);
+    std::vector<int64_t> times;
+    times.reserve(vo.size());
+    for (const VoSample& s : vo) times.push_back(s.t_ns);
+    const std::vector<vo::VoFeatures> deltas = vo::ComputeVoFeatures(vo, times, options.features);
     Trajectory chained;
     chained.agent = agent;
     double x = 0.0, y = 0.0, yaw = 0.0;
     chained.points.push_back(MakePlanarPoint(vo[0].t_ns, x, y, z, yaw));
     for (size_t i = 1; i < vo.size(); ++i) {
-      const vo::VoDelta& d = deltas[i - 1];
+      const vo::VoFeatures& d = deltas[i - 1];
       const double c = std::cos(yaw), s = std::sin(yaw);
       x += c * d.dx - s * d.dy;
       y += s * d.dx + c * d.dy;

@@ -3,4 +3,5 @@
 target_sources(rovar_core PRIVATE
   camera.cpp
   vo_deltas.cpp
+  vo_features.cpp
 )

@@ -1,0 +1,1 @@
+rovar_add_test(vo_features_test vo_features_test.cpp)

@@ -1,14 +1,15 @@
 #pragma once
-// Visual odometry alone, the paper's VO baseline. The VO's body-frame motion is chained
-// from the start (never across a re-initialisation: while the VO is lost or
-// re-initialises, the pose holds), and the chained trajectory is put into the world frame
-// by an SE(2) fit to GT over the first stretch of the recording ("aligned at the start").
+// Visual odometry alone, the paper's VO baseline. The VO features' body-frame motion
+// (vo::ComputeVoFeatures between consecutive VO samples) is chained from the start (never
+// across a re-initialisation: while the VO is lost or re-initialises, the pose holds), and the
+// chained trajectory is put into the world frame by an SE(2) fit to GT over the first stretch of
+// the recording ("aligned at the start").
 
 #include <string>
 
 #include "rovar/recording.hpp"
 #include "rovar/trajectory.hpp"
-#include "rovar/vo/vo_deltas.hpp"
+#include "rovar/vo/vo_features.hpp"
 
 namespace rovar::baselines {
 
@@ -17,7 +18,7 @@ struct VoOnlyOptions {
   // has moved at least align_min_path_m (a standing start gives no heading).
   double align_s = 2.0;
   double align_min_path_m = 2.0;
-  vo::VoDeltaOptions deltas;
+  vo::VoFeatureOptions features;
 
   bool IsValid(std::string* error) const;
 };
