@@ -7,6 +7,7 @@ target_sources(rovar_core PRIVATE
   recording_writer.cpp
   tum.cpp
   inspect.cpp
+  table.cpp
   import_common.cpp
   import_rcv.cpp
   import_lias.cpp

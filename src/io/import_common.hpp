@@ -1,8 +1,7 @@
 #pragma once
-// Internal helpers of the dataset importers (include/rovar/io/importers.hpp): a
-// comma-separated text reader with line/column errors (header optional), exact parsers
-// for date-time strings and float-written integers, per-file bookkeeping, sort +
-// de-duplicate, and the final assembly of a Recording (t = 0, agents, rates).
+// Internal helpers of the dataset importers (include/rovar/io/importers.hpp): per-file
+// bookkeeping, sort + de-duplicate, and the final assembly of a Recording (t = 0,
+// agents, rates). The text table and exact parsers are in io/table.hpp.
 
 #include <algorithm>
 #include <cstdint>
@@ -11,84 +10,18 @@
 #include <string_view>
 #include <vector>
 
+#include "io/table.hpp"
 #include "rovar/error.hpp"
 #include "rovar/io/importers.hpp"
 #include "rovar/recording.hpp"
 
 namespace rovar::io::import {
 
-// ---- exact parsers (false + *error on failure; the caller adds the location) ---------
-
-// "YYYY-MM-DD H[H]:MM:SS[.F]" (one space or 'T' between date and time, 1..9 fraction
-// digits) as a naive wall-clock time: ns since 1970-01-01 00:00:00 of the same clock,
-// no timezone or DST applied. Fields are range-checked (month, day of month, 0..23,
-// 0..59, 0..59).
-bool ParseDateTimeNs(std::string_view text, int64_t* t_ns, std::string* error);
-
-// An integer written as a decimal, maybe with an exponent ("1.7345014855003267e+18"),
-// converted exactly from its digits (rounded half up to an integer), no double involved.
-bool ParseDecimalInteger(std::string_view text, int64_t* value, std::string* error);
-
-// ---- text table ---------------------------------------------------------------------
-
-class Table;
-
-// One data line: fields split at ',' (no quoting), ASCII spaces/tabs trimmed.
-class Row {
- public:
-  int line() const { return line_; }
-  int size() const { return static_cast<int>(fields_.size()); }
-  std::string_view Raw(int column) const { return fields_.at(column); }
-  bool Empty(int column) const { return fields_.at(column).empty(); }
-  // The whole line (for exact-duplicate checks).
-  std::string_view Text() const { return text_; }
-
-  // Throws unless the row has exactly `count` fields.
-  void CheckColumnCount(int count) const;
-  double Double(int column) const;  // finite
-  int64_t Integer(int column) const;
-  int64_t DateTimeNs(int column) const;
-  int64_t DecimalIntegerNs(int column) const;
-
-  // An error at this row and 0-based column (-1: the whole row), named after the
-  // table's header when it has one.
-  DataError Error(int column, const std::string& message) const;
-
- private:
-  friend class Table;
-  const Table* table_ = nullptr;
-  int line_ = 0;
-  std::string_view text_;
-  std::vector<std::string_view> fields_;
-};
-
-class Table {
- public:
-  // Reads `path`; throws DataError when it is missing or unreadable. `name` is the
-  // file's label in ImportReport (its path relative to the run folder).
-  Table(const std::string& path, std::string name);
-
-  // Reads line 1 and checks it equals `columns` exactly (after trimming); throws a
-  // DataError naming file, line 1 and the first column that differs.
-  void ExpectHeader(const std::vector<std::string>& columns);
-  // Next data line; false at the end. Empty lines at the end of the file are ignored;
-  // elsewhere an empty line is a row (and fails its column-count check).
-  bool Next(Row* row);
-
-  const std::string& path() const { return path_; }
-  const std::string& name() const { return name_; }
-  // Number of lines in the file (for reserving).
-  size_t LineCount() const;
-  const std::vector<std::string>& header() const { return header_; }
-
- private:
-  std::string path_;
-  std::string name_;
-  std::string text_;
-  std::vector<std::string> header_;
-  size_t pos_ = 0;
-  int line_ = 0;
-};
+// The text table and exact parsers of io/table.hpp, as the importers knew them.
+using io::ParseDateTimeNs;
+using io::ParseDecimalInteger;
+using io::Row;
+using io::Table;
 
 // ---- bookkeeping --------------------------------------------------------------------
 

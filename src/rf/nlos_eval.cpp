@@ -27,6 +27,7 @@
 #include <sstream>
 #include <string_view>
 
+#include "io/table.hpp"
 #include "rovar/error.hpp"
 #include "rovar/rf/nlos_classifier.hpp"
 
@@ -39,109 +40,19 @@ constexpr int kOtherCampaignLocationOffset = 100;  // IIoT_20 location ids in th
 
 double Ratio(int num, int den) { return den > 0 ? static_cast<double>(num) / den : kNaN; }
 
-// ---- a small CSV reader: the whole file in memory, std::string_view fields ------------
+// An integer field that may be written as a float ("3" or "3.0"), |value| <= 1e9.
+int IntegerField(const io::Row& row, int column) {
+  const double v = row.Double(column);
+  if (v != std::round(v) || std::abs(v) > 1e9) throw row.Error(column, "expected an integer");
+  return static_cast<int>(v);
+}
 
-class CsvTable {
- public:
-  explicit CsvTable(const std::string& path) : path_(path) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw DataError(path, 0, 0, "", "cannot open file");
-    std::ostringstream ss;
-    ss << in.rdbuf();
-    text_ = ss.str();
-    if (text_.compare(0, 3, "\xEF\xBB\xBF") == 0) pos_ = 3;
-    if (!NextRow()) throw DataError(path, 1, 0, "", "empty file, expected a header");
-    for (size_t i = 0; i < fields_.size(); ++i) columns_.emplace(std::string(fields_[i]), i);
-    num_columns_ = fields_.size();
-  }
-
-  // Reads the next line into fields(); false at the end. Empty lines are an error except
-  // at the end of the file. Fields may be "quoted" (no escapes inside).
-  bool NextRow() {
-    fields_.clear();
-    if (pos_ >= text_.size()) return false;
-    size_t end = text_.find('\n', pos_);
-    if (end == std::string::npos) end = text_.size();
-    std::string_view line(text_.data() + pos_, end - pos_);
-    pos_ = end + 1;
-    ++line_;
-    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-    if (line.empty()) {
-      if (text_.find_first_not_of("\r\n", pos_) == std::string::npos) return false;
-      throw DataError(path_, line_, 0, "", "empty line");
-    }
-    size_t i = 0;
-    while (true) {
-      size_t stop;
-      if (i < line.size() && line[i] == '"') {
-        const size_t close = line.find('"', i + 1);
-        if (close == std::string_view::npos) {
-          throw DataError(path_, line_, static_cast<int>(fields_.size()) + 1, "",
-                          "unterminated quote");
-        }
-        stop = line.find(',', close);
-      } else {
-        stop = line.find(',', i);
-      }
-      if (stop == std::string_view::npos) stop = line.size();
-      fields_.push_back(line.substr(i, stop - i));
-      if (stop >= line.size()) break;
-      i = stop + 1;
-    }
-    if (num_columns_ != 0 && fields_.size() != num_columns_) {
-      throw DataError(path_, line_, 0, "",
-                      "expected " + std::to_string(num_columns_) + " fields, found " +
-                          std::to_string(fields_.size()));
-    }
-    return true;
-  }
-
-  bool Has(const std::string& name) const { return columns_.count(name) != 0; }
-  size_t Column(const std::string& name) const {
-    const auto it = columns_.find(name);
-    if (it == columns_.end()) throw DataError(path_, 1, 0, name, "missing column");
-    return it->second;
-  }
-  std::string_view Field(size_t column) const { return fields_[column]; }
-  const std::string& column_name(size_t column) const {
-    for (const auto& [name, index] : columns_) {
-      if (index == column) return name;
-    }
-    return path_;
-  }
-
-  double Number(size_t column) const {
-    std::string_view f = fields_[column];
-    while (!f.empty() && (f.front() == ' ' || f.front() == '"')) f.remove_prefix(1);
-    while (!f.empty() && (f.back() == ' ' || f.back() == '"')) f.remove_suffix(1);
-    if (!f.empty() && f.front() == '+') f.remove_prefix(1);
-    double value = 0.0;
-    const auto [ptr, ec] = std::from_chars(f.data(), f.data() + f.size(), value);
-    if (ec != std::errc() || ptr != f.data() + f.size() || !std::isfinite(value)) {
-      throw Error(column, "expected a finite number, found '" + std::string(fields_[column]) + "'");
-    }
-    return value;
-  }
-  int Integer(size_t column) const {
-    const double v = Number(column);
-    if (v != std::round(v) || std::abs(v) > 1e9) throw Error(column, "expected an integer");
-    return static_cast<int>(v);
-  }
-  DataError Error(size_t column, const std::string& message) const {
-    return DataError(path_, line_, static_cast<int>(column) + 1, column_name(column), message);
-  }
-  int line() const { return line_; }
-  const std::string& path() const { return path_; }
-
- private:
-  std::string path_;
-  std::string text_;
-  size_t pos_ = 0;
-  int line_ = 0;
-  std::map<std::string, size_t> columns_;
-  size_t num_columns_ = 0;
-  std::vector<std::string_view> fields_;
-};
+// The next row of a strict table (every row has the header's field count).
+bool NextStrictRow(io::Table* table, io::Row* row) {
+  if (!table->Next(row)) return false;
+  row->CheckColumnCount(static_cast<int>(table->header().size()));
+  return true;
+}
 
 bool ParseNlosLabel(std::string_view text, bool* nlos) {
   if (text == "LOS" || text == "los") {
@@ -280,64 +191,68 @@ NlosMetrics EvaluateNlos(const NlosClassifier& classifier, const std::vector<Nlo
 // ---- data ----------------------------------------------------------------------------
 
 NlosDataset ReadJaronFontaineNlos(const std::string& dataset_dir, const std::string& campaign) {
-  CsvTable features(dataset_dir + "/features_" + campaign + ".csv");
-  CsvTable meta(dataset_dir + "/meta_" + campaign + ".csv");
-  const size_t c_a1 = features.Column("fp_ampl1"), c_a2 = features.Column("fp_ampl2"),
-               c_a3 = features.Column("fp_ampl3"), c_noise = features.Column("std_noise"),
-               c_cir = features.Column("CIRpower"), c_pacc = features.Column("RXPACC"),
-               c_rx = features.Column("RX_power"), c_fp = features.Column("FP_power"),
-               c_range = features.Column("estimated_range"), c_label = features.Column("label");
-  const size_t m_loc = meta.Column("location_ID");
-  const size_t m_anchor = meta.Column(meta.Has("anchorNumber") ? "anchorNumber" : "anchor_ID");
-  const size_t m_range =
-      meta.Column(meta.Has("estimated_range") ? "estimated_range" : "distance_UWB");
-  const size_t m_nlos = meta.Column("NLOS");
+  io::Table features(dataset_dir + "/features_" + campaign + ".csv");
+  io::Table meta(dataset_dir + "/meta_" + campaign + ".csv");
+  features.ReadHeader();
+  meta.ReadHeader();
+  const int c_a1 = features.Column("fp_ampl1"), c_a2 = features.Column("fp_ampl2"),
+            c_a3 = features.Column("fp_ampl3"), c_noise = features.Column("std_noise"),
+            c_cir = features.Column("CIRpower"), c_pacc = features.Column("RXPACC"),
+            c_rx = features.Column("RX_power"), c_fp = features.Column("FP_power"),
+            c_range = features.Column("estimated_range"), c_label = features.Column("label");
+  const int m_loc = meta.Column("location_ID");
+  const int m_anchor = meta.Column(meta.Has("anchorNumber") ? "anchorNumber" : "anchor_ID");
+  const int m_range = meta.Column(meta.Has("estimated_range") ? "estimated_range" : "distance_UWB");
+  const int m_nlos = meta.Column("NLOS");
   const bool has_tag = meta.Has("x_tag") && meta.Has("y_tag");
-  const size_t m_x = has_tag ? meta.Column("x_tag") : 0, m_y = has_tag ? meta.Column("y_tag") : 0;
+  const int m_x = has_tag ? meta.Column("x_tag") : 0, m_y = has_tag ? meta.Column("y_tag") : 0;
 
   NlosDataset data;
   data.name = campaign;
-  while (features.NextRow()) {
-    if (!meta.NextRow()) {
-      throw DataError(meta.path(), meta.line(), 0, "", "fewer rows than " + features.path());
+  io::Row row, meta_row;
+  while (NextStrictRow(&features, &row)) {
+    if (!NextStrictRow(&meta, &meta_row)) {
+      throw DataError(meta.path(), 0, 0, "",
+                      "fewer rows than " + features.path() + " (which goes on at line " +
+                          std::to_string(row.line()) + ")");
     }
     NlosSample s;
     NlosFeatures& f = s.features;
-    f.range_m = features.Number(c_range) / 1000.0;
-    f.rx_power_dbm = features.Number(c_rx);
-    f.fp_power_dbm = features.Number(c_fp);
-    f.fp_ampl1 = features.Number(c_a1);
-    f.fp_ampl2 = features.Number(c_a2);
-    f.fp_ampl3 = features.Number(c_a3);
-    f.std_noise = features.Number(c_noise);
-    f.cir_power = features.Number(c_cir);
-    f.preamble_count = features.Number(c_pacc);
-    const int label = features.Integer(c_label);
-    if (label != 0 && label != 1) throw features.Error(c_label, "expected 0 (LoS) or 1 (NLoS)");
+    f.range_m = row.Double(c_range) / 1000.0;
+    f.rx_power_dbm = row.Double(c_rx);
+    f.fp_power_dbm = row.Double(c_fp);
+    f.fp_ampl1 = row.Double(c_a1);
+    f.fp_ampl2 = row.Double(c_a2);
+    f.fp_ampl3 = row.Double(c_a3);
+    f.std_noise = row.Double(c_noise);
+    f.cir_power = row.Double(c_cir);
+    f.preamble_count = row.Double(c_pacc);
+    const int label = IntegerField(row, c_label);
+    if (label != 0 && label != 1) throw row.Error(c_label, "expected 0 (LoS) or 1 (NLoS)");
     s.nlos = label == 1;
     bool meta_nlos = false;
-    if (!ParseNlosLabel(meta.Field(m_nlos), &meta_nlos)) {
-      throw meta.Error(m_nlos, "expected LOS or NLOS");
+    if (!ParseNlosLabel(meta_row.Raw(m_nlos), &meta_nlos)) {
+      throw meta_row.Error(m_nlos, "expected LOS or NLOS");
     }
     if (meta_nlos != s.nlos) {
-      throw meta.Error(m_nlos, "label disagrees with line " + std::to_string(features.line()) +
-                                   " of " + features.path());
+      throw meta_row.Error(m_nlos, "label disagrees with line " + std::to_string(row.line()) +
+                                       " of " + features.path());
     }
-    if (std::abs(meta.Number(m_range) / 1000.0 - f.range_m) > 0.0015) {
-      throw meta.Error(m_range, "range disagrees with line " + std::to_string(features.line()) +
-                                    " of " + features.path() + " (files not row-aligned)");
+    if (std::abs(meta_row.Double(m_range) / 1000.0 - f.range_m) > 0.0015) {
+      throw meta_row.Error(m_range, "range disagrees with line " + std::to_string(row.line()) +
+                                        " of " + features.path() + " (files not row-aligned)");
     }
-    s.location_id = meta.Integer(m_loc);
-    s.anchor_id = meta.Integer(m_anchor);
+    s.location_id = IntegerField(meta_row, m_loc);
+    s.anchor_id = IntegerField(meta_row, m_anchor);
     if (has_tag) {
-      s.x_tag_m = meta.Number(m_x) / 1000.0;
-      s.y_tag_m = meta.Number(m_y) / 1000.0;
+      s.x_tag_m = meta_row.Double(m_x) / 1000.0;
+      s.y_tag_m = meta_row.Double(m_y) / 1000.0;
     }
     ++(s.nlos ? data.n_nlos : data.n_los);
     data.samples.push_back(std::move(s));
   }
-  if (meta.NextRow()) {
-    throw DataError(meta.path(), meta.line(), 0, "", "more rows than " + features.path());
+  if (NextStrictRow(&meta, &meta_row)) {
+    throw DataError(meta.path(), meta_row.line(), 0, "", "more rows than " + features.path());
   }
   if (data.samples.empty()) throw DataError(features.path(), 2, 0, "", "no data rows");
   return data;

@@ -23,6 +23,8 @@
 #include <tuple>
 #include <utility>
 
+#include "io/csv.hpp"
+#include "io/table.hpp"
 #include "rovar/error.hpp"
 #include "sim/calibration_stats.hpp"
 
@@ -36,80 +38,19 @@ using internal::Quantile;
 
 constexpr int kMinLinkSamples = 5;  // for a within-link std
 
-// ---- a small CSV reader: whole file in memory, std::string_view fields -------------
+// External tables: io::Table, empty lines skipped; bad rows are counted by the callers.
+io::Table OpenTable(const std::string& path) {
+  io::TableOptions options;
+  options.skip_empty_lines = true;
+  io::Table table(path, path, options);
+  table.ReadHeader();
+  return table;
+}
 
-class CsvFile {
- public:
-  explicit CsvFile(const std::string& path) : path_(path) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw DataError(path, 0, 0, "", "cannot open file");
-    std::ostringstream ss;
-    ss << in.rdbuf();
-    text_ = ss.str();
-    if (text_.compare(0, 3, "\xEF\xBB\xBF") == 0) pos_ = 3;
-    std::vector<std::string_view> header;
-    if (!NextRow(&header)) throw DataError(path, 1, 0, "", "empty file, expected a header");
-    for (size_t i = 0; i < header.size(); ++i) columns_.emplace(std::string(header[i]), i);
-    num_columns_ = header.size();
-  }
-
-  // Reads the next non-empty line; false at the end. Fields may be "quoted" (no escapes).
-  bool NextRow(std::vector<std::string_view>* fields) {
-    fields->clear();
-    while (pos_ < text_.size()) {
-      size_t end = text_.find('\n', pos_);
-      if (end == std::string::npos) end = text_.size();
-      std::string_view line(text_.data() + pos_, end - pos_);
-      pos_ = end + 1;
-      ++line_;
-      if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-      if (line.empty()) continue;
-      size_t i = 0;
-      while (true) {
-        size_t stop;
-        if (i < line.size() && line[i] == '"') {
-          const size_t close = line.find('"', i + 1);
-          stop = line.find(',', close == std::string_view::npos ? line.size() : close);
-        } else {
-          stop = line.find(',', i);
-        }
-        if (stop == std::string_view::npos) stop = line.size();
-        fields->push_back(line.substr(i, stop - i));
-        if (stop >= line.size()) break;
-        i = stop + 1;
-      }
-      return true;
-    }
-    return false;
-  }
-
-  size_t Column(const std::string& name) const {
-    const auto it = columns_.find(name);
-    if (it == columns_.end()) throw DataError(path_, 1, 0, name, "missing column");
-    return it->second;
-  }
-  bool HasColumn(const std::string& name) const { return columns_.count(name) != 0; }
-  size_t num_columns() const { return num_columns_; }
-  int line() const { return line_; }
-
- private:
-  std::string path_;
-  std::string text_;
-  size_t pos_ = 0;
-  int line_ = 0;
-  std::map<std::string, size_t> columns_;
-  size_t num_columns_ = 0;
-};
-
-std::optional<double> ParseNumber(std::string_view field) {
-  while (!field.empty() && field.front() == ' ') field.remove_prefix(1);
-  while (!field.empty() && field.back() == ' ') field.remove_suffix(1);
-  if (!field.empty() && field.front() == '+') field.remove_prefix(1);
+std::optional<double> ParseNumber(std::string_view text) {
   double value = 0.0;
-  const auto [ptr, ec] = std::from_chars(field.data(), field.data() + field.size(), value);
-  if (ec != std::errc() || ptr != field.data() + field.size() || !std::isfinite(value)) {
-    return std::nullopt;
-  }
+  std::string error;
+  if (!io::ParseFiniteDouble(io::Trim(text), &value, &error)) return std::nullopt;
   return value;
 }
 
@@ -255,15 +196,12 @@ class FormulaChecker {
 
 // PRF from the first data row of the meta file that goes with a features file.
 double PrfFromMeta(const std::string& meta_path) {
-  CsvFile meta(meta_path);
-  const size_t column = meta.Column("prf");
-  std::vector<std::string_view> row;
-  if (!meta.NextRow(&row)) throw DataError(meta_path, 2, 0, "prf", "no data row");
-  const std::optional<double> prf = column < row.size() ? ParseNumber(row[column]) : std::nullopt;
-  if (!prf || (*prf != 16.0 && *prf != 64.0)) {
-    throw DataError(meta_path, meta.line(), static_cast<int>(column) + 1, "prf",
-                    "expected 16 or 64");
-  }
+  io::Table meta = OpenTable(meta_path);
+  const int column = meta.Column("prf");
+  io::Row row;
+  if (!meta.Next(&row)) throw DataError(meta_path, 2, 0, "prf", "no data row");
+  const std::optional<double> prf = row.TryDouble(column);
+  if (!prf || (*prf != 16.0 && *prf != 64.0)) throw row.Error(column, "expected 16 or 64");
   return *prf;
 }
 
@@ -276,25 +214,25 @@ UwbLinkStats JaronFontaineStats(const std::string& dataset_dir,
   stats.source = "JaronFontaine";
   for (const std::string& f : files) stats.source += " " + f;
   Samples s;
-  std::vector<std::string_view> row;
+  io::Row row;
   for (size_t file_index = 0; file_index < files.size(); ++file_index) {
     const std::string path = dataset_dir + "/" + files[file_index];
     std::string meta_name = files[file_index];
     if (meta_name.rfind("features_", 0) == 0) meta_name.replace(0, 9, "meta_");
     const double prf = PrfFromMeta(dataset_dir + "/" + meta_name);
-    CsvFile csv(path);
-    const size_t c_rx = csv.Column("RX_power"), c_fp = csv.Column("FP_power");
-    const size_t c_est = csv.Column("estimated_range"), c_gt = csv.Column("distance_GT");
-    const size_t c_label = csv.Column("label"), c_cir = csv.Column("CIRpower");
-    const size_t c_pacc = csv.Column("RXPACC");
-    const size_t needed = std::max({c_rx, c_fp, c_est, c_gt, c_label, c_cir, c_pacc});
+    io::Table csv = OpenTable(path);
+    const int c_rx = csv.Column("RX_power"), c_fp = csv.Column("FP_power");
+    const int c_est = csv.Column("estimated_range"), c_gt = csv.Column("distance_GT");
+    const int c_label = csv.Column("label"), c_cir = csv.Column("CIRpower");
+    const int c_pacc = csv.Column("RXPACC");
     const bool primary = file_index == 0;
     FormulaChecker checker(files[file_index], prf);
-    while (csv.NextRow(&row)) {
+    const int num_columns = static_cast<int>(csv.header().size());
+    while (csv.Next(&row)) {
       std::optional<double> v[7];
-      if (row.size() == csv.num_columns() && row.size() > needed) {
-        const size_t cols[7] = {c_rx, c_fp, c_est, c_gt, c_label, c_cir, c_pacc};
-        for (int i = 0; i < 7; ++i) v[i] = ParseNumber(row[cols[i]]);
+      if (row.size() == num_columns) {
+        const int cols[7] = {c_rx, c_fp, c_est, c_gt, c_label, c_cir, c_pacc};
+        for (int i = 0; i < 7; ++i) v[i] = row.TryDouble(cols[i]);
       }
       const bool ok =
           std::all_of(std::begin(v), std::end(v), [](auto& x) { return x.has_value(); });
@@ -336,7 +274,7 @@ UwbLinkStats CucudasluvStaticStats(const std::string& dataset_dir) {
   Samples s;
   // DWM1001 firmware default PRF is 64 MHz; the formula check below confirms it.
   FormulaChecker checker("Static_measurements", 64.0);
-  std::vector<std::string_view> row;
+  io::Row row;
   int file_index = 0;
   for (int cls = 0; cls < 2; ++cls) {
     const fs::path class_dir = root / (cls == 0 ? "LOS" : "NLOS");
@@ -363,28 +301,29 @@ UwbLinkStats CucudasluvStaticStats(const std::string& dataset_dir) {
       if (!d_file || *d_file <= 0.0) {
         throw DataError(path.string(), 0, 0, "", "file name is not <distance>m.csv");
       }
-      CsvFile csv(path.string());
-      const size_t c_dist = csv.Column("Distance"), c_rx = csv.Column("RSSI(dBm)");
-      const size_t c_fp = csv.Column("RSSI_fp(dBm)");
-      const bool has_cn = csv.HasColumn("Max Growth CIR") && csv.HasColumn("Rx Preamble Count");
-      const size_t c_cir = has_cn ? csv.Column("Max Growth CIR") : 0;
-      const size_t c_pacc = has_cn ? csv.Column("Rx Preamble Count") : 0;
+      io::Table csv = OpenTable(path.string());
+      const int c_dist = csv.Column("Distance"), c_rx = csv.Column("RSSI(dBm)");
+      const int c_fp = csv.Column("RSSI_fp(dBm)");
+      const bool has_cn = csv.Has("Max Growth CIR") && csv.Has("Rx Preamble Count");
+      const int c_cir = has_cn ? csv.Column("Max Growth CIR") : 0;
+      const int c_pacc = has_cn ? csv.Column("Rx Preamble Count") : 0;
+      const int num_columns = static_cast<int>(csv.header().size());
       bool any = false;
-      while (csv.NextRow(&row)) {
+      while (csv.Next(&row)) {
         // Every column is numeric: a row is kept only when all of them parse.
-        bool ok = row.size() == csv.num_columns();
-        for (size_t i = 0; ok && i < row.size(); ++i) ok = ParseNumber(row[i]).has_value();
+        bool ok = row.size() == num_columns;
+        for (int i = 0; ok && i < row.size(); ++i) ok = row.TryDouble(i).has_value();
         if (!ok) {
           ++stats.n_rows_skipped;
-          const std::string_view first = row.empty() ? std::string_view() : row[0];
+          const std::string_view first = row.size() == 0 ? std::string_view() : row.Raw(0);
           const bool trailer =
               row.size() == 2 && first.size() > 4 &&
               (first.substr(first.size() - 4) == "Mean" || first.substr(first.size() - 3) == "Std");
           if (trailer) ++stats.n_trailer_rows_skipped;
           continue;
         }
-        const double range = *ParseNumber(row[c_dist]);
-        const double rx = *ParseNumber(row[c_rx]), fp = *ParseNumber(row[c_fp]);
+        const double range = *row.TryDouble(c_dist);
+        const double rx = *row.TryDouble(c_rx), fp = *row.TryDouble(c_fp);
         s.err[cls].push_back(range - *d_file);
         s.pd[cls].push_back(rx - fp);
         s.links[{file_index, cls, *d_file}].Add(rx, range);
@@ -396,9 +335,9 @@ UwbLinkStats CucudasluvStaticStats(const std::string& dataset_dir) {
           s.nlos_rx.push_back(rx);
         }
         if (has_cn) {
-          const double preamble = *ParseNumber(row[c_pacc]);
+          const double preamble = *row.TryDouble(c_pacc);
           s.preamble.push_back(preamble);
-          checker.Add(*ParseNumber(row[c_cir]), preamble, rx);
+          checker.Add(*row.TryDouble(c_cir), preamble, rx);
         }
         any = true;
       }

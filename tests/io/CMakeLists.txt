@@ -10,3 +10,5 @@ rovar_add_test(io_fuzz_test fuzz_test.cpp)
 rovar_add_test(io_importers_test importers_test.cpp)
 # importers_test also checks the internal exact parsers (src/io/import_common.hpp).
 target_include_directories(io_importers_test PRIVATE ${PROJECT_SOURCE_DIR}/src)
+rovar_add_test(io_table_test table_test.cpp)
+target_include_directories(io_table_test PRIVATE ${PROJECT_SOURCE_DIR}/src)
