@@ -8,6 +8,7 @@ target_sources(rovar_core PRIVATE
   calibration.cpp
   calibration_fit.cpp
   vo_model.cpp
+  vo_calibration.cpp
   simulator.cpp
   sim_report.cpp
 )
