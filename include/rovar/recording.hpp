@@ -96,6 +96,10 @@ Recording ReadRecording(const std::string& dir,
 // stream is non-empty. Output is byte-deterministic for equal input.
 void WriteRecording(const Recording& recording, const std::string& dir);
 
+// Writes one vo.csv file (the same bytes WriteRecording writes for `vo`), e.g. for
+// `rovar import-vo`, leaving the rest of the folder alone.
+void WriteVoCsv(const std::vector<VoSample>& vo, const std::string& path);
+
 // DW1000 received power (user manual 4.7.1): P_rx = 10 log10(C 2^17 / N^2) - A, with
 // A = 121.74 dBm at 64 MHz PRF and 113.77 dBm at 16 MHz.
 double RxPowerDbm(double cir_power, double preamble_count, double prf_mhz);

@@ -38,6 +38,27 @@ TrajectoryPoint MakePlanarPoint(int64_t t_ns, double x, double y, double z, doub
 // strictly increasing times. Throws DataError naming file, line and column.
 Trajectory ReadTum(const std::string& path, const std::string& agent);
 
+// A documented recovery for TUM files that repeat a timestamp (two of evo's real files
+// do: V102.txt line 433, fr2_desk_groundtruth.txt line 10863). The default is strict.
+struct TumReadOptions {
+  // When true, a row whose time equals the previous kept row's time is dropped (the
+  // first row of a run of equal times is kept, whatever its pose) instead of being an
+  // error; each drop is counted and described in TumReadReport. Times that go
+  // backwards stay an error.
+  bool drop_repeated_times = false;
+};
+struct TumReadReport {
+  int rows_read = 0;                  // rows kept
+  int rows_dropped = 0;               // rows dropped by drop_repeated_times
+  std::vector<std::string> messages;  // one "FILE:LINE:1 (t): ..." per dropped row
+};
+// ReadTum with options; `report` (optional) receives the counts and messages. With
+// default options it behaves exactly as ReadTum(path, agent).
+Trajectory ReadTum(const std::string& path,
+                   const std::string& agent,
+                   const TumReadOptions& options,
+                   TumReadReport* report = nullptr);
+
 // Writes `t x y z qx qy qz qw` with 9 decimals for time, 6 for the rest.
 void WriteTum(const Trajectory& trajectory, const std::string& path);
 

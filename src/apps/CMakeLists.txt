@@ -6,6 +6,7 @@ add_executable(rovar
   cmd_data.cpp
   cmd_model.cpp
   cmd_rf.cpp
+  cmd_vo.cpp
 )
 rovar_target_defaults(rovar)
 target_compile_definitions(rovar PRIVATE ROVAR_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

@@ -1,4 +1,5 @@
 // rovar simulate
+#include <cstdio>
 #include <iostream>
 
 #include "commands.hpp"
@@ -6,6 +7,7 @@
 #include "rovar/sim/environment.hpp"
 #include "rovar/sim/sim_report.hpp"
 #include "rovar/sim/simulator.hpp"
+#include "rovar/sim/vo_report.hpp"
 
 namespace rovar::app {
 
@@ -29,16 +31,56 @@ int RunSimulate(const Flags& flags) {
   options.path = flags.GetOr("path", "");
   options.laps = flags.GetInt("laps");
   options.inter_agent_ranges = flags.Has("inter-agent");
+  options.camera = flags.Get("camera");
+  if (options.camera == "render") {
+    options.rendered.frontend.num_features = flags.GetInt("orb-features");
+    options.rendered.frames_dir = flags.GetOr("frames", "");
+    options.rendered.frames_max = flags.GetInt("frames-max");
+    options.rendered.progress = [](const std::string& line) {
+      std::cerr << "simulate: " << line << "\n";
+    };
+  } else if (flags.Has("frames")) {
+    throw DataError("simulate: --frames needs --camera render");
+  }
   std::string error;
   if (!options.IsValid(&error)) throw DataError(error);
   const std::string out = flags.Get("out");
   const sim::Environment environment = sim::LoadEnvironment(ResolvePath(flags.Get("env")));
-  const Recording recording = sim::Simulate(environment, uwb, vo, options);
+  sim::RenderedVoReport rendered;
+  const Recording recording = sim::Simulate(environment, uwb, vo, options, &rendered);
   WriteRecording(recording, out);
+  for (const auto& [agent, r] : rendered) {
+    std::printf(
+        "rendered VO %s: %d frames, %d tracked (%.1f%%), %d re-initialisation(s), "
+        "median M %.0f, %.1f ms render + %.1f ms track per frame\n",
+        agent.c_str(), r.frames, r.tracked, r.frames > 0 ? 100.0 * r.tracked / r.frames : 0.0,
+        r.resets, r.median_keypoints, r.render_ms, r.track_ms);
+  }
+  if (!options.rendered.frames_dir.empty()) {
+    std::cout << "frames of a0 as PNG in " << options.rendered.frames_dir << "\n";
+  }
   std::cout << "wrote " << out << ": " << recording.Agents().size() << " agent(s), "
             << recording.uwb.size() << " ranges, " << recording.vo.size() << " VO poses, "
             << recording.gt.size() << " GT poses (" << environment.name << ", "
             << options.conditions << ", " << options.motion << ", seed " << options.seed << ")\n";
+  return 0;
+}
+
+int RunVoReport(const Flags& flags) {
+  const sim::UwbModelParams uwb = sim::LoadUwbModelParams(ResolvePath(flags.Get("uwb-model")));
+  const sim::VoModelParams vo = sim::LoadVoModelParams(ResolvePath(flags.Get("vo-model")));
+  sim::VoReportOptions options;
+  options.environments_dir = ResolvePath("config/environments");
+  options.quick = flags.Has("quick");
+  options.seed = flags.GetUint64("seed");
+  options.orb_features = flags.GetInt("orb-features");
+  options.progress = [](const std::string& line) { std::cerr << "vo-report: " << line << "\n"; };
+  const sim::VoReport report = sim::BuildVoReport(uwb, vo, options);
+  std::cout << sim::FormatVoReport(report);
+  if (flags.Has("fit-out")) {
+    sim::SaveVoModelParams(report.fitted, flags.Get("fit-out"));
+    std::cout << "wrote the fitted VO model to " << flags.Get("fit-out") << "\n";
+  }
   return 0;
 }
 

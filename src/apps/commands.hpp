@@ -34,6 +34,7 @@ std::string EnvironmentMapPath(const std::string& map_flag,
                                const std::string& recording_dir);
 
 int RunSimulate(const Flags& flags);
+int RunVoReport(const Flags& flags);
 int RunInspect(const Flags& flags);
 int RunTrack(const Flags& flags);
 int RunEval(const Flags& flags);
@@ -44,5 +45,7 @@ int RunImport(const Flags& flags);
 int RunNlosBenchmark(const Flags& flags);
 int RunTrainSelector(const Flags& flags);
 int RunRfReport(const Flags& flags);
+int RunImportVo(const Flags& flags);
+int RunVoDrift(const Flags& flags);
 
 }  // namespace rovar::app

@@ -371,4 +371,37 @@ CsvFile OpenCsv(const std::string& path) {
   return CsvFile(std::move(text), path);
 }
 
+// Splits a data line into fields at runs of spaces/tabs and at single commas.
+// Returns false (and the 0-based index of the bad field) for an empty comma field.
+bool SplitSpaceFields(std::string_view line,
+                      std::vector<std::string_view>* fields,
+                      int* bad_field) {
+  fields->clear();
+  size_t i = 0;
+  bool after_comma = false;
+  while (true) {
+    while (i < line.size() && (line[i] == ' ' || line[i] == '\t')) ++i;
+    if (i == line.size()) {
+      if (after_comma) {
+        *bad_field = static_cast<int>(fields->size());
+        return false;
+      }
+      return true;
+    }
+    if (line[i] == ',') {
+      if (after_comma || fields->empty()) {
+        *bad_field = static_cast<int>(fields->size());
+        return false;
+      }
+      after_comma = true;
+      ++i;
+      continue;
+    }
+    const size_t start = i;
+    while (i < line.size() && line[i] != ' ' && line[i] != '\t' && line[i] != ',') ++i;
+    fields->push_back(line.substr(start, i - start));
+    after_comma = false;
+  }
+}
+
 }  // namespace rovar::io

@@ -53,6 +53,11 @@ std::string_view Trim(std::string_view text);
 // bytes as \xNN.
 std::string QuoteForError(std::string_view text);
 
+// Splits a line of a whitespace table (TUM, KITTI, keypoint files) into fields at runs
+// of spaces/tabs and at single commas. Returns false (and the 0-based index of the bad
+// field in *bad_field) for an empty comma field.
+bool SplitSpaceFields(std::string_view line, std::vector<std::string_view>* fields, int* bad_field);
+
 // Reads a whole file into *contents; false if it cannot be opened or read.
 bool ReadWholeFile(const std::string& path, std::string* contents);
 // Writes a file; throws DataError naming the path on failure.

@@ -137,6 +137,10 @@ std::string UwbTruthCsv(const std::vector<UwbRangeTruth>& truth) {
 
 }  // namespace
 
+void WriteVoCsv(const std::vector<VoSample>& vo, const std::string& path) {
+  io::WriteWholeFile(path, VoCsv(vo));
+}
+
 void WriteRecording(const Recording& recording, const std::string& dir) {
   std::error_code ec;
   fs::create_directories(dir, ec);

@@ -7,6 +7,10 @@
 // nanoseconds exactly, digits beyond 1 ns rounded half up. Writing prints the time with
 // exactly 9 decimals (integer arithmetic) and %.6f for the other seven columns, with
 // the quaternion normalised.
+//
+// TumReadOptions::drop_repeated_times is the one recovery: a row whose time equals the
+// previous kept row's is skipped (first kept) and reported with its file:line; every
+// other check stays as strict.
 
 #include <algorithm>
 #include <cmath>
@@ -23,37 +27,6 @@ namespace fs = std::filesystem;
 
 constexpr const char* kColumns[8] = {"t", "x", "y", "z", "qx", "qy", "qz", "qw"};
 constexpr double kUnitNormTolerance = 1e-3;
-
-// Splits a data line into fields at runs of spaces/tabs and at single commas.
-// Returns false (and the 0-based index of the bad field) for an empty comma field.
-bool SplitTumLine(std::string_view line, std::vector<std::string_view>* fields, int* bad_field) {
-  fields->clear();
-  size_t i = 0;
-  bool after_comma = false;
-  while (true) {
-    while (i < line.size() && (line[i] == ' ' || line[i] == '\t')) ++i;
-    if (i == line.size()) {
-      if (after_comma) {
-        *bad_field = static_cast<int>(fields->size());
-        return false;
-      }
-      return true;
-    }
-    if (line[i] == ',') {
-      if (after_comma || fields->empty()) {
-        *bad_field = static_cast<int>(fields->size());
-        return false;
-      }
-      after_comma = true;
-      ++i;
-      continue;
-    }
-    const size_t start = i;
-    while (i < line.size() && line[i] != ' ' && line[i] != '\t' && line[i] != ',') ++i;
-    fields->push_back(line.substr(start, i - start));
-    after_comma = false;
-  }
-}
 
 }  // namespace
 
@@ -72,6 +45,16 @@ TrajectoryPoint MakePlanarPoint(int64_t t_ns, double x, double y, double z, doub
 }
 
 Trajectory ReadTum(const std::string& path, const std::string& agent) {
+  return ReadTum(path, agent, TumReadOptions{}, nullptr);
+}
+
+Trajectory ReadTum(const std::string& path,
+                   const std::string& agent,
+                   const TumReadOptions& options,
+                   TumReadReport* report) {
+  TumReadReport local_report;
+  TumReadReport& out_report = report != nullptr ? *report : local_report;
+  out_report = TumReadReport{};
   std::string text;
   if (!io::ReadWholeFile(path, &text)) throw DataError(path, 0, 0, "", "cannot read file");
   Trajectory trajectory;
@@ -94,7 +77,7 @@ Trajectory ReadTum(const std::string& path, const std::string& agent) {
       return DataError(path, line_number, column + 1, field, message);
     };
     int bad_field = 0;
-    if (!SplitTumLine(trimmed, &fields, &bad_field)) throw error(bad_field, "empty field");
+    if (!io::SplitSpaceFields(trimmed, &fields, &bad_field)) throw error(bad_field, "empty field");
     if (fields.size() != 8) {
       throw DataError(
           path, line_number, 0, "",
@@ -114,6 +97,16 @@ Trajectory ReadTum(const std::string& path, const std::string& agent) {
       throw error(7, "quaternion norm " + io::FormatFixed(norm, 6) + " is not 1 (tolerance 1e-3)");
     }
     point.q_w_b = q.normalized();
+    if (options.drop_repeated_times && !trajectory.points.empty() &&
+        point.t_ns == trajectory.points.back().t_ns) {
+      ++out_report.rows_dropped;
+      out_report.messages.push_back(
+          DataError(path, line_number, 1, kColumns[0],
+                    "dropped: time " + io::FormatSecondsNs(point.t_ns) +
+                        " repeats the previous row's (drop_repeated_times keeps the first)")
+              .what());
+      continue;
+    }
     if (!trajectory.points.empty() && point.t_ns <= trajectory.points.back().t_ns) {
       throw error(0, "time " + io::FormatSecondsNs(point.t_ns) + " not after previous " +
                          io::FormatSecondsNs(trajectory.points.back().t_ns) +
@@ -121,6 +114,7 @@ Trajectory ReadTum(const std::string& path, const std::string& agent) {
     }
     trajectory.points.push_back(point);
   }
+  out_report.rows_read = static_cast<int>(trajectory.points.size());
   return trajectory;
 }
 

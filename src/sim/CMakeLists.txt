@@ -9,6 +9,10 @@ target_sources(rovar_core PRIVATE
   calibration_fit.cpp
   vo_model.cpp
   vo_calibration.cpp
+  vo_report.cpp
   simulator.cpp
   sim_report.cpp
 )
+# Rendered camera frames (the VO issue): the 2.5-D stereo renderer and its textures.
+target_sources(rovar_core PRIVATE
+  camera_render.cpp camera_exposure.cpp camera_sequence.cpp textures.cpp)

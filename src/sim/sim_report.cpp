@@ -13,6 +13,7 @@
 #include "rovar/sim/calibration.hpp"
 #include "rovar/sim/environment.hpp"
 #include "rovar/sim/simulator.hpp"
+#include "rovar/vo/drift.hpp"
 
 namespace rovar::sim {
 namespace {
@@ -22,6 +23,7 @@ namespace fs = std::filesystem;
 constexpr char kJaronFontaine[] =
     "JaronFontaine+UWB-dataset-from-an-office-industrial-and-university-environment";
 constexpr char kCucudasluv[] = "cucudasluv+UWB-dataset";
+constexpr char kEvoData[] = "MichaelGrupp+evo/test/data";
 
 // The paper's traces: 72 of them, 4.8 km in all (Sec. 5), i.e. ~67 m each. The report's
 // recordings repeat a path until they are at least this long, so that VO drift is
@@ -77,6 +79,60 @@ double VoMedianAte(const std::vector<Case>& cases, const std::string& conditions
     errors.insert(errors.end(), pooled.begin(), pooled.end());
   }
   return Median(errors);
+}
+
+// Planar VO drift (vo::ComputeRecordingDrift) pooled over the cases with the conditions.
+vo::DriftResult VoDrift(const std::vector<Case>& cases, const std::string& conditions) {
+  std::vector<vo::DriftResult> results;
+  for (const Case& c : cases) {
+    if (c.conditions == conditions) results.push_back(vo::ComputeRecordingDrift(c.recording));
+  }
+  return vo::PoolDrift(results);
+}
+
+// "%.*f", or "-" when not finite.
+std::string Fixed(double value, int decimals) {
+  if (!std::isfinite(value)) return "-";
+  char text[64];
+  std::snprintf(text, sizeof(text), "%.*f", decimals, value);
+  return text;
+}
+
+// The band [min, max] of a statistic over real rows; nullopt when there are none.
+struct Band {
+  std::optional<double> lo, hi;
+  std::string text;  // "name value, name value"
+};
+Band RealBand(const std::vector<vo::RealDriftRow>& rows,
+              bool indoor_fitted,
+              double (*value)(const vo::DriftResult&)) {
+  Band band;
+  for (const vo::RealDriftRow& row : rows) {
+    const bool use = indoor_fitted ? row.drift_case.fitted : !row.drift_case.indoor;
+    if (!use) continue;
+    const double v = value(row.result);
+    if (!std::isfinite(v)) continue;
+    band.lo = band.lo ? std::min(*band.lo, v) : v;
+    band.hi = band.hi ? std::max(*band.hi, v) : v;
+    char item[160];
+    std::snprintf(item, sizeof(item), "%s%s %.2f", band.text.empty() ? "" : ", ",
+                  row.drift_case.name.c_str(), v);
+    band.text += item;
+  }
+  return band;
+}
+
+double RpeMedianPct(const vo::DriftResult& r) {
+  return r.rpe_ratio_stats.count > 0 ? 100.0 * r.rpe_ratio_stats.median : std::nan("");
+}
+double RpeP90Pct(const vo::DriftResult& r) {
+  return r.rpe_ratio_stats.count > 0 ? 100.0 * r.rpe_ratio_stats.p90 : std::nan("");
+}
+double HeadingMedian(const vo::DriftResult& r) {
+  return r.heading_stats.count > 0 ? r.heading_stats.median : std::nan("");
+}
+double HeadingP90(const vo::DriftResult& r) {
+  return r.heading_stats.count > 0 ? r.heading_stats.p90 : std::nan("");
 }
 
 double NlosShare(const std::vector<Case>& cases, const std::string& conditions) {
@@ -243,6 +299,68 @@ SimReport BuildSimReport(const UwbModelParams& uwb,
       "paper Sec. 6 (VO 30-40 cm)", "start-aligned, pooled over all poses");
   add("VO alone, median ATE, practical [m]", VoMedianAte(cases, "practical"), 0.40, std::nullopt,
       "paper Fig. 9b (VO 40 cm)", "start-aligned, pooled over all poses");
+  {
+    // VO drift against the real estimators of evo's test data (evo's RPE per metre and
+    // the heading drift per minute, rovar/vo/drift.hpp). The fitted band is the indoor
+    // rows (fr2_desk ORB-SLAM2, V1_02); KITTI 00 (an outdoor car) is a cross-check.
+    std::vector<vo::RealDriftRow> real_drift;
+    const fs::path evo_dir = fs::path(options.data_dir) / kEvoData;
+    if (fs::exists(evo_dir)) {
+      if (progress) *progress << "simulate --report: reading " << evo_dir.string() << "\n";
+      real_drift = vo::MeasureEvoDrift(evo_dir.string());
+    } else {
+      report.notes.push_back("real VO trajectories not found at " + evo_dir.string() +
+                             ": VO drift targets are n/a");
+    }
+    const vo::DriftResult favorable = VoDrift(cases, "favorable");
+    const vo::DriftResult practical = VoDrift(cases, "practical");
+    struct Stat {
+      const char* quantity;
+      double (*value)(const vo::DriftResult&);
+    };
+    const Stat stats[] = {{"VO RPE per metre, median", RpeMedianPct},
+                          {"VO RPE per metre, p90", RpeP90Pct},
+                          {"VO heading drift, median", HeadingMedian},
+                          {"VO heading drift, p90", HeadingP90}};
+    for (const Stat& stat : stats) {
+      const bool rpe = std::string(stat.quantity).find("RPE") != std::string::npos;
+      const std::string unit = rpe ? " [%]" : " [deg/min]";
+      const Band indoor = RealBand(real_drift, true, stat.value);
+      add(std::string(stat.quantity) + ", favorable" + unit, stat.value(favorable), indoor.lo,
+          indoor.hi, "real indoor: " + (indoor.text.empty() ? "n/a" : indoor.text),
+          rpe ? "sigma_per_m set from it" : "in range; heading drift kept for the VO ATE");
+      if (std::string(stat.quantity).find("median") == std::string::npos) continue;
+      add(std::string(stat.quantity) + ", practical" + unit, stat.value(practical), indoor.lo,
+          indoor.hi, "real indoor (as above)", "dim zones inflate the noise");
+      const Band kitti = RealBand(real_drift, false, stat.value);
+      add(std::string(stat.quantity) + ", favorable" + unit, stat.value(favorable), kitti.lo,
+          kitti.hi, "KITTI 00: " + (kitti.text.empty() ? "n/a" : kitti.text),
+          "cross-check only: outdoor car, not fitted");
+    }
+    char counts[200];
+    std::snprintf(counts, sizeof(counts),
+                  "simulated VO drift: %d RPE pairs / %d heading windows (favorable), %d / %d "
+                  "(practical)",
+                  favorable.rpe_ratio_stats.count, favorable.heading_stats.count,
+                  practical.rpe_ratio_stats.count, practical.heading_stats.count);
+    report.notes.push_back(counts);
+    for (const vo::RealDriftRow& row : real_drift) {
+      const vo::DriftResult& r = row.result;
+      std::string note = "real VO drift, " + row.drift_case.name + ": RPE " +
+                         Fixed(RpeMedianPct(r), 2) + " %/m (p90 " + Fixed(RpeP90Pct(r), 2) + ", " +
+                         std::to_string(r.rpe_ratio_stats.count) + " pairs), heading " +
+                         Fixed(HeadingMedian(r), 2) + " deg/min (p90 " + Fixed(HeadingP90(r), 2) +
+                         ", " + std::to_string(r.heading_stats.count) + " windows), alignment " +
+                         vo::DriftAlignmentName(r.alignment);
+      if (r.alignment == vo::DriftAlignment::kSim3) {
+        note += " (scale " + Fixed(r.scale, 3) + ", monocular)";
+      }
+      if (row.rows_dropped > 0) {
+        note += "; " + std::to_string(row.rows_dropped) + " repeated-time TUM row(s) dropped";
+      }
+      report.notes.push_back(note);
+    }
+  }
   {
     // The paper's Fig. 4, per epoch of the practical recordings: only LoS ranges, only
     // NLoS ranges (by uwb_truth), all ranges, and the best 3 by GT.

@@ -16,8 +16,11 @@
 //             UwbChannelModel::Sample; nullopt (under sensitivity) means no range. The
 //             rx power is marked derived (the writer leaves it out, the reader recomputes
 //             it from C and N). One UwbRangeTruth row per range.
-//   vo        every 1 / vo_rate_hz, VoSimulator::Step with the true motion and the
-//             lighting (dimmed under practical) and texture where the agent is.
+//   vo        every 1 / vo_rate_hz (CameraTruthAlong: the true motion and the lighting,
+//             dimmed under practical, and texture where the agent is): camera "model",
+//             VoSimulator::Step; camera "render", the frame rendered by StereoRenderer
+//             (texture seed = seed, noise seed from the agent's VO stream) and tracked by
+//             vo::StereoFrontend, its poses and M from the first initialisation on.
 //   inter     on request: on the global epoch grid (t = e / uwb_rate_hz), one range per
 //             pair of agents both moving, sampled by the channel model over the link
 //             between their tags (LoS noise, NLoS bias through walls, drop-outs).
@@ -28,11 +31,14 @@
 #include <glog/logging.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <optional>
 #include <sstream>
 #include <tuple>
 
 #include "rovar/error.hpp"
+#include "rovar/eval/metrics.hpp"
 #include "rovar/sim/motion.hpp"
 #include "rovar/sim/wall_map.hpp"
 
@@ -56,10 +62,82 @@ std::string AgentId(int k) { return "a" + std::to_string(k); }
 
 bool Finite(double v) { return std::isfinite(v); }
 
+// The agent's vo.csv stream from rendered frames tracked by the ORB front end.
+std::vector<VoSample> RenderedVo(const StereoRenderer& renderer,
+                                 const std::vector<VoTruth>& truths,
+                                 const RenderedVoOptions& options,
+                                 const std::string& agent,
+                                 int64_t first_index,
+                                 bool write_frames,
+                                 RenderedVoAgentReport* report) {
+  vo::StereoFrontend frontend(renderer.camera(), options.frontend);
+  std::vector<vo::FrontendResult> results;
+  results.reserve(truths.size());
+  std::vector<double> keypoints;
+  double render_ms = 0.0, track_ms = 0.0;
+  int written = 0;
+  const size_t step = std::max<size_t>(1, truths.size() / 10);
+  for (size_t k = 0; k < truths.size(); ++k) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const StereoFrame frame = renderer.Render(truths[k], first_index + static_cast<int64_t>(k));
+    const auto t1 = std::chrono::steady_clock::now();
+    results.push_back(frontend.Track(truths[k].t_ns, frame.left, frame.right));
+    const auto t2 = std::chrono::steady_clock::now();
+    render_ms += std::chrono::duration<double, std::milli>(t1 - t0).count();
+    track_ms += std::chrono::duration<double, std::milli>(t2 - t1).count();
+    const vo::FrontendResult& r = results.back();
+    if (r.state == vo::TrackingState::kTracking) {
+      keypoints.push_back(r.keypoints);
+      KeypointObservation o;
+      o.lighting = truths[k].lighting;
+      o.texture = truths[k].texture;
+      o.yaw_rate_rps = truths[k].yaw_rate_rps;
+      o.speed_mps = truths[k].speed_mps;
+      o.keypoints = r.keypoints;
+      o.sequence = static_cast<int>(first_index >> 32);
+      report->observations.push_back(o);
+    }
+    if (write_frames && written < options.frames_max &&
+        static_cast<int>(k) % options.frames_every == 0) {
+      WriteStereoPng(frame, options.frames_dir);
+      ++written;
+    }
+    if (options.progress && ((k + 1) % step == 0 || k + 1 == truths.size())) {
+      std::ostringstream line;
+      line << agent << ": frame " << k + 1 << "/" << truths.size() << " ("
+           << std::lround(100.0 * (k + 1) / truths.size()) << "%), M " << r.keypoints << ", "
+           << vo::TrackingStateName(r.state);
+      options.progress(line.str());
+    }
+  }
+  report->frames = static_cast<int>(truths.size());
+  report->tracked = static_cast<int>(keypoints.size());
+  report->resets = frontend.resets();
+  report->median_keypoints = keypoints.empty() ? 0.0 : eval::ComputeStats(keypoints).median;
+  if (!truths.empty()) {
+    report->render_ms = render_ms / truths.size();
+    report->track_ms = track_ms / truths.size();
+  }
+  return vo::ToVoSamples(results, agent);
+}
+
 }  // namespace
+
+bool RenderedVoOptions::IsValid(std::string* error) const {
+  std::string why;
+  if (!camera.IsValid(&why) || !render.IsValid(&why) || !frontend.IsValid(&why)) {
+  } else if (frames_max < 0) {
+    why = "rendered: frames_max must be >= 0";
+  } else if (frames_every < 1) {
+    why = "rendered: frames_every must be >= 1";
+  }
+  if (error) *error = why;
+  return why.empty();
+}
 
 bool SimOptions::IsValid(std::string* error) const {
   std::ostringstream why;
+  std::string rendered_error;
   if (conditions != "favorable" && conditions != "practical") {
     why << "conditions must be favorable or practical, got '" << conditions << "'";
   } else if (motion != "walk" && motion != "run") {
@@ -77,6 +155,10 @@ bool SimOptions::IsValid(std::string* error) const {
   } else if (!Finite(agent_start_spacing_s) || agent_start_spacing_s < 0.0 ||
              agent_start_spacing_s > 3600.0) {
     why << "agent_start_spacing_s must be in [0, 3600], got " << agent_start_spacing_s;
+  } else if (camera != "model" && camera != "render") {
+    why << "camera must be model or render, got '" << camera << "'";
+  } else if (camera == "render" && !rendered.IsValid(&rendered_error)) {
+    why << rendered_error;
   }
   const std::string message = why.str();
   if (error != nullptr) *error = message;
@@ -86,7 +168,8 @@ bool SimOptions::IsValid(std::string* error) const {
 Recording Simulate(const Environment& environment,
                    const UwbModelParams& uwb_params,
                    const VoModelParams& vo_params,
-                   const SimOptions& options) {
+                   const SimOptions& options,
+                   RenderedVoReport* rendered_report) {
   std::string error;
   if (!options.IsValid(&error)) throw DataError("", 0, 0, "simulator options", error);
   if (!uwb_params.IsValid(&error)) throw DataError("", 0, 0, "UWB model parameters", error);
@@ -108,6 +191,18 @@ Recording Simulate(const Environment& environment,
                       "material '" + material + "' is not in the UWB model parameters");
     }
   }
+
+  std::optional<StereoRenderer> renderer;
+  if (options.camera == "render") {
+    vo::StereoCamera camera = options.rendered.camera;
+    camera.rate_hz = options.vo_rate_hz;
+    RenderOptions render = options.rendered.render;
+    render.conditions = options.conditions;
+    render.texture_seed = options.seed;
+    render.noise_seed = options.seed;
+    renderer.emplace(environment, camera, render);
+  }
+  if (rendered_report != nullptr) rendered_report->clear();
 
   const WallMap wall_map(environment);
   const UwbChannelModel channel(uwb_params);
@@ -203,24 +298,24 @@ Recording Simulate(const Environment& environment,
 
     // Visual odometry.
     std::mt19937_64 vo_seed_rng = StreamRng(options.seed, index, Stream::kVo);
-    VoSimulator vo(vo_params, id, vo_seed_rng());
-    for (int64_t i = 0;; ++i) {
-      const int64_t t = Tick(start, i, options.vo_rate_hz);
-      if (t > end) break;
-      const MotionState s = motion.At(t);
-      VoTruth truth;
-      truth.t_ns = t;
-      truth.x = s.x;
-      truth.y = s.y;
-      truth.yaw = s.yaw;
-      truth.speed_mps = s.speed_mps;
-      truth.yaw_rate_rps = s.yaw_rate_rps;
-      truth.lighting = environment.LightingAt(Eigen::Vector2d(s.x, s.y), options.conditions);
-      truth.texture = environment.TextureAt(Eigen::Vector2d(s.x, s.y));
-      VoSample sample = vo.Step(truth);
-      sample.t_ns = t;
-      sample.agent = id;
-      rec.vo.push_back(sample);
+    const std::vector<VoTruth> truths =
+        CameraTruthAlong(environment, motion, options.conditions, options.vo_rate_hz, end);
+    if (renderer) {
+      // Frame indices (which seed the sensor noise) are disjoint per agent.
+      RenderedVoAgentReport agent_report;
+      const std::vector<VoSample> samples =
+          RenderedVo(*renderer, truths, options.rendered, id, static_cast<int64_t>(k) << 32,
+                     k == 0 && !options.rendered.frames_dir.empty(), &agent_report);
+      rec.vo.insert(rec.vo.end(), samples.begin(), samples.end());
+      if (rendered_report != nullptr) (*rendered_report)[id] = agent_report;
+    } else {
+      VoSimulator vo(vo_params, id, vo_seed_rng());
+      for (const VoTruth& truth : truths) {
+        VoSample sample = vo.Step(truth);
+        sample.t_ns = truth.t_ns;
+        sample.agent = id;
+        rec.vo.push_back(sample);
+      }
     }
   }
 

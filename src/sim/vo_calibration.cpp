@@ -88,7 +88,7 @@ VoModelParams FitKeypointModel(const std::vector<KeypointObservation>& observati
   if (spread(&KeypointObservation::lighting) < 0.1) {
     throw DataError("FitKeypointModel: the lighting hardly varies (< 0.1): gamma is unobservable");
   }
-  if (spread(&KeypointObservation::texture) < 0.1) {
+  if (options.fit_texture && spread(&KeypointObservation::texture) < 0.1) {
     throw DataError(
         "FitKeypointModel: the texture hardly varies (< 0.1): texture_floor is unobservable");
   }
@@ -109,6 +109,7 @@ VoModelParams FitKeypointModel(const std::vector<KeypointObservation>& observati
     problem.SetParameterUpperBound(q, i, upper[i]);
   }
   std::vector<int> fixed;
+  if (!options.fit_texture) fixed.push_back(2);
   if (!options.fit_turn_rate) fixed.push_back(3);
   if (!options.fit_speed) fixed.push_back(4);
   if (!fixed.empty()) problem.SetManifold(q, new ceres::SubsetManifold(5, fixed));
@@ -158,7 +159,7 @@ VoModelParams FitKeypointModel(const std::vector<KeypointObservation>& observati
   };
   line("max_keypoints", base.max_keypoints, fitted.max_keypoints, true);
   line("lighting_gamma", base.lighting_gamma, fitted.lighting_gamma, true);
-  line("texture_floor", base.texture_floor, fitted.texture_floor, true);
+  line("texture_floor", base.texture_floor, fitted.texture_floor, options.fit_texture);
   line("turn_rate_scale", base.turn_rate_scale, fitted.turn_rate_scale, options.fit_turn_rate);
   line("blur_speed_scale", base.blur_speed_scale, fitted.blur_speed_scale, options.fit_speed);
   line("keypoint_noise_frac", base.keypoint_noise_frac, fitted.keypoint_noise_frac, true);

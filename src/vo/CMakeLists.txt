@@ -5,3 +5,14 @@ target_sources(rovar_core PRIVATE
   vo_deltas.cpp
   vo_features.cpp
 )
+# External VO import and drift measurements (3-D trajectories of evo's formats).
+target_sources(rovar_core PRIVATE
+  trajectory3d.cpp
+  vo_import.cpp
+  drift.cpp
+)
+# The ORB stereo front end (OpenCV).
+target_sources(rovar_core PRIVATE
+  stereo_frontend.cpp
+  stereo_matching.cpp
+)

@@ -6,28 +6,14 @@
 #include <filesystem>
 #include <string>
 
+#include "testing/run_rovar.hpp"
 #include "testing/temp_dir.hpp"
 
 namespace rovar {
 namespace {
 
-struct Result {
-  int status = -1;
-  std::string output;  // stdout and stderr together
-};
-
-Result RunRovar(const std::string& args) {
-  const std::string command = std::string(ROVAR_BINARY) + " " + args + " 2>&1";
-  Result result;
-  FILE* pipe = popen(command.c_str(), "r");
-  if (pipe == nullptr) return result;
-  char buffer[4096];
-  size_t n;
-  while ((n = fread(buffer, 1, sizeof(buffer), pipe)) > 0) result.output.append(buffer, n);
-  const int status = pclose(pipe);
-  result.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return result;
-}
+using Result = testing::RovarResult;
+using testing::RunRovar;
 
 TEST(Cli, HelpListsTheVerbs) {
   const Result r = RunRovar("--help");

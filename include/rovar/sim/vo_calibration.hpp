@@ -27,6 +27,7 @@ struct KeypointObservation {
 struct KeypointFitOptions {
   // Terms the observations may not excite enough to fit (e.g. only walking): fixed to
   // the base model's values when false.
+  bool fit_texture = true;
   bool fit_turn_rate = true;
   bool fit_speed = true;
   // Observations with M under this are left out: the tracker is lost or about to be,
@@ -46,8 +47,8 @@ struct KeypointFitReport {
 // `base` with max_keypoints, lighting_gamma, texture_floor (and, as the options say,
 // turn_rate_scale, blur_speed_scale) fitted, and keypoint_noise_frac /
 // keypoint_scene_frac set from the residuals. Throws DataError when the options are
-// invalid or fewer than 20 observations remain, or the lighting or texture levels do not
-// vary (the curve would be unobservable).
+// invalid or fewer than 20 observations remain, or the lighting (or, with fit_texture,
+// the texture) levels do not vary (the curve would be unobservable).
 VoModelParams FitKeypointModel(const std::vector<KeypointObservation>& observations,
                                const VoModelParams& base,
                                const KeypointFitOptions& options = {},

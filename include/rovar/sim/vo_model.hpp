@@ -32,7 +32,7 @@ struct VoModelParams {
   double max_inflation = 10.0;
   // Per-frame noise, each times k(M): displacement sigma = sigma_per_m * step length (m,
   // per body axis), heading sigma = yaw_sigma_per_rad * |step turn| (rad).
-  double sigma_per_m = 0.02;
+  double sigma_per_m = 0.045;
   double yaw_sigma_per_rad = 0.01;
   // Slow drifts, random walks while moving: heading (rad/sqrt(s), times k(M)) and the
   // displacement scale factor (1/sqrt(s)).

@@ -44,7 +44,9 @@ inline Eigen::Matrix3d RotationBodyFromCamera() {
 }
 
 // The left camera's pose in the world for a body at (x, y, yaw) on the floor plane.
-inline Eigen::Isometry3d WorldFromLeftCamera(double x, double y, double yaw,
+inline Eigen::Isometry3d WorldFromLeftCamera(double x,
+                                             double y,
+                                             double yaw,
                                              const StereoCamera& camera) {
   Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
   t.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix() *
