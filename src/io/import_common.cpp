@@ -26,6 +26,29 @@ const char* const kReasonRepeatedKey = "repeated time (and anchor) with other va
 const char* const kReasonNonPositive = "range <= 0 (no measurement)";
 const char* const kReasonTooLong = "range > max_range_m";
 
+std::optional<int> NumberedName(std::string_view name,
+                                std::string_view prefix,
+                                std::string_view suffix,
+                                int min_digits,
+                                int max_digits,
+                                bool no_leading_zero) {
+  CHECK(min_digits >= 1 && max_digits >= min_digits && max_digits <= 9);
+  if (name.size() < prefix.size() + suffix.size()) return std::nullopt;
+  if (name.substr(0, prefix.size()) != prefix) return std::nullopt;
+  if (name.substr(name.size() - suffix.size()) != suffix) return std::nullopt;
+  const std::string_view digits =
+      name.substr(prefix.size(), name.size() - prefix.size() - suffix.size());
+  const int n = static_cast<int>(digits.size());
+  if (n < min_digits || n > max_digits) return std::nullopt;
+  if (no_leading_zero && digits.front() == '0') return std::nullopt;
+  int value = 0;
+  for (char c : digits) {
+    if (c < '0' || c > '9') return std::nullopt;
+    value = 10 * value + (c - '0');
+  }
+  return value;
+}
+
 // ---- bookkeeping --------------------------------------------------------------------
 
 bool AcceptRange(double range_m, const ImportOptions& options, FileLog* log) {

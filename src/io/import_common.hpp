@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -22,6 +23,18 @@ using io::ParseDateTimeNs;
 using io::ParseDecimalInteger;
 using io::Row;
 using io::Table;
+
+// ---- file and key names -------------------------------------------------------------
+
+// The number in a name of the form PREFIX<digits>SUFFIX, with min_digits..max_digits
+// digits (and no leading zero when no_leading_zero); nullopt for any other name.
+// E.g. NumberedName("anchor_12.csv", "anchor_", ".csv", 1, 9) == 12.
+std::optional<int> NumberedName(std::string_view name,
+                                std::string_view prefix,
+                                std::string_view suffix,
+                                int min_digits,
+                                int max_digits,
+                                bool no_leading_zero = false);
 
 // ---- bookkeeping --------------------------------------------------------------------
 

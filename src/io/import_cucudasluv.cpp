@@ -21,7 +21,6 @@
 #include <filesystem>
 #include <map>
 #include <optional>
-#include <regex>
 #include <tuple>
 
 #include "io/csv.hpp"
@@ -56,14 +55,11 @@ struct AnchorFile {
 };
 
 std::vector<AnchorFile> FindAnchorFiles(const std::string& dir) {
-  static const std::regex kFile("A([0-9]{1,4})\\.csv");
   std::vector<AnchorFile> files;
   for (const auto& entry : fs::directory_iterator(dir)) {
     const std::string name = entry.path().filename().string();
-    std::smatch match;
-    if (entry.is_regular_file() && std::regex_match(name, match, kFile)) {
-      files.push_back({std::stoi(match[1]), name});
-    }
+    const std::optional<int> number = import::NumberedName(name, "A", ".csv", 1, 4);
+    if (entry.is_regular_file() && number) files.push_back({*number, name});
   }
   if (files.empty()) throw DataError(dir, 0, 0, "", "no anchor files A<id>.csv");
   std::sort(files.begin(), files.end(),

@@ -19,7 +19,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <map>
-#include <regex>
+#include <optional>
 #include <tuple>
 
 #include "io/csv.hpp"
@@ -85,15 +85,12 @@ std::map<int, Eigen::Vector3d> ReadAnchorYaml(const std::string& path) {
   if (!root.IsMap() || root.size() == 0) {
     throw YamlError(path, root, "", "expected a map of anchorK entries");
   }
-  static const std::regex kKey("anchor([1-9][0-9]?)");
   std::map<int, Eigen::Vector3d> anchors;
   for (const auto& entry : root) {
     const std::string key = entry.first.IsScalar() ? entry.first.Scalar() : "";
-    std::smatch match;
-    if (!std::regex_match(key, match, kKey)) {
-      throw YamlError(path, entry.first, key, "expected a key anchorK (K = 1..99)");
-    }
-    const int k = std::stoi(match[1]);
+    const std::optional<int> number = import::NumberedName(key, "anchor", "", 1, 2, true);
+    if (!number) throw YamlError(path, entry.first, key, "expected a key anchorK (K = 1..99)");
+    const int k = *number;
     const YAML::Node& list = entry.second;
     if (!list.IsSequence() || list.size() != 2) {
       throw YamlError(path, list, key, "expected [{position: ...}, {orientation: ...}]");
@@ -212,14 +209,13 @@ Recording ImportRcv(const std::string& src_dir,
       ReadAnchorYaml(import::JoinPath(dir, "anchor.yaml"));
 
   // Every anchor_K.csv needs a position and every anchor a file.
-  static const std::regex kFile("anchor_([0-9]+)\\.csv");
   for (const auto& entry : fs::directory_iterator(dir)) {
     const std::string file = entry.path().filename().string();
-    std::smatch match;
-    if (std::regex_match(file, match, kFile) && !positions.count(std::stoi(match[1]))) {
+    const std::optional<int> number = import::NumberedName(file, "anchor_", ".csv", 1, 9);
+    if (number && !positions.count(*number)) {
       throw DataError(
           entry.path().string(), 0, 0, "",
-          "no position for this anchor in anchor.yaml (anchor" + std::string(match[1]) + ")");
+          "no position for this anchor in anchor.yaml (anchor" + std::to_string(*number) + ")");
     }
   }
 

@@ -236,6 +236,21 @@ void WriteTinyRcv(const TempDir& dir, const std::string& extra_row = "") {
             "2024-06-09 10:00:01.500000,0,0,0.5,0,0,0,1\n");
 }
 
+TEST(ImportParsers, NumberedNames) {
+  using import::NumberedName;
+  EXPECT_EQ(NumberedName("anchor_12.csv", "anchor_", ".csv", 1, 9), 12);
+  EXPECT_EQ(NumberedName("A0007.csv", "A", ".csv", 1, 4), 7);
+  EXPECT_EQ(NumberedName("anchor9", "anchor", "", 1, 2, true), 9);
+  EXPECT_FALSE(NumberedName("anchor09", "anchor", "", 1, 2, true)) << "leading zero";
+  EXPECT_FALSE(NumberedName("anchor100", "anchor", "", 1, 2, true)) << "three digits";
+  EXPECT_FALSE(NumberedName("anchor_.csv", "anchor_", ".csv", 1, 9)) << "no digits";
+  EXPECT_FALSE(NumberedName("anchor_1x.csv", "anchor_", ".csv", 1, 9));
+  EXPECT_FALSE(NumberedName("A12345.csv", "A", ".csv", 1, 4));
+  EXPECT_FALSE(NumberedName("B12.csv", "A", ".csv", 1, 4));
+  EXPECT_FALSE(NumberedName("A12.txt", "A", ".csv", 1, 4));
+  EXPECT_FALSE(NumberedName("A", "A", ".csv", 1, 4));
+}
+
 TEST(ImportRcv, TinyFolderBookkeeping) {
   TempDir dir;
   WriteTinyRcv(dir);
