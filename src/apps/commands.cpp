@@ -11,6 +11,15 @@ std::string ResolvePath(const std::string& path) {
   return fs::exists(in_source) ? in_source.lexically_normal().string() : path;
 }
 
+// The flags of the trackers that select anchors (track, compare).
+const FlagSpec kSelectorFlag = {
+    "selector", "FILE",
+    "anchor-selector model for rf, e.g. data/models/anchor_selector.yml (default: all anchors)",
+    ""};
+const FlagSpec kMapFlag = {
+    "map", "ENV",
+    "environment YAML whose walls the selector's ray casts use (auto: the recording's)", ""};
+
 const std::vector<Command>& Commands() {
   static const std::vector<Command> commands = {
       {"simulate",
@@ -49,12 +58,8 @@ const std::vector<Command>& Commands() {
         {"data", "DIR", "recording folder", ""},
         {"out", "DIR", "folder for AGENT.tum files", ""},
         {"list", "", "list the registered trackers", ""},
-        {"selector", "FILE",
-         "anchor-selector model for rf, e.g. data/models/anchor_selector.yml (default: all "
-         "anchors)",
-         ""},
-        {"map", "ENV",
-         "environment YAML whose walls the selector's ray casts use (auto: the recording's)", ""}},
+        kSelectorFlag,
+        kMapFlag},
        RunTrack},
       {"eval",
        "evaluate estimated trajectories against a recording's ground truth",
@@ -71,12 +76,8 @@ const std::vector<Command>& Commands() {
        {{"data", "DIR", "recording folder", ""},
         {"out", "DIR", "write each tracker's trajectories to OUT/TRACKER/", ""},
         {"methods", "A,B", "comma-separated trackers (default: all registered)", ""},
-        {"selector", "FILE",
-         "anchor-selector model for rf, e.g. data/models/anchor_selector.yml (default: all "
-         "anchors)",
-         ""},
-        {"map", "ENV",
-         "environment YAML whose walls the selector's ray casts use (auto: the recording's)", ""}},
+        kSelectorFlag,
+        kMapFlag},
        RunCompare},
       {"calibrate",
        "fit the simulator's UWB channel model to the real DW1000 data",

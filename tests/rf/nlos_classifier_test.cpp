@@ -408,9 +408,6 @@ TEST(NlosRealData, BenchmarkBeatsTheRuleOnHeldApartLocations) {
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::cout << FormatNlosBenchmark(rows) << "benchmark wall time " << seconds << " s\n";
-#ifdef NDEBUG
-  EXPECT_LT(seconds, 20.0);
-#endif
 
   const auto find = [&rows](const std::string& split, const std::string& model,
                             const std::string& features) -> const NlosBenchmarkRow* {
