@@ -61,6 +61,7 @@ add_subdirectory(src/eval)
 add_subdirectory(src/vo)
 add_subdirectory(src/rf)
 add_subdirectory(src/baselines)
+add_subdirectory(src/graph)
 
 # --- rovar_learned: libtorch models, optional ------------------------------------
 add_subdirectory(learned)

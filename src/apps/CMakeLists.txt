@@ -7,6 +7,8 @@ add_executable(rovar
   cmd_model.cpp
   cmd_rf.cpp
   cmd_vo.cpp
+  cmd_ekf.cpp
+  cmd_stream.cpp
 )
 rovar_target_defaults(rovar)
 target_compile_definitions(rovar PRIVATE ROVAR_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <map>
 #include <sstream>
@@ -39,7 +40,22 @@ TrackerConfig ConfigFor(const std::string& method,
                         const Recording& recording,
                         const std::string& recording_dir) {
   TrackerConfig config;
-  if (method != "rf") return config;
+  if (method == "ekf") {
+    // The shipped (tuned) settings; without them the tracker's built-in defaults.
+    const std::string ekf_config = ResolvePath(flags.Get("ekf-config"));
+    if (flags.Has("ekf-config") || std::filesystem::exists(ekf_config)) {
+      config["config"] = ekf_config;
+    }
+  }
+  if (method == "rovar-graph") {
+    config["config"] = ResolvePath(flags.Get("graph-config"));
+    if (flags.Has("online") && flags.Has("batch")) {
+      throw DataError("give --online or --batch, not both");
+    }
+    if (flags.Has("online")) config["mode"] = "online";
+    if (flags.Has("batch")) config["mode"] = "batch";
+  }
+  if (method != "rf" && method != "ekf" && method != "rovar-graph") return config;
   if (flags.Has("selector")) config["selector"] = ResolvePath(flags.Get("selector"));
   if (flags.Has("map")) {
     config["map"] = EnvironmentMapPath(flags.Get("map"), recording, recording_dir);
@@ -97,6 +113,7 @@ int RunTrack(const Flags& flags) {
   std::unique_ptr<Tracker> tracker =
       registry.Create(method, ConfigFor(method, flags, recording, flags.Get("data")));
   const Trajectories trajectories = tracker->Track(recording);
+  for (const std::string& line : tracker->ReportLines()) std::cout << line << "\n";
   const std::string out = flags.Get("out");
   WriteTrajectories(trajectories, out);
   std::cout << "wrote " << trajectories.size() << " trajectory(ies) to " << out << "\n";
@@ -148,6 +165,16 @@ int RunCompare(const Flags& flags) {
   std::cout << "ATE against " << data << "/gt.csv (metres, no alignment):\n"
             << eval::FormatAteTable(evaluations);
   if (recording.Agents().size() > 1) std::cout << "\n" << eval::FormatPairTable(evaluations);
+  for (const auto& [method, trajectories] : estimates) {
+    const eval::NeesResult nees = eval::PositionNees(trajectories, recording);
+    if (nees.n == 0) continue;
+    char line[200];
+    std::snprintf(line, sizeof(line),
+                  "%s covariance: (x, y) NEES mean %.2f (2 = consistent), %.1f%% inside the "
+                  "95%% ellipse, %d poses\n",
+                  method.c_str(), nees.mean, 100.0 * nees.inside_95, nees.n);
+    std::cout << line;
+  }
   if (flags.Has("out")) {
     eval::WriteTextFile(flags.Get("out") + "/ate.csv", eval::FormatAteCsv(evaluations));
     eval::WritePoseErrorsCsv(evaluations, flags.Get("out") + "/pose_errors.csv");

@@ -4,6 +4,7 @@
 
 #include "commands.hpp"
 #include "rovar/error.hpp"
+#include "rovar/sim/camera_render.hpp"
 #include "rovar/sim/environment.hpp"
 #include "rovar/sim/sim_report.hpp"
 #include "rovar/sim/simulator.hpp"
@@ -34,6 +35,7 @@ int RunSimulate(const Flags& flags) {
   options.camera = flags.Get("camera");
   if (options.camera == "render") {
     options.rendered.frontend.num_features = flags.GetInt("orb-features");
+    options.rendered.render.params = sim::LoadRenderParams(ResolvePath(flags.Get("render-model")));
     options.rendered.frames_dir = flags.GetOr("frames", "");
     options.rendered.frames_max = flags.GetInt("frames-max");
     options.rendered.progress = [](const std::string& line) {
@@ -74,6 +76,7 @@ int RunVoReport(const Flags& flags) {
   options.quick = flags.Has("quick");
   options.seed = flags.GetUint64("seed");
   options.orb_features = flags.GetInt("orb-features");
+  options.render = sim::LoadRenderParams(ResolvePath(flags.Get("render-model")));
   options.progress = [](const std::string& line) { std::cerr << "vo-report: " << line << "\n"; };
   const sim::VoReport report = sim::BuildVoReport(uwb, vo, options);
   std::cout << sim::FormatVoReport(report);

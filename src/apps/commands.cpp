@@ -14,11 +14,25 @@ std::string ResolvePath(const std::string& path) {
 // The flags of the trackers that select anchors (track, compare).
 const FlagSpec kSelectorFlag = {
     "selector", "FILE",
-    "anchor-selector model for rf, e.g. data/models/anchor_selector.yml (default: all anchors)",
+    "anchor-selector model for rf and ekf, e.g. data/models/anchor_selector.yml (default: all "
+    "anchors)",
     ""};
 const FlagSpec kMapFlag = {
     "map", "ENV",
     "environment YAML whose walls the selector's ray casts use (auto: the recording's)", ""};
+// The EKF settings of the ekf tracker (track, compare); a missing default file leaves the
+// built-in defaults (baselines::EkfOptions{}).
+const FlagSpec kEkfConfigFlag = {"ekf-config", "FILE",
+                                 "EKF settings for ekf (rovar tune-ekf writes them)",
+                                 "config/trackers/ekf.yaml"};
+// The factor-graph tracker's settings and mode (track, compare).
+const FlagSpec kGraphConfigFlag = {"graph-config", "FILE",
+                                   "factor-graph settings for rovar-graph (config/tracker.yaml)",
+                                   "config/tracker.yaml"};
+const FlagSpec kOnlineFlag = {
+    "online", "",
+    "rovar-graph: replay in time order through the window smoother (and time each update)", ""};
+const FlagSpec kBatchFlag = {"batch", "", "rovar-graph: smooth the whole recording at once", ""};
 
 const std::vector<Command>& Commands() {
   static const std::vector<Command> commands = {
@@ -40,6 +54,8 @@ const std::vector<Command>& Commands() {
         {"orb-features", "N", "render: ORB feature budget of the front end", "900"},
         {"frames", "DIR", "render: also write the first frames of a0 as PNG here", ""},
         {"frames-max", "N", "render: how many frames --frames writes", "60"},
+        {"render-model", "FILE", "render: the renderer's camera and scene parameters",
+         "config/sim/camera_render.yaml"},
         {"out", "DIR", "recording folder to write", ""},
         {"uwb-model", "FILE", "UWB channel model", "config/sim/uwb_model.yaml"},
         {"vo-model", "FILE", "VO model", "config/sim/vo_model.yaml"},
@@ -59,7 +75,11 @@ const std::vector<Command>& Commands() {
         {"out", "DIR", "folder for AGENT.tum files", ""},
         {"list", "", "list the registered trackers", ""},
         kSelectorFlag,
-        kMapFlag},
+        kMapFlag,
+        kEkfConfigFlag,
+        kGraphConfigFlag,
+        kOnlineFlag,
+        kBatchFlag},
        RunTrack},
       {"eval",
        "evaluate estimated trajectories against a recording's ground truth",
@@ -77,7 +97,11 @@ const std::vector<Command>& Commands() {
         {"out", "DIR", "write each tracker's trajectories to OUT/TRACKER/", ""},
         {"methods", "A,B", "comma-separated trackers (default: all registered)", ""},
         kSelectorFlag,
-        kMapFlag},
+        kMapFlag,
+        kEkfConfigFlag,
+        kGraphConfigFlag,
+        kOnlineFlag,
+        kBatchFlag},
        RunCompare},
       {"calibrate",
        "fit the simulator's UWB channel model to the real DW1000 data",
@@ -89,9 +113,11 @@ const std::vector<Command>& Commands() {
       {"import",
        "convert a public UWB dataset run into a rovar recording",
        "",
-       {{"dataset", "KIND", "rcv | lias | cucudasluv", ""},
-        {"src", "DIR", "the dataset folder (under ../shared/data)", ""},
-        {"run", "NAME", "rcv: sequenceN; lias: fast | mid; cucudasluv: LOS/Trajectory_A/Case_1",
+       {{"dataset", "KIND", "rcv | lias | cucudasluv | librsf | ntuviral", ""},
+        {"src", "DIR", "the dataset folder, or the datasets root holding it", "../shared/data"},
+        {"run", "NAME",
+         "rcv: sequenceN; lias: fast | mid; cucudasluv: LOS/Trajectory_A/Case_1; librsf: (none); "
+         "ntuviral: eee_01 .. tnp_03 (default eee_01)",
          ""},
         {"out", "DIR", "recording folder to write", ""}},
        RunImport},
@@ -170,8 +196,39 @@ const std::vector<Command>& Commands() {
          "1500"},
         {"uwb-model", "FILE", "UWB channel model", "config/sim/uwb_model.yaml"},
         {"vo-model", "FILE", "VO model (the fit starts from it)", "config/sim/vo_model.yaml"},
+        {"render-model", "FILE", "the renderer's camera and scene parameters",
+         "config/sim/camera_render.yaml"},
         {"fit-out", "FILE", "write the VO model with the fitted keypoint curve here", ""}},
        RunVoReport},
+      {"tune-ekf",
+       "tune the EKF baseline's process and measurement noise on training recordings",
+       "",
+       {{"data", "DIR,...",
+         "training recordings with gt.csv (default: simulated in the trained environments)", ""},
+        {"out", "FILE", "write the tuned settings here (e.g. config/trackers/ekf.yaml)", ""},
+        {"update", "U",
+         "ranges | fix: the EKF update mode to tune; both: tune each, keep the better", "both"},
+        {"from", "FILE", "start from these EKF settings (default: the built-in ones)", ""},
+        {"seed", "S", "simulation seed", "1"},
+        {"quick", "", "one search round over fewer values (and one short simulated recording)",
+         ""}},
+       RunTuneEkf},
+      {"stream",
+       "rovar-graph online on live streams: measurement lines on stdin (uwb,t,agent,anchor,range"
+       "[,cir_power,preamble_count,rx_power,fp_power] | vo,t,agent,x,y,yaw,keypoints | "
+       "peer,t,agent,peer,range with --joint; t in seconds), one estimate line per update on "
+       "stdout (t,agent,x,y,yaw,cov_xx,cov_xy,cov_yy); a bad line is reported on stderr and "
+       "skipped",
+       "< LINES",
+       {{"config", "FILE", "factor-graph settings", "config/tracker.yaml"},
+        {"anchors", "FILE", "anchors.csv (anchor,x,y,z) of the UWB anchors (required)", ""},
+        {"meta", "FILE", "meta.yaml: tag height, lever arm, PRF, agents", ""},
+        {"agents", "A,B", "the agents (default: meta.yaml's; needed with a tag mount)", ""},
+        {"selector", "FILE", "anchor-selector model (default: all anchors)", ""},
+        {"map", "ENV", "environment YAML whose walls the selector's ray casts use", ""},
+        {"vo-wait", "S", "how long a node waits for its agent's VO, measurement seconds", "0.25"},
+        {"joint", "", "one window for all agents (needed for peer lines); default: one each", ""}},
+       RunStream},
       {"version", "print the version and what this build includes", "", {}, RunVersion},
   };
   return commands;

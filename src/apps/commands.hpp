@@ -47,5 +47,7 @@ int RunTrainSelector(const Flags& flags);
 int RunRfReport(const Flags& flags);
 int RunImportVo(const Flags& flags);
 int RunVoDrift(const Flags& flags);
+int RunTuneEkf(const Flags& flags);
+int RunStream(const Flags& flags);
 
 }  // namespace rovar::app

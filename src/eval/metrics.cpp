@@ -2,6 +2,7 @@
 
 #include <glog/logging.h>
 
+#include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -363,6 +364,36 @@ std::vector<double> PooledAteErrors(const Trajectories& estimates,
     errors.insert(errors.end(), ate.errors.begin(), ate.errors.end());
   }
   return errors;
+}
+
+NeesResult PositionNees(const Trajectories& estimates,
+                        const Recording& recording,
+                        double max_gap_s) {
+  NeesResult out;
+  double sum = 0.0;
+  int inside = 0;
+  for (const auto& [agent, trajectory] : estimates) {
+    const std::vector<GtSample> gt = GtOfAgent(recording, agent);
+    for (const TrajectoryPoint& p : trajectory.points) {
+      if (!p.cov_xy) continue;
+      Eigen::Vector2d p_gt;
+      std::optional<double> z;
+      if (!InterpolateGt(gt, p.t_ns, max_gap_s, &p_gt, &z)) continue;
+      const Eigen::LDLT<Eigen::Matrix2d> ldlt(*p.cov_xy);
+      if (ldlt.info() != Eigen::Success || !ldlt.isPositive()) continue;
+      const Eigen::Vector2d e = p.p_w_b.head<2>() - p_gt;
+      const double nees = e.dot(ldlt.solve(e));
+      if (!std::isfinite(nees)) continue;
+      sum += nees;
+      inside += nees <= 5.991;
+      ++out.n;
+    }
+  }
+  if (out.n > 0) {
+    out.mean = sum / out.n;
+    out.inside_95 = static_cast<double>(inside) / out.n;
+  }
+  return out;
 }
 
 }  // namespace rovar::eval

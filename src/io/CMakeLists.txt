@@ -8,8 +8,12 @@ target_sources(rovar_core PRIVATE
   tum.cpp
   inspect.cpp
   table.cpp
+  yaml_params.cpp
   import_common.cpp
   import_rcv.cpp
   import_lias.cpp
   import_cucudasluv.cpp
+  import_librsf.cpp
+  import_ntuviral.cpp
+  import_ntuviral_frames.cpp
 )

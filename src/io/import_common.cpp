@@ -108,9 +108,14 @@ void FinishRecording(const std::vector<std::string>& agents,
     CHECK_GE(s.t_ns, origin_ns) << "GT time before the origin";
     s.t_ns -= origin_ns;
   }
+  for (VoSample& s : recording->vo) {
+    CHECK_GE(s.t_ns, origin_ns) << "VO time before the origin";
+    s.t_ns -= origin_ns;
+  }
   recording->meta.agents = agents;
   recording->meta.uwb_rate_hz = MeanRate(recording->uwb, true);
   recording->meta.gt_rate_hz = MeanRate(recording->gt, false);
+  if (!recording->vo.empty()) recording->meta.vo_rate_hz = MeanRate(recording->vo, false);
   report->origin_ns = origin_ns;
   report->source = recording->meta.source;
 }
@@ -170,6 +175,14 @@ bool ImportOptions::IsValid(std::string* error) const {
   if (!(std::isfinite(cucudasluv_max_abs_gt_z_m) && cucudasluv_max_abs_gt_z_m > 0.0)) {
     return fail("cucudasluv_max_abs_gt_z_m must be > 0");
   }
+  if (ntuviral_antenna != "200.0" && ntuviral_antenna != "200.1" && ntuviral_antenna != "201.0" &&
+      ntuviral_antenna != "201.1") {
+    return fail("ntuviral_antenna must be one of 200.0, 200.1, 201.0, 201.1 (got '" +
+                ntuviral_antenna + "')");
+  }
+  if (ntuviral_ranges != "slant" && ntuviral_ranges != "reduced") {
+    return fail("ntuviral_ranges must be slant or reduced (got '" + ntuviral_ranges + "')");
+  }
   return true;
 }
 
@@ -210,7 +223,19 @@ std::string FormatImportReport(const ImportReport& report) {
   return out;
 }
 
-std::vector<std::string> ImportKinds() { return {"rcv", "lias", "cucudasluv"}; }
+std::vector<std::string> ImportKinds() {
+  return {"rcv", "lias", "cucudasluv", "librsf", "ntuviral"};
+}
+
+std::string DefaultImportFolder(const std::string& kind) {
+  if (kind == "rcv") return "cjhhalla+RCV_uwb_dataset";
+  if (kind == "lias")
+    return "LIAS-CUHKSZ+Efficient-Pose-Estimation-via-UWB-measurements/Planar_Dataset/Dynamic";
+  if (kind == "cucudasluv") return "cucudasluv+UWB-dataset/Dynamic_measurements";
+  if (kind == "librsf") return "TUC-ProAut+libRSF/datasets/Indoor_UWB";
+  if (kind == "ntuviral") return "ntdathp+slam-uwb-calibration";
+  return "";
+}
 
 Recording ImportDataset(const std::string& kind,
                         const std::string& src_dir,
@@ -218,9 +243,16 @@ Recording ImportDataset(const std::string& kind,
                         ImportReport* report) {
   std::string error;
   if (!options.IsValid(&error)) throw DataError("ImportOptions: " + error);
-  if (kind == "rcv") return ImportRcv(src_dir, options, report);
-  if (kind == "lias") return ImportLias(src_dir, options, report);
-  if (kind == "cucudasluv") return ImportCucudasluv(src_dir, options, report);
+  const std::string folder = DefaultImportFolder(kind);
+  const std::string dir =
+      !folder.empty() && std::filesystem::is_directory(import::JoinPath(src_dir, folder))
+          ? import::JoinPath(src_dir, folder)
+          : src_dir;
+  if (kind == "rcv") return ImportRcv(dir, options, report);
+  if (kind == "lias") return ImportLias(dir, options, report);
+  if (kind == "cucudasluv") return ImportCucudasluv(dir, options, report);
+  if (kind == "librsf") return ImportLibrsf(dir, options, report);
+  if (kind == "ntuviral") return ImportNtuviral(dir, options, report);
   throw DataError("unknown dataset kind '" + kind + "' (known: " + import::JoinList(ImportKinds()) +
                   ")");
 }

@@ -100,10 +100,11 @@ class Earliest {
   int64_t t_ns_ = 0;
 };
 
-// Shifts every uwb and gt time by -origin_ns (which must be <= all of them), fills
+// Shifts every uwb, gt and vo time by -origin_ns (which must be <= all of them), fills
 // meta.agents (in the given order), uwb_rate_hz (ranges per agent and anchor per
-// second of that agent's UWB span, mean over agents) and gt_rate_hz (samples per
-// second of each agent's GT span, mean), rounded to 0.01 Hz, and report->origin_ns.
+// second of that agent's UWB span, mean over agents), gt_rate_hz (samples per second
+// of each agent's GT span, mean) and, when there is VO, vo_rate_hz (likewise), rounded
+// to 0.01 Hz, and report->origin_ns.
 // The streams must already be sorted and de-duplicated.
 void FinishRecording(const std::vector<std::string>& agents,
                      int64_t origin_ns,

@@ -275,6 +275,18 @@ bool Table::Next(Row* row) {
     row->line_ = line_;
     row->text_ = line;
     row->fields_.clear();
+    if (options_.whitespace_separated) {
+      for (size_t i = 0; i < line.size();) {
+        if (line[i] == ' ' || line[i] == '\t') {
+          ++i;
+          continue;
+        }
+        const size_t begin = i;
+        while (i < line.size() && line[i] != ' ' && line[i] != '\t') ++i;
+        row->fields_.push_back(line.substr(begin, i - begin));
+      }
+      return true;
+    }
     size_t start = 0;
     while (true) {
       size_t from = start;

@@ -68,6 +68,9 @@ struct TableOptions {
   // false: an empty line inside the file is a row (and fails its column-count check);
   // true: empty lines are skipped. Empty lines at the end are never rows.
   bool skip_empty_lines = false;
+  // true: fields are separated by runs of spaces/tabs instead of ',' (no quoting, no
+  // empty fields; leading and trailing blanks ignored), e.g. libRSF's text files.
+  bool whitespace_separated = false;
 };
 
 // A comma-separated text table of an external dataset, read whole into memory: an

@@ -15,4 +15,5 @@ target_sources(rovar_core PRIVATE
 )
 # Rendered camera frames (the VO issue): the 2.5-D stereo renderer and its textures.
 target_sources(rovar_core PRIVATE
-  camera_render.cpp camera_exposure.cpp camera_sequence.cpp textures.cpp)
+  camera_render.cpp camera_render_params.cpp camera_exposure.cpp camera_sequence.cpp
+  textures.cpp)

@@ -40,73 +40,59 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
-#include <fstream>
 #include <set>
 #include <sstream>
 #include <utility>
 #include <vector>
 
+#include "io/yaml_params.hpp"
 #include "rovar/error.hpp"
 #include "rovar/recording.hpp"
 
 namespace rovar::sim {
 namespace {
 
-struct Field {
-  const char* name;
-  double UwbModelParams::*member;
-  const char* doc;
-};
-
 // Every scalar parameter, in file order (load, save and == go through this table).
-constexpr Field kFields[] = {
-    {"prf_mhz", &UwbModelParams::prf_mhz, "DW1000 pulse repetition frequency, 16 or 64 MHz"},
-    {"los_bias_m", &UwbModelParams::los_bias_m, "LoS range error mean, m"},
-    {"los_sigma_m", &UwbModelParams::los_sigma_m, "LoS range error std, m"},
-    {"nlos_bias_per_wall_m", &UwbModelParams::nlos_bias_per_wall_m,
-     "median NLoS excess range per wall (bias_scale 1), m"},
-    {"nlos_bias_log_sigma", &UwbModelParams::nlos_bias_log_sigma,
-     "log-normal sigma of the per-wall excess"},
-    {"nlos_sigma_per_wall_m", &UwbModelParams::nlos_sigma_per_wall_m,
-     "extra Gaussian spread, times sqrt(walls), m"},
-    {"p0_dbm", &UwbModelParams::p0_dbm, "LoS received power at 1 m, dBm"},
-    {"path_loss_exponent", &UwbModelParams::path_loss_exponent, "n in p0 - 10 n log10(d / 1 m)"},
-    {"power_sigma_db", &UwbModelParams::power_sigma_db, "received power noise std, dB"},
-    {"los_rx_minus_fp_db", &UwbModelParams::los_rx_minus_fp_db,
-     "LoS received minus first-path power, mean, dB"},
-    {"los_rx_minus_fp_sigma_db", &UwbModelParams::los_rx_minus_fp_sigma_db,
-     "LoS received minus first-path power, std, dB"},
-    {"nlos_rx_minus_fp_per_wall_db", &UwbModelParams::nlos_rx_minus_fp_per_wall_db,
-     "extra received minus first-path power per wall, dB"},
-    {"nlos_rx_minus_fp_sigma_db", &UwbModelParams::nlos_rx_minus_fp_sigma_db,
-     "NLoS received minus first-path power, std, dB"},
-    {"preamble_count_mean", &UwbModelParams::preamble_count_mean,
-     "preamble accumulation count N (RXPACC), mean"},
-    {"preamble_count_sigma", &UwbModelParams::preamble_count_sigma,
-     "preamble accumulation count N, std"},
-    {"link_path_loss_exponent", &UwbModelParams::link_path_loss_exponent,
-     "physical path-loss exponent of the link budget (drop-outs)"},
-    {"sensitivity_dbm", &UwbModelParams::sensitivity_dbm,
-     "no range when the link budget is under this, dBm"},
-};
+const std::vector<io::ParamField<UwbModelParams>>& Fields() {
+  using P = UwbModelParams;
+  static const std::vector<io::ParamField<P>> fields = {
+      io::RealField("prf_mhz", &P::prf_mhz, "DW1000 pulse repetition frequency, 16 or 64 MHz"),
+      io::RealField("los_bias_m", &P::los_bias_m, "LoS range error mean, m"),
+      io::RealField("los_sigma_m", &P::los_sigma_m, "LoS range error std, m"),
+      io::RealField("nlos_bias_per_wall_m", &P::nlos_bias_per_wall_m,
+                    "median NLoS excess range per wall (bias_scale 1), m"),
+      io::RealField("nlos_bias_log_sigma", &P::nlos_bias_log_sigma,
+                    "log-normal sigma of the per-wall excess"),
+      io::RealField("nlos_sigma_per_wall_m", &P::nlos_sigma_per_wall_m,
+                    "extra Gaussian spread, times sqrt(walls), m"),
+      io::RealField("p0_dbm", &P::p0_dbm, "LoS received power at 1 m, dBm"),
+      io::RealField("path_loss_exponent", &P::path_loss_exponent, "n in p0 - 10 n log10(d / 1 m)"),
+      io::RealField("power_sigma_db", &P::power_sigma_db, "received power noise std, dB"),
+      io::RealField("los_rx_minus_fp_db", &P::los_rx_minus_fp_db,
+                    "LoS received minus first-path power, mean, dB"),
+      io::RealField("los_rx_minus_fp_sigma_db", &P::los_rx_minus_fp_sigma_db,
+                    "LoS received minus first-path power, std, dB"),
+      io::RealField("nlos_rx_minus_fp_per_wall_db", &P::nlos_rx_minus_fp_per_wall_db,
+                    "extra received minus first-path power per wall, dB"),
+      io::RealField("nlos_rx_minus_fp_sigma_db", &P::nlos_rx_minus_fp_sigma_db,
+                    "NLoS received minus first-path power, std, dB"),
+      io::RealField("preamble_count_mean", &P::preamble_count_mean,
+                    "preamble accumulation count N (RXPACC), mean"),
+      io::RealField("preamble_count_sigma", &P::preamble_count_sigma,
+                    "preamble accumulation count N, std"),
+      io::RealField("link_path_loss_exponent", &P::link_path_loss_exponent,
+                    "physical path-loss exponent of the link budget (drop-outs)"),
+      io::RealField("sensitivity_dbm", &P::sensitivity_dbm,
+                    "no range when the link budget is under this, dBm"),
+  };
+  return fields;
+}
 
 constexpr const char* kMaterialKeys[] = {"attenuation_db", "bias_scale"};
 
 constexpr double kMinDistanceM = 0.5;  // path loss is flat inside this (near field)
 constexpr double kMinPreamble = 16.0;  // plausible RXPACC range
 constexpr double kMaxPreamble = 4096.0;
-
-// The shortest decimal text that reads back as exactly `value`.
-std::string ExactText(double value) {
-  char buffer[32];
-  for (int precision = 1; precision <= 17; ++precision) {
-    std::snprintf(buffer, sizeof(buffer), "%.*g", precision, value);
-    if (std::strtod(buffer, nullptr) == value) break;
-  }
-  return buffer;
-}
 
 bool ValidMaterialName(const std::string& name) {
   if (name.empty()) return false;
@@ -116,44 +102,26 @@ bool ValidMaterialName(const std::string& name) {
   return true;
 }
 
-[[noreturn]] void Fail(const std::string& path,
-                       const YAML::Mark& mark,
-                       const std::string& key,
-                       const std::string& message) {
-  const int line = mark.line >= 0 ? mark.line + 1 : 0;
-  const int column = mark.column >= 0 ? mark.column + 1 : 0;
-  throw DataError(path, line, column, key, message);
-}
-
-double ReadNumber(const std::string& path, const YAML::Node& node, const std::string& key) {
-  try {
-    if (!node.IsScalar()) throw YAML::Exception(node.Mark(), "not a scalar");
-    return node.as<double>();
-  } catch (const YAML::Exception&) {
-    Fail(path, node.Mark(), key, "expected a number");
-  }
-}
-
 MaterialParams ReadMaterial(const std::string& path,
                             const YAML::Node& node,
                             const std::string& name) {
   const std::string prefix = "materials." + name;
   if (!node.IsMap())
-    Fail(path, node.Mark(), prefix, "expected a map with attenuation_db and bias_scale");
+    io::FailAtYaml(path, node.Mark(), prefix, "expected a map with attenuation_db and bias_scale");
   MaterialParams material;
   std::set<std::string> seen;
   for (const auto& item : node) {
     const std::string key = item.first.Scalar();
     const std::string field = prefix + "." + key;
     if (key != kMaterialKeys[0] && key != kMaterialKeys[1]) {
-      Fail(path, item.first.Mark(), field, "unknown key");
+      io::FailAtYaml(path, item.first.Mark(), field, "unknown key");
     }
-    if (!seen.insert(key).second) Fail(path, item.first.Mark(), field, "duplicate key");
-    const double value = ReadNumber(path, item.second, field);
+    if (!seen.insert(key).second) io::FailAtYaml(path, item.first.Mark(), field, "duplicate key");
+    const double value = io::YamlNumber(path, item.second, field);
     (key == kMaterialKeys[0] ? material.attenuation_db : material.bias_scale) = value;
   }
   for (const char* key : kMaterialKeys) {
-    if (seen.count(key) == 0) Fail(path, node.Mark(), prefix + "." + key, "missing key");
+    if (seen.count(key) == 0) io::FailAtYaml(path, node.Mark(), prefix + "." + key, "missing key");
   }
   return material;
 }
@@ -165,10 +133,8 @@ bool UwbModelParams::IsValid(std::string* error) const {
     if (error != nullptr) *error = message;
     return false;
   };
-  for (const Field& field : kFields) {
-    if (!std::isfinite(this->*field.member)) {
-      return fail(std::string(field.name) + " must be finite");
-    }
+  for (const io::ParamField<UwbModelParams>& field : Fields()) {
+    if (!std::isfinite(this->*field.real)) return fail(std::string(field.name) + " must be finite");
   }
   if (prf_mhz != 16.0 && prf_mhz != 64.0) return fail("prf_mhz must be 16 or 64");
   if (los_sigma_m < 0.0) return fail("los_sigma_m must be >= 0");
@@ -202,9 +168,7 @@ bool UwbModelParams::IsValid(std::string* error) const {
 }
 
 bool UwbModelParams::operator==(const UwbModelParams& other) const {
-  for (const Field& field : kFields) {
-    if (this->*field.member != other.*field.member) return false;
-  }
+  if (!io::SameParamFields(*this, other, Fields())) return false;
   if (materials.size() != other.materials.size()) return false;
   for (const auto& [name, material] : materials) {
     const auto it = other.materials.find(name);
@@ -218,48 +182,30 @@ bool UwbModelParams::operator==(const UwbModelParams& other) const {
 }
 
 UwbModelParams LoadUwbModelParams(const std::string& path) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throw DataError(path, 0, 0, "", "cannot open file");
-  } catch (const YAML::Exception& e) {
-    Fail(path, e.mark, "", e.msg);
-  }
-  if (!root.IsMap()) Fail(path, root.Mark(), "", "expected a map of UWB model parameters");
+  const YAML::Node root = io::LoadYamlMap(path, "UWB model parameters");
   UwbModelParams params;
-  std::set<std::string> seen;
-  for (const auto& item : root) {
-    const std::string key = item.first.Scalar();
-    if (!seen.insert(key).second) Fail(path, item.first.Mark(), key, "duplicate key");
-    if (key == "materials") {
-      if (!item.second.IsMap()) {
-        Fail(path, item.second.Mark(), key, "expected a map from material name to parameters");
-      }
-      for (const auto& material : item.second) {
-        const std::string name = material.first.Scalar();
-        if (!ValidMaterialName(name)) {
-          Fail(path, material.first.Mark(), "materials." + name,
-               "material names are non-empty [a-z0-9_]");
-        }
-        if (params.materials.count(name) != 0) {
-          Fail(path, material.first.Mark(), "materials." + name, "duplicate material");
-        }
-        params.materials[name] = ReadMaterial(path, material.second, name);
-      }
-      continue;
+  bool have_materials = false;
+  const auto read_materials = [&](const std::string& key, const YAML::Node& node) {
+    if (key != "materials") return false;
+    have_materials = true;
+    if (!node.IsMap()) {
+      io::FailAtYaml(path, node.Mark(), key, "expected a map from material name to parameters");
     }
-    const Field* field = nullptr;
-    for (const Field& f : kFields) {
-      if (key == f.name) field = &f;
+    for (const auto& material : node) {
+      const std::string name = material.first.Scalar();
+      if (!ValidMaterialName(name)) {
+        io::FailAtYaml(path, material.first.Mark(), "materials." + name,
+                       "material names are non-empty [a-z0-9_]");
+      }
+      if (params.materials.count(name) != 0) {
+        io::FailAtYaml(path, material.first.Mark(), "materials." + name, "duplicate material");
+      }
+      params.materials[name] = ReadMaterial(path, material.second, name);
     }
-    if (field == nullptr) Fail(path, item.first.Mark(), key, "unknown key");
-    params.*field->member = ReadNumber(path, item.second, key);
-  }
-  for (const Field& f : kFields) {
-    if (seen.count(f.name) == 0) throw DataError(path, 0, 0, f.name, "missing key");
-  }
-  if (seen.count("materials") == 0) throw DataError(path, 0, 0, "materials", "missing key");
+    return true;
+  };
+  io::ReadParamFields(path, root, Fields(), &params, read_materials);
+  if (!have_materials) throw DataError(path, 0, 0, "materials", "missing key");
   std::string error;
   if (!params.IsValid(&error)) throw DataError(path, 0, 0, "", error);
   return params;
@@ -270,19 +216,14 @@ void SaveUwbModelParams(const UwbModelParams& params, const std::string& path) {
   CHECK(params.IsValid(&error)) << "SaveUwbModelParams: " << error;
   std::ostringstream out;
   out << "# UWB channel model (rovar::sim::UwbModelParams, equations in src/sim/uwb_model.cpp).\n";
-  for (const Field& f : kFields) {
-    out << f.name << ": " << ExactText(params.*f.member) << "  # " << f.doc << "\n";
-  }
+  io::WriteParamFields(params, Fields(), out);
   out << "# Per wall crossed: extra path loss (dB) and the scale of the NLoS range excess.\n";
   out << "materials:\n";
   for (const auto& [name, material] : params.materials) {
-    out << "  " << name << ": {attenuation_db: " << ExactText(material.attenuation_db)
-        << ", bias_scale: " << ExactText(material.bias_scale) << "}\n";
+    out << "  " << name << ": {attenuation_db: " << io::ExactText(material.attenuation_db)
+        << ", bias_scale: " << io::ExactText(material.bias_scale) << "}\n";
   }
-  std::ofstream file(path, std::ios::binary);
-  if (!file) throw DataError(path, 0, 0, "", "cannot open file for writing");
-  file << out.str();
-  if (!file.flush()) throw DataError(path, 0, 0, "", "write failed");
+  io::WriteTextFile(path, out.str());
 }
 
 UwbChannelModel::UwbChannelModel(UwbModelParams params) : params_(std::move(params)) {

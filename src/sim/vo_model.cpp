@@ -35,13 +35,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
-#include <fstream>
-#include <set>
 #include <sstream>
 #include <utility>
 
+#include "io/yaml_params.hpp"
 #include "rovar/error.hpp"
 
 namespace rovar::sim {
@@ -49,48 +46,37 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-struct Field {
-  const char* name;
-  double VoModelParams::*member;
-};
-
 // Every parameter, in file order (load, save and == go through this table).
-constexpr Field kFields[] = {
-    {"max_keypoints", &VoModelParams::max_keypoints},
-    {"lighting_gamma", &VoModelParams::lighting_gamma},
-    {"texture_floor", &VoModelParams::texture_floor},
-    {"turn_rate_scale", &VoModelParams::turn_rate_scale},
-    {"blur_speed_scale", &VoModelParams::blur_speed_scale},
-    {"keypoint_noise_frac", &VoModelParams::keypoint_noise_frac},
-    {"keypoint_scene_frac", &VoModelParams::keypoint_scene_frac},
-    {"keypoint_scene_tau_s", &VoModelParams::keypoint_scene_tau_s},
-    {"ref_keypoints", &VoModelParams::ref_keypoints},
-    {"keypoint_power", &VoModelParams::keypoint_power},
-    {"max_inflation", &VoModelParams::max_inflation},
-    {"sigma_per_m", &VoModelParams::sigma_per_m},
-    {"yaw_sigma_per_rad", &VoModelParams::yaw_sigma_per_rad},
-    {"heading_drift_rad_per_sqrt_s", &VoModelParams::heading_drift_rad_per_sqrt_s},
-    {"scale_drift_per_sqrt_s", &VoModelParams::scale_drift_per_sqrt_s},
-    {"origin_range_m", &VoModelParams::origin_range_m},
-    {"loss_keypoints", &VoModelParams::loss_keypoints},
-    {"loss_after_s", &VoModelParams::loss_after_s},
-    {"reinit_keypoints", &VoModelParams::reinit_keypoints},
-    {"reinit_after_s", &VoModelParams::reinit_after_s},
-};
+const std::vector<io::ParamField<VoModelParams>>& Fields() {
+  using P = VoModelParams;
+  static const std::vector<io::ParamField<P>> fields = {
+      io::RealField("max_keypoints", &P::max_keypoints),
+      io::RealField("lighting_gamma", &P::lighting_gamma),
+      io::RealField("texture_floor", &P::texture_floor),
+      io::RealField("turn_rate_scale", &P::turn_rate_scale),
+      io::RealField("blur_speed_scale", &P::blur_speed_scale),
+      io::RealField("keypoint_noise_frac", &P::keypoint_noise_frac),
+      io::RealField("keypoint_scene_frac", &P::keypoint_scene_frac),
+      io::RealField("keypoint_scene_tau_s", &P::keypoint_scene_tau_s),
+      io::RealField("ref_keypoints", &P::ref_keypoints),
+      io::RealField("keypoint_power", &P::keypoint_power),
+      io::RealField("max_inflation", &P::max_inflation),
+      io::RealField("sigma_per_m", &P::sigma_per_m),
+      io::RealField("yaw_sigma_per_rad", &P::yaw_sigma_per_rad),
+      io::RealField("heading_drift_rad_per_sqrt_s", &P::heading_drift_rad_per_sqrt_s),
+      io::RealField("scale_drift_per_sqrt_s", &P::scale_drift_per_sqrt_s),
+      io::RealField("origin_range_m", &P::origin_range_m),
+      io::RealField("loss_keypoints", &P::loss_keypoints),
+      io::RealField("loss_after_s", &P::loss_after_s),
+      io::RealField("reinit_keypoints", &P::reinit_keypoints),
+      io::RealField("reinit_after_s", &P::reinit_after_s),
+  };
+  return fields;
+}
 
 double WrapAngle(double a) {
   a = std::remainder(a, 2.0 * kPi);  // [-pi, pi]
   return a <= -kPi ? a + 2.0 * kPi : a;
-}
-
-// The shortest decimal text that reads back as exactly `value`.
-std::string ExactText(double value) {
-  char buffer[32];
-  for (int precision = 1; precision <= 17; ++precision) {
-    std::snprintf(buffer, sizeof(buffer), "%.*g", precision, value);
-    if (std::strtod(buffer, nullptr) == value) break;
-  }
-  return buffer;
 }
 
 // FNV-1a, so that agents with the same seed get different (portable) streams.
@@ -107,10 +93,8 @@ bool VoModelParams::IsValid(std::string* error) const {
     if (error != nullptr) *error = message;
     return false;
   };
-  for (const Field& field : kFields) {
-    if (!std::isfinite(this->*field.member)) {
-      return fail(std::string(field.name) + " must be finite");
-    }
+  for (const io::ParamField<VoModelParams>& field : Fields()) {
+    if (!std::isfinite(this->*field.real)) return fail(std::string(field.name) + " must be finite");
   }
   if (max_keypoints <= 0.0) return fail("max_keypoints must be > 0");
   if (lighting_gamma <= 0.0) return fail("lighting_gamma must be > 0");
@@ -136,49 +120,13 @@ bool VoModelParams::IsValid(std::string* error) const {
 }
 
 bool VoModelParams::operator==(const VoModelParams& other) const {
-  for (const Field& field : kFields) {
-    if (this->*field.member != other.*field.member) return false;
-  }
-  return true;
+  return io::SameParamFields(*this, other, Fields());
 }
 
 VoModelParams LoadVoModelParams(const std::string& path) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throw DataError(path, 0, 0, "", "cannot open file");
-  } catch (const YAML::Exception& e) {
-    throw DataError(path, e.mark.line + 1, e.mark.column + 1, "", e.msg);
-  }
-  if (!root.IsMap()) {
-    throw DataError(path, root.Mark().line + 1, root.Mark().column + 1, "",
-                    "expected a map of VO model parameters");
-  }
+  const YAML::Node root = io::LoadYamlMap(path, "VO model parameters");
   VoModelParams params;
-  std::set<std::string> seen;
-  for (const auto& item : root) {
-    const YAML::Mark mark = item.first.Mark();
-    const std::string key = item.first.Scalar();
-    const Field* field = nullptr;
-    for (const Field& f : kFields) {
-      if (key == f.name) field = &f;
-    }
-    if (field == nullptr) throw DataError(path, mark.line + 1, mark.column + 1, key, "unknown key");
-    if (!seen.insert(key).second) {
-      throw DataError(path, mark.line + 1, mark.column + 1, key, "duplicate key");
-    }
-    const YAML::Mark value_mark = item.second.Mark();
-    try {
-      if (!item.second.IsScalar()) throw YAML::Exception(value_mark, "not a scalar");
-      params.*field->member = item.second.as<double>();
-    } catch (const YAML::Exception&) {
-      throw DataError(path, value_mark.line + 1, value_mark.column + 1, key, "expected a number");
-    }
-  }
-  for (const Field& f : kFields) {
-    if (seen.count(f.name) == 0) throw DataError(path, 0, 0, f.name, "missing key");
-  }
+  io::ReadParamFields(path, root, Fields(), &params);
   std::string error;
   if (!params.IsValid(&error)) throw DataError(path, 0, 0, "", error);
   return params;
@@ -187,11 +135,8 @@ VoModelParams LoadVoModelParams(const std::string& path) {
 void SaveVoModelParams(const VoModelParams& params, const std::string& path) {
   std::ostringstream out;
   out << "# VO model parameters (rovar::sim::VoModelParams, see src/sim/vo_model.cpp).\n";
-  for (const Field& f : kFields) out << f.name << ": " << ExactText(params.*f.member) << "\n";
-  std::ofstream file(path, std::ios::binary);
-  if (!file) throw DataError(path, 0, 0, "", "cannot open file for writing");
-  file << out.str();
-  if (!file.flush()) throw DataError(path, 0, 0, "", "write failed");
+  io::WriteParamFields(params, Fields(), out);
+  io::WriteTextFile(path, out.str());
 }
 
 VoSimulator::VoSimulator(VoModelParams params, std::string agent, uint64_t seed)

@@ -93,6 +93,8 @@ bool VoReportOptions::IsValid(std::string* error) const {
   } else if (!(dim_lighting >= 0.0) || !(bright_lighting <= 1.0) ||
              !(dim_lighting < bright_lighting)) {
     why = "need 0 <= dim_lighting < bright_lighting <= 1";
+  } else if (std::string render_error; !render.IsValid(&render_error)) {
+    why = "render: " + render_error;
   }
   if (error) *error = why.empty() ? "" : "VoReportOptions: " + why;
   return why.empty();
@@ -127,6 +129,7 @@ VoReport BuildVoReport(const UwbModelParams& uwb,
 
     sim.camera = "render";
     sim.rendered.frontend.num_features = options.orb_features;
+    sim.rendered.render.params = options.render;
     if (options.progress) {
       const std::string name = c.environment + " " + c.path + " " + c.motion;
       sim.rendered.progress = [&options, name](const std::string& line) {

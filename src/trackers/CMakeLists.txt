@@ -3,6 +3,8 @@ add_library(rovar_trackers STATIC
   builtin_trackers.cpp
   vo_tracker.cpp
   rf_tracker.cpp
+  ekf_tracker.cpp
+  graph_tracker.cpp
 )
 add_library(rovar::trackers ALIAS rovar_trackers)
 rovar_target_defaults(rovar_trackers)

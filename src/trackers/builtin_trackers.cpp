@@ -1,5 +1,7 @@
 #include <memory>
 
+#include "rovar/trackers/ekf_tracker.hpp"
+#include "rovar/trackers/graph_tracker.hpp"
 #include "rovar/trackers/rf_tracker.hpp"
 #include "rovar/trackers/tracker.hpp"
 #include "rovar/trackers/vo_tracker.hpp"
@@ -18,6 +20,12 @@ void RegisterBuiltinTrackers() {
                         CheckTrackerConfig("vo", config, {});
                         return std::make_unique<VoTracker>();
                       });
+    registry.Register(
+        "ekf", "the paper's EKF: VO predicts, UWB ranges (or the fix) update x, y, yaw, speed",
+        [](const TrackerConfig& config) { return std::make_unique<EkfTracker>(config); });
+    registry.Register(
+        "rovar-graph", "UWB ranges + VO in the factor graph (window or batch), no learning",
+        [](const TrackerConfig& config) { return std::make_unique<GraphTracker>(config); });
     return true;
   }();
   (void)registered;

@@ -24,18 +24,25 @@ void CheckTrackerConfig(const std::string& tracker,
   }
 }
 
-RfTracker::RfTracker(const TrackerConfig& config) {
-  CheckTrackerConfig("rf", config, {"selector", "map"});
+TrackerAnchorSelection::TrackerAnchorSelection() = default;
+TrackerAnchorSelection::~TrackerAnchorSelection() = default;
+
+void TrackerAnchorSelection::Load(const std::string& tracker, const TrackerConfig& config) {
+  selector_.reset();
+  map_.reset();
   const auto it = config.find("selector");
   if (it != config.end() && !it->second.empty()) {
     selector_ = rf::AnchorSelector::Load(it->second);
   }
   const auto map = config.find("map");
   if (map != config.end() && !map->second.empty()) {
-    if (!selector_)
-      throw DataError("tracker rf: 'map' is used by the anchor selector; give 'selector' too");
+    if (!selector_) {
+      throw DataError("tracker " + tracker +
+                      ": 'map' is used by the anchor selector; give 'selector' too");
+    }
     if (!selector_->uses_los()) {
-      LOG(WARNING) << "rf: the anchor selector was trained without wall counts; the map "
+      LOG(WARNING) << tracker
+                   << ": the anchor selector was trained without wall counts; the map "
                       "is not used";
     } else {
       map_ = std::make_unique<sim::WallMap>(sim::LoadEnvironment(map->second));
@@ -43,16 +50,25 @@ RfTracker::RfTracker(const TrackerConfig& config) {
   }
 }
 
+rf::AnchorSelectionFn TrackerAnchorSelection::Select() const {
+  return selector_ ? rf::SelectWith(*selector_) : rf::AnchorSelectionFn{};
+}
+
+RfTracker::RfTracker(const TrackerConfig& config) {
+  CheckTrackerConfig("rf", config, {"selector", "map"});
+  selection_.Load("rf", config);
+}
+
 RfTracker::~RfTracker() = default;
 
 Trajectories RfTracker::Track(const Recording& recording) {
   baselines::RfOnlyOptions options;
-  if (selector_) options.select = rf::SelectWith(*selector_);
-  options.wall_map = map_.get();
+  options.select = selection_.Select();
+  options.wall_map = selection_.map();
   baselines::RfOnlyReport report;
   Trajectories out = baselines::RfOnly(recording, options, &report);
   LOG(INFO) << "rf: " << report.fixes << "/" << report.epochs << " epochs fixed"
-            << (selector_ ? " (anchor selector)" : " (all anchors)");
+            << (selection_.has_selector() ? " (anchor selector)" : " (all anchors)");
   return out;
 }
 

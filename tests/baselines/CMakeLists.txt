@@ -1,2 +1,3 @@
 rovar_add_test(baselines_vo_only_test vo_only_test.cpp)
 rovar_add_test(baselines_rf_only_test rf_only_test.cpp)
+rovar_add_test(baselines_ekf_test ekf_test.cpp)

@@ -323,7 +323,8 @@ TEST(ImportRcv, ParseErrorsNameFileLineColumn) {
 }
 
 TEST(ImportRegistry, KindsOptionsAndRuns) {
-  EXPECT_EQ(ImportKinds(), (std::vector<std::string>{"rcv", "lias", "cucudasluv"}));
+  EXPECT_EQ(ImportKinds(),
+            (std::vector<std::string>{"rcv", "lias", "cucudasluv", "librsf", "ntuviral"}));
   const std::string unknown = ErrorOf([] { ImportDataset("euroc", "/nonexistent", {}); });
   EXPECT_NE(unknown.find("rcv, lias, cucudasluv"), std::string::npos) << unknown;
 

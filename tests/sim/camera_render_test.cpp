@@ -409,14 +409,19 @@ TEST(CameraRenderCalibration, Office1BrightVsDim) {
     EXPECT_LT(cv::mean(pv.radiance(far_end))[0], 0.3 * cv::mean(fv.radiance(far_end))[0]);
     EXPECT_NEAR(cv::mean(pv.radiance(near_floor))[0], cv::mean(fv.radiance(near_floor))[0], 1e-6);
   }
+  // Raw ORB stereo matches of single pairs (1500 features). The paper's ~570 vs ~250
+  // are the front end's tracked M, which config/sim/camera_render.yaml is calibrated to
+  // through `rovar vo-report` (565 vs 222); these raw matches are the renderer's own
+  // regression figures at that calibration (959 vs 414 when it was set).
   std::printf(
-      "office-1 corridor east: bright %.0f keypoints / %.0f matches, dim %.0f / %.0f "
-      "(paper ~570 vs ~250 matches); render %.1f ms per stereo pair (848x800)\n",
+      "office-1 corridor east: bright %.0f keypoints / %.0f stereo matches, dim %.0f / %.0f; "
+      "render %.1f ms per stereo pair (848x800)\n",
       mean_keypoints[0], mean_matches[0], mean_keypoints[1], mean_matches[1], render_ms / rendered);
-  EXPECT_GT(mean_matches[0], 420.0);
-  EXPECT_LT(mean_matches[0], 750.0);
-  EXPECT_GT(mean_matches[1], 150.0);
-  EXPECT_LT(mean_matches[1], 350.0);
+  EXPECT_GT(mean_matches[0], 800.0);
+  EXPECT_LT(mean_matches[0], 1150.0);
+  EXPECT_GT(mean_matches[1], 300.0);
+  EXPECT_LT(mean_matches[1], 550.0);
+  EXPECT_LT(mean_matches[1], 0.6 * mean_matches[0]);
   EXPECT_LT(mean_keypoints[1], mean_keypoints[0]);
 }
 
@@ -490,6 +495,52 @@ void ExpectError(F f, const std::string& text) {
   } catch (const DataError& e) {
     EXPECT_NE(std::string(e.what()).find(text), std::string::npos) << e.what();
   }
+}
+
+TEST(CameraRender, CommittedParameterFileIsTheDefaults) {
+  const RenderParams committed =
+      LoadRenderParams(testing::SourcePath("config/sim/camera_render.yaml"));
+  EXPECT_TRUE(committed == RenderParams());
+  testing::TempDir dir;
+  RenderParams params;
+  params.detail_gain = 0.1 + 1.0 / 3.0;  // needs all 17 digits
+  params.tile_texels = 256;
+  SaveRenderParams(params, dir.File("render.yaml"));
+  EXPECT_TRUE(LoadRenderParams(dir.File("render.yaml")) == params);
+  EXPECT_FALSE(LoadRenderParams(dir.File("render.yaml")) == RenderParams());
+}
+
+TEST(CameraRender, ParameterFileErrorsNameTheKey) {
+  testing::TempDir dir;
+  SaveRenderParams(RenderParams(), dir.File("good.yaml"));
+  const std::string good = testing::ReadFile(dir.File("good.yaml"));
+  const auto expect_error = [&dir](const std::string& yaml, const std::string& field,
+                                   const std::string& message) {
+    const std::string path = dir.File("bad.yaml");
+    testing::WriteFile(path, yaml);
+    try {
+      LoadRenderParams(path);
+      ADD_FAILURE() << "no error for " << field;
+    } catch (const DataError& e) {
+      EXPECT_EQ(e.file(), path);
+      EXPECT_EQ(e.field(), field) << e.what();
+      EXPECT_NE(std::string(e.what()).find(message), std::string::npos) << e.what();
+    }
+  };
+  expect_error(good + "gamma: 1\n", "gamma", "unknown key");
+  expect_error(good + "detail_gain: 1\n", "detail_gain", "duplicate key");
+  std::string text = good;
+  size_t at = text.find("tile_texels:");
+  text.replace(at, text.find('\n', at) - at, "tile_texels: 512.5");
+  expect_error(text, "tile_texels", "expected an integer");
+  text = good;
+  at = text.find("read_noise_e:");
+  text.erase(at, text.find('\n', at) - at + 1);
+  expect_error(text, "read_noise_e", "missing key");
+  text = good;
+  at = text.find("max_gain:");
+  text.replace(at, text.find('\n', at) - at, "max_gain: 0.5");
+  expect_error(text, "", "max_gain must be in [1, 1000]");
 }
 
 TEST(CameraRender, InvalidInputsAreRejectedClearly) {

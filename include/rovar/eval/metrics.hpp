@@ -127,4 +127,17 @@ std::vector<PairResult> ComputeRelativeErrors(const Trajectories& estimates,
                                               const Recording& recording,
                                               const AteOptions& options = {});
 
+// Consistency of reported (x, y) covariances: per pose with cov_xy and GT within
+// max_gap_s, the NEES e^T P^-1 e of the (x, y) error (no alignment). Mean 2 is
+// consistent (chi-square with 2 dof); inside_95 is the fraction with NEES <= 5.991 (the
+// 95 % ellipse, "2 sigma"). n = 0 when no pose has a covariance.
+struct NeesResult {
+  int n = 0;
+  double mean = 0.0;
+  double inside_95 = 0.0;
+};
+NeesResult PositionNees(const Trajectories& estimates,
+                        const Recording& recording,
+                        double max_gap_s = 0.1);
+
 }  // namespace rovar::eval

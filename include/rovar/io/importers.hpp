@@ -6,9 +6,9 @@
 // Common rules (every importer):
 // - Times become int64 ns exactly (decimal strings are never rounded through a double,
 //   except where the source itself writes times as a float, said below). t = 0 is the
-//   earliest time of any UWB or GT row of the run on the common clock (after any clock
-//   offset), so no row is lost to a negative time; ImportReport::origin_ns keeps the
-//   source time of t = 0.
+//   earliest time of any UWB, GT or VO row of the run on the common clock (after any
+//   clock offset), so no row is lost to a negative time; ImportReport::origin_ns keeps
+//   the source time of t = 0.
 // - Lengths in metres, powers in dBm, world frame = the dataset's own (mocap or local
 //   metric) frame, x-y-z right-handed, z up.
 // - Every stream is sorted by time (stable, file order kept for equal times). A row
@@ -33,6 +33,20 @@
 //                 LOS/Trajectory_A/Case_1): one tag, 4 anchors A3 A5 A9 A12 (ids from
 //                 the A<id>.csv names), range + rssi / rssi_fp [dBm], RTK GT with the tag
 //                 1 m above the GT point.
+//   "librsf"      TUC-ProAut/libRSF datasets/Indoor_UWB: a 30 s planar robot run, agent
+//                 "a0", 4 anchors (module ids 105, 107, 108, 109, z = 0), ranges only,
+//                 vo.csv = the differential-drive wheel odometry integrated into a pose
+//                 in its own frame (not VO: keypoints = kOdometryKeypoints), 2-D GT,
+//                 tag_height_m 0 (the data are planar; src/io/import_librsf.cpp).
+//   "ntuviral"    NTU VIRAL via ntdathp/slam-uwb-calibration + ntu-aris/ntuviral_gt,
+//                 run = sequence (eee_01, ...): a drone, agent "drone" = one UWB antenna,
+//                 3 anchors in the SLAM frame of the site's sequence _01, vo.csv = SLICT
+//                 lidar-inertial odometry at that antenna (keypoints = kOdometryKeypoints),
+//                 GT = the Leica prism track brought into the anchor frame by fitted
+//                 rigid transforms (no published one exists; src/io/import_ntuviral.cpp).
+//
+// Odometry that is not VO (librsf, ntuviral) has no keypoint count: vo.csv carries
+// kOdometryKeypoints on every row, so the VO consumers treat it as always tracked.
 
 #include <map>
 #include <string>
@@ -43,11 +57,17 @@
 
 namespace rovar::io {
 
+// keypoints written for odometry that is not VO (well above vo::VoFeaturesOptions'
+// loss_keypoints of 100).
+constexpr int kOdometryKeypoints = 500;
+
 struct ImportOptions {
   // Which run of the dataset. rcv: optional sequence folder under the source folder
   // (e.g. "sequence3"; empty: the source folder is the sequence). lias: "fast" | "mid"
   // (required). cucudasluv: path of the case folder relative to the source folder
   // (e.g. "LOS/Trajectory_A/Case_1"; empty: the source folder is the case folder).
+  // librsf: empty (one run). ntuviral: the sequence, e.g. "eee_01" (empty: the first
+  // sequence in data/distance, eee_01).
   std::string run;
   // Ranges longer than this [m] are skipped and counted (ReadOptions::max_range_m, so
   // the written recording reads back). Ranges <= 0 are always skipped (no measurement).
@@ -74,6 +94,23 @@ struct ImportOptions {
   double cucudasluv_tag_above_gt_m = 1.0;
   // cucudasluv: GT rows with |trajectory z| >= this [m] are dropped, as the authors do.
   double cucudasluv_max_abs_gt_z_m = 0.5;
+
+  // ntuviral: the Leica GT folder (<dir>/<run>/ground_truth.csv); empty: the sibling
+  // folder ntu-aris+ntuviral_gt of the source folder.
+  std::string ntuviral_gt_dir;
+  // ntuviral: the UWB antenna that is the agent, "TAG.ANTENNA": 200.0 | 200.1 | 201.0 |
+  // 201.1 (anchor_estimator_params.yaml antenna_offset). 200.0: the smallest range
+  // residual spread on eee_01 (MAD 0.14 m against the odometry; others 0.15..0.22 m).
+  std::string ntuviral_antenna = "200.0";
+  // ntuviral: "slant" (default): the ranges as measured (minus the ranging bias of
+  // anchor_estimator_params.yaml), to be used with the constant meta tag_height_m;
+  // "reduced": each range re-projected to the tag flying at tag_height_m, using the
+  // tag's altitude from the SLAM odometry at the range time: r' = sqrt(r^2 - (z_tag -
+  // z_a)^2 + (tag_height_m - z_a)^2) (ranges shorter than |z_tag - z_a| skipped, counted).
+  std::string ntuviral_ranges = "slant";
+  // ntuviral: fit the run's SLAM frame to the anchor frame from the UWB ranges on _01
+  // too (else the README's frame is taken as is there; on _02/_03 it is always fitted).
+  bool ntuviral_fit_anchor_frame = false;
 
   bool IsValid(std::string* error) const;
 };
@@ -126,12 +163,27 @@ Trajectories ImportCucudasluvBaselines(const std::string& src_dir,
                                        const std::string& run,
                                        ImportReport* report = nullptr);
 
+// src_dir: .../TUC-ProAut+libRSF/datasets/Indoor_UWB (Indoor_UWB_Input.txt,
+// Indoor_UWB_GT.txt); options.run empty.
+Recording ImportLibrsf(const std::string& src_dir,
+                       const ImportOptions& options,
+                       ImportReport* report = nullptr);
+
+// src_dir: .../ntdathp+slam-uwb-calibration (data/distance, data/opt_odom, param/);
+// options.run the sequence; GT from options.ntuviral_gt_dir.
+Recording ImportNtuviral(const std::string& src_dir,
+                         const ImportOptions& options,
+                         ImportReport* report = nullptr);
+
 // The registry: kind in ImportKinds(), else DataError listing the kinds. Throws
-// DataError for invalid options too.
+// DataError for invalid options too. src_dir may also be the datasets root (e.g.
+// ../shared/data): when src_dir/DefaultImportFolder(kind) is a folder, that is used.
 Recording ImportDataset(const std::string& kind,
                         const std::string& src_dir,
                         const ImportOptions& options,
                         ImportReport* report = nullptr);
-std::vector<std::string> ImportKinds();  // {"rcv", "lias", "cucudasluv"}
+std::vector<std::string> ImportKinds();  // {"rcv", "lias", "cucudasluv", "librsf", "ntuviral"}
+// The kind's folder relative to the datasets root ("TUC-ProAut+libRSF/datasets/Indoor_UWB").
+std::string DefaultImportFolder(const std::string& kind);
 
 }  // namespace rovar::io

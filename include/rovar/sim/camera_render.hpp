@@ -50,13 +50,13 @@ namespace rovar::sim {
 // the paper's matched keypoints (~570 bright, ~250 dim); see camera_render.cpp.
 struct RenderParams {
   // Light: irradiance = lighting^light_gamma (lighting 0..1 is the environment's scale;
-  // a gamma > 1 makes "dim" mean less light: the dim zone of office-1, 0.15, gets 1/8.6
+  // a gamma > 1 makes "dim" mean less light: the dim zone of office-1, 0.15, gets 1/12
   // of the light of its 0.9 corridor).
-  double light_gamma = 1.2;
+  double light_gamma = 1.4;
   // Sensor: photo-electrons per ms of exposure from a white surface at irradiance 1;
   // electrons at 255 DN with gain 1 (full well); read noise (electrons, rms). A bright
   // office frame (~5 ms) then collects ~800 electrons per pixel (SNR ~30); one in the
-  // dim zone ~300 at the longest exposure and the highest gain (SNR ~17, and darker).
+  // dim zone ~210 at the longest exposure and the highest gain (SNR ~14, and darker).
   double electrons_per_ms = 400.0;
   double full_well_e = 2400.0;
   double read_noise_e = 5.0;
@@ -72,12 +72,18 @@ struct RenderParams {
   // tiles, flecks; what sets how many corners FAST finds).
   double texel_m = 0.008;
   int tile_texels = 512;
-  double detail_gain = 0.48;
+  double detail_gain = 0.8;
   // Motion blur: at most this many samples along a streak.
   int max_blur_samples = 16;
 
   bool IsValid(std::string* error) const;
+  bool operator==(const RenderParams& other) const;
 };
+
+// config/sim/camera_render.yaml: every RenderParams key once, no others (DataError with
+// file, line and key otherwise, or when the values are not valid).
+RenderParams LoadRenderParams(const std::string& path);
+void SaveRenderParams(const RenderParams& params, const std::string& path);
 
 struct RenderOptions {
   std::string conditions = "favorable";  // "favorable" | "practical" (dim zones)

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "rovar/sim/camera_render.hpp"
 #include "rovar/sim/uwb_model.hpp"
 #include "rovar/sim/vo_calibration.hpp"
 #include "rovar/sim/vo_model.hpp"
@@ -27,6 +28,7 @@ struct VoReportOptions {
   int orb_features = 1500;       // the paper's Fig. 5 budget
   double bright_lighting = 0.8;  // frames at or above: "bright"
   double dim_lighting = 0.3;     // frames at or below: "dim"
+  RenderParams render;           // the renderer's camera and scene (camera_render.yaml)
   std::function<void(const std::string&)> progress;
   bool IsValid(std::string* error) const;
 };

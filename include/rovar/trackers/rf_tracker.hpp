@@ -13,19 +13,40 @@
 
 namespace rovar {
 
+// The anchor selection a tracker takes from its config (rf, ekf): "selector" (an
+// anchor-selector model file; empty or absent: all anchors) and "map" (an environment
+// YAML: its walls, built into an OctoMap, give the selector's ray-cast wall counts; needs
+// "selector").
+class TrackerAnchorSelection {
+ public:
+  TrackerAnchorSelection();
+  ~TrackerAnchorSelection();
+  TrackerAnchorSelection(const TrackerAnchorSelection&) = delete;
+  TrackerAnchorSelection& operator=(const TrackerAnchorSelection&) = delete;
+
+  // Loads the "selector" and "map" keys of `config` (other keys are left alone); throws
+  // DataError naming `tracker` on a bad combination or file.
+  void Load(const std::string& tracker, const TrackerConfig& config);
+  // The selection function (empty: all anchors); it refers to this object.
+  rf::AnchorSelectionFn Select() const;
+  const sim::WallMap* map() const { return map_.get(); }
+  bool has_selector() const { return selector_.has_value(); }
+
+ private:
+  std::optional<rf::AnchorSelector> selector_;
+  std::unique_ptr<sim::WallMap> map_;
+};
+
 class RfTracker : public Tracker {
  public:
-  // Config keys: "selector" (anchor-selector model file; empty or absent: all anchors),
-  // "map" (an environment YAML: its walls, built into an OctoMap, give the selector's
-  // ray-cast wall counts; needs "selector").
+  // Config keys: "selector" and "map" (TrackerAnchorSelection).
   explicit RfTracker(const TrackerConfig& config = {});
   ~RfTracker() override;
   std::string Name() const override { return "rf"; }
   Trajectories Track(const Recording& recording) override;
 
  private:
-  std::optional<rf::AnchorSelector> selector_;
-  std::unique_ptr<sim::WallMap> map_;
+  TrackerAnchorSelection selection_;
 };
 
 // Throws DataError naming the first key of `config` not in `known`.

@@ -21,6 +21,8 @@ class Tracker {
   // Tracks every agent of the recording. Throws DataError when a stream the tracker
   // needs is missing (naming the stream), never crashes on odd data.
   virtual Trajectories Track(const Recording& recording) = 0;
+  // What the last Track() did, one line each (counts, timings), for `rovar track`.
+  virtual std::vector<std::string> ReportLines() const { return {}; }
 };
 
 // Settings a tracker takes from the command line or an experiment, by key (e.g.

@@ -1,0 +1,40 @@
+# The rovar-graph tracker (UWB ranges + VO in a factor graph, no learning): see
+# include/rovar/graph/graph_config.hpp for the keys, factors/registry.hpp for the factor
+# types and each factor header for its parameters. `rovar track --method rovar-graph
+# [--online | --batch] [--config FILE]`.
+mode: batch
+window:
+  lag_s: 2                 # fixed lag, s: older nodes are marginalised (Schur complement)
+  max_nodes: 0             # 0: no node limit besides the lag
+  init_yaw_sigma_rad: 0.1  # no marginalisation until the heading is known to this (std)
+  init_max_s: 30           # ... or for at most this long
+  init_max_iterations: 10  # iterations per update until then
+  max_iterations: 3        # Levenberg-Marquardt iterations per update (warm-started;
+                           # 3 vs 5: same accuracy, 0.39 vs 0.51 ms on the sample)
+  max_solve_time_s: 0      # per-update solver budget, s (0: none; a budget makes results
+                           # depend on the machine)
+  newest_covariance: true  # the newest pose's covariance with every update
+  covariance_scale: 5.5    # reported covariances = the graph's times this: mean NEES 11.3,
+                           # 15.9, 6.6 at 1 on the three tuning recordings -> ~2
+batch:
+  max_iterations: 50
+  covariances: false       # marginal covariances of every node (sparse, slower)
+  threads: 1
+nodes:
+  fill_rate_hz: 5               # nodes while UWB is silent (0: only at UWB epochs)
+  first_position_sigma_m: 5     # weak prior on an agent's first node (gauge)
+  first_yaw_sigma_rad: 3
+  no_vo_sigma_mps: 1.5          # prediction growth without VO (range gating)
+factors:
+  # Tuned on simulated recordings of the trained environments (office-1 practical seed
+  # 101, office-2 practical hall_loop 102, office-1 favorable rooms 103; rovar compare
+  # --graph-config): VO noise tightened 3x from VoNoiseModel's defaults (batch median
+  # 0.091 / 0.102 / 0.058 -> 0.074 / 0.088 / 0.038 m), Huber at 1 sigma and a 4-sigma
+  # gate. anchor_bias: true halves the practical errors (0.038 / 0.034 m: the NLoS
+  # anchors' excess is nearly constant) but triples the favorable one (0.112 m), so it
+  # is off by default.
+  uwb_range: {sigma_m: 0.1, loss: huber, loss_scale: 1, gate_chi2: 16, anchor_bias: false,
+              bias_prior_sigma_m: 0.1}
+  vo_motion: {sigma_xy_min_m: 0.003, sigma_xy_per_m: 0.015, sigma_yaw_min_rad: 0.001,
+              sigma_yaw_per_rad: 0.01, sigma_yaw_per_m: 0.003}
+  inter_agent_range: {sigma_m: 0.1, max_dt_s: 0.1}

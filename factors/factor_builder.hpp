@@ -1,0 +1,163 @@
+#pragma once
+// How factors enter the graph: a FactorBuilder per factor type turns each new node's
+// measurements (graph::NodeInput) into factors, through a FactorContext that the
+// smoothers implement. The smoothers only ever call builders, so a research factor type
+// is one header (its functor and its builder), its test, and one line in the table of
+// factors/registry.hpp that maps the names in config/tracker.yaml to builders.
+
+#include <ceres/ceres.h>
+
+#include <Eigen/Core>
+#include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <functional>
+#include <map>
+#include <memory>
+#include <optional>
+#include <set>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "factors/pose2.hpp"
+#include "rovar/error.hpp"
+#include "rovar/graph/node_input.hpp"
+#include "rovar/graph/state_key.hpp"
+
+namespace rovar::factors {
+
+// What a builder sees and does when one node is added.
+class FactorContext {
+ public:
+  virtual ~FactorContext() = default;
+
+  // The new node and its measurements. Its pose exists (with its initial guess).
+  virtual const graph::NodeInput& input() const = 0;
+  virtual graph::StateKey node() const = 0;
+  // The agent's newest `count` pose nodes in the window, oldest first, the new one last.
+  virtual std::vector<graph::StateKey> RecentNodes(const std::string& agent, int count) const = 0;
+  // The pose node of `agent` nearest to t_ns within max_dt_ns, if any.
+  virtual std::optional<graph::StateKey> NodeNear(const std::string& agent,
+                                                  int64_t t_ns,
+                                                  int64_t max_dt_ns) const = 0;
+  // Current estimate of a variable (the initial guess for the new node).
+  virtual const double* Value(const graph::StateKey& key) const = 0;
+  // Covariance of the new node's predicted pose (x, y, yaw), when the smoother has one
+  // (for gating measurements against the prediction).
+  virtual std::optional<Eigen::Matrix3d> PredictedCovariance() const = 0;
+  // The agent's tag mounting (height, lever arm).
+  virtual TagMount Mount(const std::string& agent) const = 0;
+  // The range-bias variable of `anchor`, created on first use with a zero-mean prior of
+  // std prior_sigma_m; kept in the window, never marginalised with a pose.
+  virtual graph::StateKey RangeBias(const std::string& anchor, double prior_sigma_m) = 0;
+  // Adds a factor over `keys` (which must exist). Takes ownership of cost and loss (loss
+  // may be null). outlier_chi2 > 0: a smoother that re-solves after rejecting outliers
+  // (the batch) drops the factor when its whitened squared residual at the solution
+  // exceeds it.
+  virtual void Add(const std::string& type,
+                   ceres::CostFunction* cost,
+                   ceres::LossFunction* loss,
+                   const std::vector<graph::StateKey>& keys,
+                   double outlier_chi2 = 0.0) = 0;
+  // Counts a measurement a builder rejected (gated), by type, for the smoother's report.
+  virtual void CountRejected(const std::string& type) = 0;
+};
+
+class FactorBuilder {
+ public:
+  virtual ~FactorBuilder() = default;
+  virtual void Build(FactorContext& context) = 0;
+};
+
+// A builder's settings from config/tracker.yaml (factors: NAME: {key: value, ...}).
+// Reading is strict: every key a builder does not read is an error (CheckAllUsed).
+class FactorParams {
+ public:
+  FactorParams() = default;
+  FactorParams(std::string source, std::string factor, std::map<std::string, std::string> values)
+      : source_(std::move(source)), factor_(std::move(factor)), values_(std::move(values)) {}
+
+  double Number(const std::string& key, double fallback) const {
+    const std::string* text = Find(key);
+    if (text == nullptr) return fallback;
+    char* end = nullptr;
+    const double value = std::strtod(text->c_str(), &end);
+    if (text->empty() || *end != '\0' || !std::isfinite(value)) {
+      Fail(key, "expected a finite number, got '" + *text + "'");
+    }
+    return value;
+  }
+  bool Flag(const std::string& key, bool fallback) const {
+    const std::string* text = Find(key);
+    if (text == nullptr) return fallback;
+    if (*text == "true") return true;
+    if (*text == "false") return false;
+    Fail(key, "expected true or false, got '" + *text + "'");
+  }
+  // One of `allowed` (the error lists them).
+  std::string Choice(const std::string& key,
+                     const std::string& fallback,
+                     const std::vector<std::string>& allowed) const {
+    const std::string* text = Find(key);
+    if (text == nullptr) return fallback;
+    for (const std::string& a : allowed) {
+      if (*text == a) return a;
+    }
+    std::string list;
+    for (const std::string& a : allowed) list += (list.empty() ? "" : " | ") + a;
+    Fail(key, "expected " + list + ", got '" + *text + "'");
+  }
+  // A positive number (> 0), or >= 0 with allow_zero.
+  double Positive(const std::string& key, double fallback, bool allow_zero = false) const {
+    const double value = Number(key, fallback);
+    if (value < 0.0 || (!allow_zero && value == 0.0)) {
+      Fail(key, std::string("must be ") + (allow_zero ? ">= 0" : "> 0"));
+    }
+    return value;
+  }
+  // Throws for the first key no getter asked for.
+  void CheckAllUsed() const {
+    for (const auto& [key, value] : values_) {
+      if (used_.count(key) == 0) Fail(key, "unknown key of factor " + factor_);
+    }
+  }
+  const std::string& factor() const { return factor_; }
+
+ private:
+  const std::string* Find(const std::string& key) const {
+    used_.insert(key);
+    const auto it = values_.find(key);
+    return it == values_.end() ? nullptr : &it->second;
+  }
+  [[noreturn]] void Fail(const std::string& key, const std::string& message) const {
+    throw DataError(source_, 0, 0, "factors." + factor_ + "." + key, message);
+  }
+
+  std::string source_, factor_;
+  std::map<std::string, std::string> values_;
+  mutable std::set<std::string> used_;
+};
+
+// One row of the factor table.
+struct FactorType {
+  const char* name;         // the key in config/tracker.yaml
+  const char* description;  // one line, for --help and the README
+  std::function<std::unique_ptr<FactorBuilder>(const FactorParams&)> make;
+};
+
+// A make function for a builder constructed from FactorParams.
+template <class Builder>
+std::unique_ptr<FactorBuilder> MakeBuilder(const FactorParams& params) {
+  return std::make_unique<Builder>(params);
+}
+
+// The robust loss a builder's params name ("loss": none | huber | cauchy, "loss_scale":
+// the residual (in sigmas) where it starts to bend). Null for none.
+inline ceres::LossFunction* MakeLoss(const std::string& name, double scale) {
+  if (name == "huber") return new ceres::HuberLoss(scale);
+  if (name == "cauchy") return new ceres::CauchyLoss(scale);
+  return nullptr;
+}
+
+}  // namespace rovar::factors

@@ -1,0 +1,193 @@
+#pragma once
+// UWB range between the agent's tag and a fixed, known anchor.
+//
+//   r = weight * (|p_w_tag(pose_w_b) - p_w_anchor| + bias_m - range_m) / sigma_m   (1 residual)
+//
+// p_w_tag as in factors/pose2.hpp (TagPosition: tag height and rotated horizontal lever
+// arm). Blocks:
+//   Create:         pose_w_b [3: x, y, yaw]                          -> <1, 3>
+//   CreateWithBias: pose_w_b [3: x, y, yaw], bias_m [1: metres]      -> <1, 3, 1>
+// bias_m is a per-anchor constant range bias state (the real datasets have +0.1..0.75 m,
+// ranges read long); without it the bias is 0. World frame, metres, radians, no manifold.
+// Whitened by 1/sigma_m; weight (>= 0, default 1) is the learned per-epoch factor weight
+// a_rf. No robust loss inside: pass one to AddResidualBlock. The evaluation fails
+// (returns false) when the tag sits on the anchor, |p_w_tag - p_w_anchor|^2 < 1e-12,
+// where the range has no derivative.
+
+#include <ceres/autodiff_cost_function.h>
+#include <ceres/cost_function.h>
+#include <glog/logging.h>
+
+#include <Eigen/Core>
+#include <cmath>
+#include <string>
+
+#include "factors/factor_builder.hpp"
+#include "factors/pose2.hpp"
+
+namespace rovar::factors {
+
+struct UwbRangeMeasurement {
+  Eigen::Vector3d p_w_anchor = Eigen::Vector3d::Zero();  // anchor position, world, m
+  double range_m = 0.0;                                  // measured range, m
+  double sigma_m = 0.1;                                  // range noise std, m
+  double weight = 1.0;                                   // factor weight a_rf, >= 0
+};
+
+class UwbRangeFactor {
+ public:
+  // Squared tag-anchor distances below this fail the evaluation (m^2).
+  static constexpr double kMinDistanceSq = 1e-12;
+
+  UwbRangeFactor(const UwbRangeMeasurement& z, const TagMount& mount)
+      : p_w_anchor_(z.p_w_anchor),
+        mount_(mount),
+        range_m_(z.range_m),
+        scale_(z.weight / z.sigma_m) {}
+
+  // Without a bias state.
+  template <typename T>
+  bool operator()(const T* pose_w_b, T* residual) const {
+    return Compute(pose_w_b, T(0.0), residual);
+  }
+
+  // With the per-anchor bias state bias_m[1] (metres).
+  template <typename T>
+  bool operator()(const T* pose_w_b, const T* bias_m, T* residual) const {
+    return Compute(pose_w_b, bias_m[0], residual);
+  }
+
+  // Finite numbers, sigma_m > 0, weight >= 0, range_m >= 0.
+  static bool IsValid(const UwbRangeMeasurement& z, std::string* error) {
+    const char* problem = nullptr;
+    if (!z.p_w_anchor.allFinite() || !std::isfinite(z.range_m) || !std::isfinite(z.sigma_m) ||
+        !std::isfinite(z.weight)) {
+      problem = "UwbRangeMeasurement: every field must be finite";
+    } else if (!(z.sigma_m > 0.0)) {
+      problem = "UwbRangeMeasurement: sigma_m must be > 0";
+    } else if (!(z.weight >= 0.0)) {
+      problem = "UwbRangeMeasurement: weight must be >= 0";
+    } else if (!(z.range_m >= 0.0)) {
+      problem = "UwbRangeMeasurement: range_m must be >= 0";
+    }
+    if (problem != nullptr && error != nullptr) *error = problem;
+    return problem == nullptr;
+  }
+
+  // Cost functions owned by the caller (normally handed to a ceres::Problem). CHECK-fail
+  // on an invalid measurement or mount.
+  static ceres::CostFunction* Create(const UwbRangeMeasurement& z, const TagMount& mount) {
+    CheckInputs(z, mount);
+    return new ceres::AutoDiffCostFunction<UwbRangeFactor, 1, kPoseSize>(
+        new UwbRangeFactor(z, mount));
+  }
+  static ceres::CostFunction* CreateWithBias(const UwbRangeMeasurement& z, const TagMount& mount) {
+    CheckInputs(z, mount);
+    return new ceres::AutoDiffCostFunction<UwbRangeFactor, 1, kPoseSize, 1>(
+        new UwbRangeFactor(z, mount));
+  }
+
+ private:
+  static void CheckInputs(const UwbRangeMeasurement& z, const TagMount& mount) {
+    std::string error;
+    CHECK(IsValid(z, &error)) << error;
+    CHECK(mount.IsValid(&error)) << error;
+  }
+
+  template <typename T>
+  bool Compute(const T* pose_w_b, const T& bias_m, T* residual) const {
+    using std::sqrt;
+    T p_w_tag[3];
+    TagPosition(pose_w_b, mount_, p_w_tag);
+    const T d[3] = {p_w_tag[0] - p_w_anchor_.x(), p_w_tag[1] - p_w_anchor_.y(),
+                    p_w_tag[2] - p_w_anchor_.z()};
+    const T d_sq = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+    if (d_sq < kMinDistanceSq) return false;
+    residual[0] = scale_ * (sqrt(d_sq) + bias_m - range_m_);
+    return true;
+  }
+
+  Eigen::Vector3d p_w_anchor_;
+  TagMount mount_;
+  double range_m_;
+  double scale_;  // weight / sigma_m
+};
+
+// ---- builder (factors/registry.hpp: "uwb_range") ------------------------------------
+// One factor per selected range of the node's epoch: the anchor moved by the tag's
+// motion offset between the range time and the node time (|p_tag + o - a| =
+// |p_tag - (a - o)|), weight a_rf (per anchor where known; 0: no factor), a robust loss,
+// and a chi-square gate against the predicted pose when the smoother has a prediction.
+// Params (config/tracker.yaml factors.uwb_range): sigma_m (0.1), loss (huber | cauchy |
+// none, huber), loss_scale (in sigmas, 2), gate_chi2 (0: off, 25), anchor_bias (false:
+// a per-anchor constant bias state), bias_prior_sigma_m (0.5).
+class UwbRangeBuilder : public FactorBuilder {
+ public:
+  explicit UwbRangeBuilder(const FactorParams& params)
+      : sigma_m_(params.Positive("sigma_m", 0.1)),
+        loss_(params.Choice("loss", "huber", {"none", "huber", "cauchy"})),
+        loss_scale_(params.Positive("loss_scale", 2.0)),
+        gate_chi2_(params.Positive("gate_chi2", 25.0, true)),
+        anchor_bias_(params.Flag("anchor_bias", false)),
+        bias_prior_sigma_m_(params.Positive("bias_prior_sigma_m", 0.5)) {}
+
+  void Build(FactorContext& context) override {
+    const graph::NodeInput& input = context.input();
+    const graph::StateKey node = context.node();
+    const TagMount mount = context.Mount(input.agent);
+    const std::optional<Eigen::Matrix3d> predicted = context.PredictedCovariance();
+    const double* x = context.Value(node);
+    for (const rf::RangeObs& r : input.ranges) {
+      UwbRangeMeasurement z;
+      z.p_w_anchor = r.p_w_anchor - r.offset_w;
+      z.range_m = r.range_m;
+      z.sigma_m = r.sigma_m > 0.0 ? r.sigma_m : sigma_m_;
+      z.weight = input.weights.RangeWeight(r.anchor);
+      if (!(z.weight > 0.0) || !UwbRangeFactor::IsValid(z, nullptr)) continue;
+      if (gate_chi2_ > 0.0 && predicted && !Passes(z, mount, x, *predicted)) {
+        context.CountRejected("uwb_range");
+        continue;
+      }
+      if (anchor_bias_) {
+        const graph::StateKey bias = context.RangeBias(r.anchor, bias_prior_sigma_m_);
+        context.Add("uwb_range", UwbRangeFactor::CreateWithBias(z, mount),
+                    MakeLoss(loss_, loss_scale_), {node, bias}, Gate(z));
+      } else {
+        context.Add("uwb_range", UwbRangeFactor::Create(z, mount), MakeLoss(loss_, loss_scale_),
+                    {node}, Gate(z));
+      }
+    }
+  }
+
+ private:
+  // The innovation nu = range - |p_tag - a| against the prediction, S = h P h^T + sigma^2.
+  bool Passes(const UwbRangeMeasurement& z,
+              const TagMount& mount,
+              const double* x,
+              const Eigen::Matrix3d& P) const {
+    double p_w_tag[3];
+    TagPosition(x, mount, p_w_tag);
+    const Eigen::Vector3d d = Eigen::Vector3d(p_w_tag[0], p_w_tag[1], p_w_tag[2]) - z.p_w_anchor;
+    const double range = d.norm();
+    if (range < 1e-6) return true;
+    // d range / d (x, y, yaw); the yaw term through the lever arm.
+    const double c = std::cos(x[2]), s = std::sin(x[2]);
+    const double lx = mount.p_b_tag.x(), ly = mount.p_b_tag.y();
+    const Eigen::Vector3d h(d.x() / range, d.y() / range,
+                            (d.x() * (-s * lx - c * ly) + d.y() * (c * lx - s * ly)) / range);
+    const double S = h.dot(P * h) + z.sigma_m * z.sigma_m;
+    const double nu = z.range_m - range;
+    return nu * nu / S <= gate_chi2_;
+  }
+
+  // The outlier gate on the whitened residual (weight / sigma scales it).
+  double Gate(const UwbRangeMeasurement& z) const { return gate_chi2_ * z.weight * z.weight; }
+
+  double sigma_m_;
+  std::string loss_;
+  double loss_scale_, gate_chi2_;
+  bool anchor_bias_;
+  double bias_prior_sigma_m_;
+};
+
+}  // namespace rovar::factors

@@ -1,0 +1,35 @@
+#pragma once
+// The `rovar-graph` tracker's settings (config/tracker.yaml): the smoother, the node
+// schedule, and the factor types with their parameters, in build order.
+//
+//   mode: batch                      # batch | online (rovar track --online / --batch override)
+//   window: {lag_s: 2, max_nodes: 0, max_iterations: 5, max_solve_time_s: 0,
+//            newest_covariance: true}
+//   batch: {max_iterations: 50, covariances: false, threads: 1}
+//   nodes: {fill_rate_hz: 5, first_position_sigma_m: 5, first_yaw_sigma_rad: 3,
+//           no_vo_sigma_mps: 1.5}
+//   factors:                         # NAME: {param: value} (factors/registry.hpp)
+//     uwb_range: {sigma_m: 0.1, loss: huber}
+//     vo_motion: {}
+//
+// Strict: an unknown, missing-section or ill-typed key is a DataError naming the file,
+// line and key; a factor's unknown parameter names the factor.
+
+#include <string>
+
+#include "rovar/graph/smoother.hpp"
+
+namespace rovar::graph {
+
+struct GraphConfig {
+  std::string mode = "batch";  // "batch" | "online"
+  SmootherOptions smoother;
+  double fill_rate_hz = 5.0;
+  FactorConfig factors = FactorConfig::Default();
+
+  bool IsValid(std::string* error) const;
+};
+
+GraphConfig LoadGraphConfig(const std::string& path);
+
+}  // namespace rovar::graph

@@ -1,0 +1,68 @@
+#pragma once
+// From a recording to the factor graph's node inputs (node_input.hpp), the same for the
+// online window (replayed in time order) and the batch smoother, so that the two see
+// exactly the same measurements.
+//
+// Per agent: the UWB ranges are grouped into epochs (rf/epochs.hpp) with the tag's
+// motion inside an epoch propagated from the previous fixes; the anchor selection picks
+// the anchors of each epoch (unselected ranges give no factor); each epoch is a node.
+// While UWB is silent (an outage) fixed-rate nodes at fill_rate_hz keep the VO going.
+// Between consecutive nodes the VO features (vo::ComputeVoFeatures) give the relative
+// motion; inter-agent ranges go to the node whose interval (previous node, node] holds
+// their time. Inputs of all agents are merged in time order.
+
+#include <string>
+#include <vector>
+
+#include "rovar/graph/node_input.hpp"
+#include "rovar/recording.hpp"
+#include "rovar/rf/epochs.hpp"
+#include "rovar/rf/multilateration.hpp"
+#include "rovar/rf/rf_features.hpp"
+#include "rovar/vo/vo_features.hpp"
+
+namespace rovar::sim {
+class WallMap;
+}
+
+namespace rovar::graph {
+
+struct GraphInputOptions {
+  rf::EpochOptions epochs;
+  rf::MultilaterationOptions multilateration;  // the per-epoch fix (initial guesses)
+  vo::VoFeatureOptions vo;
+  // The anchors of each epoch; empty: all heard. With a selection function the readings
+  // are annotated first (rf::AnnotateReadings), with wall_map's ray casts when given.
+  rf::AnchorSelectionFn select;
+  const sim::WallMap* wall_map = nullptr;
+  // Fixed-rate nodes while no epoch arrives for longer than 1.5 / fill_rate_hz (and VO
+  // covers the time); 0: nodes at epochs only.
+  double fill_rate_hz = 5.0;
+
+  bool IsValid(std::string* error) const;
+};
+
+struct GraphInputReport {
+  int epochs = 0, fill_nodes = 0;
+  int ranges_selected = 0, ranges_unselected = 0;
+  int vo_intervals = 0, vo_resets = 0;
+  int peer_ranges = 0, peer_ranges_unused = 0;  // unused: before an agent's first node
+};
+
+// The node of one epoch (batch and online share it): its readings (motion offsets from
+// `propagator`, which receives the fix), the selection, the ranges kept and the fix.
+// `anchors` is a recording whose anchors the ranges name. Counts into *report.
+NodeInput MakeEpochNode(const Recording& anchors,
+                        const rf::RangeEpoch& epoch,
+                        const GraphInputOptions& options,
+                        const rf::MultilaterationOptions& multilateration,
+                        rf::MotionPropagator* propagator,
+                        GraphInputReport* report);
+
+// Throws DataError when the recording has no UWB ranges, a range names an unknown
+// anchor, or the options are invalid. Agents without VO get nodes without VO.
+std::vector<NodeInput> BuildNodeInputs(const Recording& recording,
+                                       const GraphInputOptions& options = {},
+                                       GraphInputReport* report = nullptr);
+
+}  // namespace rovar::graph

@@ -1,0 +1,69 @@
+#pragma once
+// What one new node of the factor graph is built from: one agent at one time (a UWB
+// epoch, or a fixed-rate node while UWB is silent), with the measurements that arrived
+// since the agent's previous node. The factor builders (factors/factor_builder.hpp) turn
+// it into factors; the learned fusion fills `weights` and `prior` (the graph sees learned
+// outputs only through these plain fields, STYLE.md section 1).
+//
+// World frame, metres, radians; times int64 ns.
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "rovar/rf/multilateration.hpp"
+#include "rovar/vo/vo_features.hpp"
+
+namespace rovar::graph {
+
+// Factor weights of one epoch (the paper's attention masks); 1 = unweighted.
+struct EpochWeights {
+  double a_rf = 1.0;  // every range factor of the epoch
+  double a_vo = 1.0;  // the epoch's VO-motion factor
+  // Per anchor, multiplied into a_rf where known.
+  std::map<std::string, double> a_rf_anchor;
+
+  double RangeWeight(const std::string& anchor) const {
+    const auto it = a_rf_anchor.find(anchor);
+    return a_rf * (it == a_rf_anchor.end() ? 1.0 : it->second);
+  }
+};
+
+// An absolute (x, y) position prior with a full covariance (the LSTM's output).
+struct PositionPriorInput {
+  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+  Eigen::Matrix2d cov = Eigen::Matrix2d::Identity();
+};
+
+// A UWB range to another agent's tag, measured at t_ns.
+struct PeerRange {
+  std::string peer;
+  int64_t t_ns = 0;
+  double range_m = 0.0;
+};
+
+struct NodeInput {
+  std::string agent;
+  int64_t t_ns = 0;
+  // The epoch's ranges that passed anchor selection (unselected anchors give no factor),
+  // each with its anchor position and the tag's offset between the range time and t_ns
+  // (rf::RangeObs::offset_w). Empty for a fixed-rate node.
+  std::vector<rf::RangeObs> ranges;
+  // Ranges heard but not selected (kept for reports; never a factor).
+  int ranges_unselected = 0;
+  // The epoch's multilateration fix with the selected anchors, when it succeeded: the
+  // initial guess of a first node, and the EKF-style fallback when VO is missing.
+  std::optional<Eigen::Vector2d> fix_xy;
+  std::optional<Eigen::Matrix2d> fix_cov;
+  // VO from the agent's previous node to this one (vo::ComputeVoFeatures); unset for the
+  // agent's first node or without VO. A reset interval never becomes a factor.
+  std::optional<vo::VoFeatures> vo;
+  std::vector<PeerRange> peer_ranges;
+  EpochWeights weights;
+  std::optional<PositionPriorInput> prior;
+};
+
+}  // namespace rovar::graph

@@ -1,0 +1,135 @@
+#pragma once
+// The factor-graph smoothers (DESIGN.md "graph::WindowSmoother (online) |
+// graph::BatchSmoother (whole recording)"). Both take node inputs (node_input.hpp,
+// built from a recording by graph_inputs.hpp or pushed one at a time online), build
+// each node's factors through the builders named in the configuration
+// (factors/registry.hpp), and share one narrow interface (STYLE.md section 3):
+// Update() per node (the window also solves and marginalises) and Estimate().
+//
+// Nodes: one pose (x, y, yaw) per agent and node time. A new node starts from the
+// previous node moved by the VO delta (or by the last two nodes' velocity without VO);
+// an agent's first node from its epoch's multilateration fix, with a weak prior on it
+// (first_position_sigma_m, first_yaw_sigma_rad) that fixes the gauge until ranges and
+// motion make the pose observable. Range-bias variables, when the uwb_range factor asks
+// for them, stay in the window (as GTSAM's keysToRetain) and are never marginalised.
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "factors/factor_builder.hpp"
+#include "rovar/graph/node_input.hpp"
+#include "rovar/graph/state_key.hpp"
+#include "rovar/trajectory.hpp"
+
+namespace rovar::graph {
+
+// The factor types and their settings, in the order they are built per node.
+struct FactorConfig {
+  std::vector<std::pair<std::string, factors::FactorParams>> factors;
+  // uwb_range, vo_motion, inter_agent_range with their defaults (no learning).
+  static FactorConfig Default();
+};
+
+struct SmootherOptions {
+  // --- window (WindowSmoother) ---
+  double lag_s = 2.0;  // nodes older than the agent's newest minus lag_s are marginalised
+  int max_nodes = 0;   // > 0: also at most this many pose nodes per agent
+  // Initialisation: an agent's nodes are not marginalised while its newest yaw std is
+  // over init_yaw_sigma_rad (its heading not yet observed, so a linearisation would bake
+  // a wrong yaw into the marginal prior), for at most init_max_s. Needs
+  // newest_covariance.
+  double init_yaw_sigma_rad = 0.1;
+  double init_max_s = 30.0;
+  int init_max_iterations = 10;   // per update while initialising
+  int max_iterations = 3;         // per update (warm-started from the previous solution)
+  double max_solve_time_s = 0;    // per-update solver budget; 0: none
+  bool newest_covariance = true;  // the newest pose's covariance with every update
+  // Reported covariances (window newest, batch marginals) are the graph's times this:
+  // the graph's own are over-confident (unmodelled NLoS bias, correlated VO drift);
+  // calibrated on trained-environment recordings so that the mean (x, y) NEES is ~2.
+  double covariance_scale = 5.5;
+  // --- batch (BatchSmoother) ---
+  int batch_max_iterations = 50;
+  bool batch_covariances = false;  // marginal (x, y) covariances of every node
+  int batch_threads = 1;
+  // --- both ---
+  double first_position_sigma_m = 5.0;
+  double first_yaw_sigma_rad = 3.0;
+  // Prediction (gating) without VO: the position std grows by this per second.
+  double no_vo_sigma_mps = 1.5;
+
+  bool IsValid(std::string* error) const;
+};
+
+struct NodeEstimate {
+  std::string agent;
+  int64_t t_ns = 0;
+  double x = 0.0, y = 0.0, yaw = 0.0;
+  std::optional<Eigen::Matrix3d> cov;  // (x, y, yaw)
+};
+
+struct SmootherStats {
+  int nodes = 0;
+  int rejected_inputs = 0;  // late or duplicated (time <= the agent's newest node)
+  int marginalised = 0;
+  std::map<std::string, int> factors;   // built, by type
+  std::map<std::string, int> rejected;  // measurements gated out, by type
+  int solves = 0, unusable_solves = 0;
+};
+
+class GraphCore;
+
+// Online fixed-lag smoother. Update() never throws on data: a late, duplicated or
+// non-finite input is rejected and counted.
+class WindowSmoother {
+ public:
+  WindowSmoother(const SmootherOptions& options,
+                 const FactorConfig& factors,
+                 std::map<std::string, factors::TagMount> mounts);
+  ~WindowSmoother();
+
+  // Adds the node, solves the window (warm start), marginalises what left the lag.
+  // Returns the agent's newest estimate, or nullopt when the input was rejected.
+  std::optional<NodeEstimate> Update(const NodeInput& input);
+  // The smoothed window, all agents, in time order.
+  std::vector<NodeEstimate> Window() const;
+  std::optional<NodeEstimate> Newest(const std::string& agent) const;
+  const SmootherStats& stats() const;
+
+ private:
+  SmootherOptions options_;
+  std::unique_ptr<GraphCore> core_;
+};
+
+// Whole-recording smoother: every node stays; one sparse solve (SPARSE_NORMAL_CHOLESKY,
+// SuiteSparse) at Estimate().
+class BatchSmoother {
+ public:
+  BatchSmoother(const SmootherOptions& options,
+                const FactorConfig& factors,
+                std::map<std::string, factors::TagMount> mounts);
+  ~BatchSmoother();
+
+  bool Update(const NodeInput& input);  // false: rejected (late / duplicated)
+  // Solves (once per call) and returns every node, in time order.
+  std::vector<NodeEstimate> Estimate();
+  const SmootherStats& stats() const;
+  double last_solve_s() const { return last_solve_s_; }
+
+ private:
+  SmootherOptions options_;
+  std::unique_ptr<GraphCore> core_;
+  double last_solve_s_ = 0.0;
+};
+
+// Estimates as trajectories (one per agent, z = tag height), with the (x, y) covariance.
+Trajectories ToTrajectories(const std::vector<NodeEstimate>& estimates,
+                            const std::map<std::string, factors::TagMount>& mounts);
+
+}  // namespace rovar::graph

@@ -1,0 +1,45 @@
+#pragma once
+// `rovar-graph`: UWB ranges and VO in the factor graph, no learning (graph/smoother.hpp).
+// Batch: the whole recording smoothed at once (every agent in one problem when there
+// are inter-agent ranges, otherwise one problem per agent, in parallel threads). Online:
+// the node inputs replayed in time order through the WindowSmoother (push a node, get
+// the newest estimate; one window for all agents with inter-agent ranges, else one per
+// agent), the trajectory being those newest estimates, with the per-update latency
+// measured.
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "rovar/graph/graph_config.hpp"
+#include "rovar/trackers/rf_tracker.hpp"
+#include "rovar/trackers/tracker.hpp"
+
+namespace rovar {
+
+struct GraphTrackReport {
+  std::string mode;
+  int nodes = 0;
+  std::map<std::string, int> factors, rejected;
+  int rejected_inputs = 0;
+  std::vector<double> update_ms;  // online: per update (solve + marginalisation)
+  double batch_solve_s = 0.0;     // batch: the solves, summed over the problems
+};
+
+class GraphTracker : public Tracker {
+ public:
+  // Config keys: "config" (config/tracker.yaml; absent: GraphConfig{}), "mode" (batch |
+  // online: overrides the file's), "selector" and "map" (TrackerAnchorSelection).
+  explicit GraphTracker(const TrackerConfig& config = {});
+  std::string Name() const override { return "rovar-graph"; }
+  Trajectories Track(const Recording& recording) override;
+  std::vector<std::string> ReportLines() const override;
+  const GraphTrackReport& report() const { return report_; }
+
+ private:
+  graph::GraphConfig config_;
+  TrackerAnchorSelection selection_;
+  GraphTrackReport report_;
+};
+
+}  // namespace rovar

@@ -1,0 +1,323 @@
+#include "graph/factor_graph.hpp"
+
+#include <glog/logging.h>
+
+#include <Eigen/Dense>
+#include <Eigen/Sparse>
+#include <algorithm>
+#include <chrono>
+#include <utility>
+
+#include "factors/marginal_prior.hpp"
+
+namespace rovar::graph {
+namespace {
+
+ceres::Problem::Options ProblemOptions() {
+  ceres::Problem::Options options;
+  options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  options.enable_fast_removal = true;
+  return options;
+}
+
+}  // namespace
+
+FactorGraph::FactorGraph() : problem_(std::make_unique<ceres::Problem>(ProblemOptions())) {}
+
+FactorGraph::~FactorGraph() {
+  problem_.reset();  // before the cost functions it points to
+}
+
+void FactorGraph::AddVariable(const StateKey& key, const double* initial) {
+  CHECK(!Has(key)) << "FactorGraph: variable " << key << " exists";
+  Variable& v = variables_[key];
+  v.size = key.Size();
+  for (int i = 0; i < v.size; ++i) {
+    v.value[i] = initial[i];
+    v.is_angle.push_back(key.IsAngle(i));
+  }
+  problem_->AddParameterBlock(v.value.data(), v.size);
+}
+
+const double* FactorGraph::Value(const StateKey& key) const {
+  const auto it = variables_.find(key);
+  CHECK(it != variables_.end()) << "FactorGraph: no variable " << key;
+  return it->second.value.data();
+}
+
+double* FactorGraph::MutableValue(const StateKey& key) {
+  const auto it = variables_.find(key);
+  CHECK(it != variables_.end()) << "FactorGraph: no variable " << key;
+  return it->second.value.data();
+}
+
+std::vector<StateKey> FactorGraph::Keys() const {
+  std::vector<StateKey> keys;
+  keys.reserve(variables_.size());
+  for (const auto& [key, v] : variables_) keys.push_back(key);
+  return keys;
+}
+
+void FactorGraph::AddFactor(const std::string& type,
+                            ceres::CostFunction* cost,
+                            ceres::LossFunction* loss,
+                            const std::vector<StateKey>& keys,
+                            double outlier_chi2) {
+  CHECK(cost != nullptr) << "FactorGraph: null cost for " << type;
+  Factor factor;
+  factor.type = type;
+  factor.outlier_chi2 = outlier_chi2;
+  factor.cost.reset(cost);
+  factor.loss.reset(loss);
+  factor.keys = keys;
+  CHECK_EQ(cost->parameter_block_sizes().size(), keys.size()) << type;
+  std::vector<double*> blocks;
+  for (size_t i = 0; i < keys.size(); ++i) {
+    double* value = MutableValue(keys[i]);
+    CHECK_EQ(cost->parameter_block_sizes()[i], keys[i].Size()) << type << " block " << i;
+    blocks.push_back(value);
+  }
+  factor.id = problem_->AddResidualBlock(cost, loss, blocks);
+  factors_.push_back(std::move(factor));
+  const auto it = std::prev(factors_.end());
+  for (const StateKey& key : keys) factors_of_[key].push_back(it);
+}
+
+void FactorGraph::RemoveFactor(FactorList::iterator it) {
+  problem_->RemoveResidualBlock(it->id);
+  for (const StateKey& key : it->keys) {
+    auto& list = factors_of_[key];
+    list.erase(std::remove(list.begin(), list.end(), it), list.end());
+  }
+  factors_.erase(it);
+}
+
+std::map<std::string, int> FactorGraph::RemoveOutliers() {
+  std::map<std::string, int> removed;
+  std::vector<FactorList::iterator> outliers;
+  for (auto it = factors_.begin(); it != factors_.end(); ++it) {
+    if (it->outlier_chi2 <= 0.0) continue;
+    std::vector<const double*> params;
+    for (const StateKey& k : it->keys) params.push_back(Value(k));
+    Eigen::VectorXd r(it->cost->num_residuals());
+    if (!it->cost->Evaluate(params.data(), r.data(), nullptr) ||
+        r.squaredNorm() > it->outlier_chi2) {
+      outliers.push_back(it);
+    }
+  }
+  for (const auto& it : outliers) {
+    ++removed[it->type];
+    RemoveFactor(it);
+  }
+  return removed;
+}
+
+SolveSummary FactorGraph::Solve(const SolveOptions& options) {
+  SolveSummary out;
+  if (factors_.empty()) {
+    out.usable = true;
+    out.message = "no factors";
+    return out;
+  }
+  ceres::Solver::Options solver;
+  solver.linear_solver_type = options.linear_solver;
+  solver.sparse_linear_algebra_library_type = options.sparse_library;
+  solver.max_num_iterations = options.max_iterations;
+  if (options.max_time_s > 0.0) solver.max_solver_time_in_seconds = options.max_time_s;
+  solver.num_threads = options.threads;
+  solver.function_tolerance = options.function_tolerance;
+  solver.gradient_tolerance = options.gradient_tolerance;
+  solver.parameter_tolerance = options.parameter_tolerance;
+  solver.minimizer_progress_to_stdout = false;
+  solver.logging_type = ceres::SILENT;
+  ceres::Solver::Summary summary;
+  ceres::Solve(solver, problem_.get(), &summary);
+  out.usable = summary.IsSolutionUsable();
+  out.iterations = static_cast<int>(summary.iterations.size());
+  out.initial_cost = summary.initial_cost;
+  out.final_cost = summary.final_cost;
+  out.time_s = summary.total_time_in_seconds;
+  out.message = summary.message;
+  return out;
+}
+
+void FactorGraph::Marginalize(const StateKey& key) {
+  const auto var = variables_.find(key);
+  CHECK(var != variables_.end()) << "FactorGraph: no variable " << key;
+  const std::vector<FactorList::iterator> touching = factors_of_[key];
+
+  // Local layout: the marginalised variable first, then its neighbours in key order.
+  std::map<StateKey, int> offset;
+  int n = var->second.size;
+  offset[key] = 0;
+  std::vector<StateKey> kept;
+  for (const auto& it : touching) {
+    for (const StateKey& k : it->keys) {
+      if (k != key && offset.count(k) == 0) {
+        offset[k] = 0;
+        kept.push_back(k);
+      }
+    }
+  }
+  std::sort(kept.begin(), kept.end());
+  for (const StateKey& k : kept) {
+    offset[k] = n;
+    n += k.Size();
+  }
+  const int m = var->second.size;
+  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(n, n);
+  Eigen::VectorXd b = Eigen::VectorXd::Zero(n);
+  for (const auto& it : touching) {
+    const ceres::CostFunction& cost = *it->cost;
+    const int nr = cost.num_residuals();
+    std::vector<const double*> params;
+    std::vector<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> jac;
+    std::vector<double*> jac_ptr;
+    for (const StateKey& k : it->keys) {
+      params.push_back(Value(k));
+      jac.emplace_back(nr, k.Size());
+    }
+    for (auto& j : jac) jac_ptr.push_back(j.data());
+    Eigen::VectorXd r(nr);
+    if (!cost.Evaluate(params.data(), r.data(), jac_ptr.data())) {
+      LOG(WARNING) << "FactorGraph: " << it->type << " could not be evaluated while marginalising "
+                   << key << "; dropped";
+      continue;
+    }
+    double weight = 1.0;
+    if (it->loss) {
+      double rho[3];
+      it->loss->Evaluate(r.squaredNorm(), rho);
+      weight = std::sqrt(std::max(rho[1], 0.0));
+    }
+    Eigen::MatrixXd J = Eigen::MatrixXd::Zero(nr, n);
+    for (size_t i = 0; i < it->keys.size(); ++i) {
+      J.middleCols(offset[it->keys[i]], it->keys[i].Size()) += jac[i];
+    }
+    J *= weight;
+    r *= weight;
+    H.noalias() += J.transpose() * J;
+    b.noalias() += J.transpose() * r;
+  }
+  for (const auto& it : touching) RemoveFactor(it);
+  factors_of_.erase(key);
+  problem_->RemoveParameterBlock(var->second.value.data());
+  variables_.erase(var);
+  if (kept.empty()) return;
+
+  // Schur complement with a pseudo-inverse of H_mm (an unobserved direction of the
+  // marginalised variable carries no information to its neighbours).
+  const int c = n - m;
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(H.topLeftCorner(m, m));
+  const Eigen::VectorXd lambda = eig.eigenvalues();
+  const double threshold = 1e-12 * std::max(1.0, lambda.cwiseAbs().maxCoeff());
+  Eigen::VectorXd inv = Eigen::VectorXd::Zero(m);
+  for (int i = 0; i < m; ++i) inv[i] = lambda[i] > threshold ? 1.0 / lambda[i] : 0.0;
+  const Eigen::MatrixXd Hmm_inv =
+      eig.eigenvectors() * inv.asDiagonal() * eig.eigenvectors().transpose();
+  const Eigen::MatrixXd Hcm = H.bottomLeftCorner(c, m);
+  Eigen::MatrixXd Hs = H.bottomRightCorner(c, c) - Hcm * Hmm_inv * Hcm.transpose();
+  Hs = 0.5 * (Hs + Hs.transpose()).eval();
+  const Eigen::VectorXd bs = b.tail(c) - Hcm * Hmm_inv * b.head(m);
+
+  std::vector<int> sizes;
+  std::vector<bool> is_angle;
+  Eigen::VectorXd x0(c);
+  int at = 0;
+  for (const StateKey& k : kept) {
+    sizes.push_back(k.Size());
+    const double* value = Value(k);
+    for (int i = 0; i < k.Size(); ++i) {
+      x0[at++] = value[i];
+      is_angle.push_back(k.IsAngle(i));
+    }
+  }
+  std::unique_ptr<factors::MarginalPrior> prior =
+      factors::MarginalPrior::FromInformation(sizes, x0, is_angle, Hs, bs);
+  if (prior == nullptr || prior->num_residuals() == 0) return;
+  AddFactor("marginal_prior", prior.release(), nullptr, kept);
+}
+
+std::optional<Eigen::MatrixXd> FactorGraph::DenseCovariance(
+    const std::vector<StateKey>& keys) const {
+  if (factors_.empty()) return std::nullopt;
+  std::vector<double*> blocks;
+  std::map<StateKey, int> offset;
+  int n = 0;
+  for (const auto& [key, v] : variables_) {
+    blocks.push_back(const_cast<double*>(v.value.data()));
+    offset[key] = n;
+    n += v.size;
+  }
+  ceres::Problem::EvaluateOptions options;
+  options.parameter_blocks = blocks;
+  options.apply_loss_function = true;
+  ceres::CRSMatrix crs;
+  if (!problem_->Evaluate(options, nullptr, nullptr, nullptr, &crs)) return std::nullopt;
+  // H = J^T J, sparse (the window is banded): O(nodes), not the dense O(nodes^3).
+  std::vector<Eigen::Triplet<double>> triplets;
+  triplets.reserve(crs.values.size());
+  for (int row = 0; row < crs.num_rows; ++row) {
+    for (int k = crs.rows[row]; k < crs.rows[row + 1]; ++k) {
+      triplets.emplace_back(row, crs.cols[k], crs.values[k]);
+    }
+  }
+  Eigen::SparseMatrix<double> J(crs.num_rows, crs.num_cols);
+  J.setFromTriplets(triplets.begin(), triplets.end());
+  const Eigen::SparseMatrix<double> H = Eigen::SparseMatrix<double>(J.transpose()) * J;
+  const Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(H);
+  if (ldlt.info() != Eigen::Success) return std::nullopt;
+  const Eigen::VectorXd d = ldlt.vectorD();
+  if (d.minCoeff() <= 1e-12 * std::max(1.0, d.cwiseAbs().maxCoeff())) return std::nullopt;
+  int m = 0;
+  for (const StateKey& k : keys) m += k.Size();
+  Eigen::MatrixXd E = Eigen::MatrixXd::Zero(n, m);
+  int col = 0;
+  for (const StateKey& k : keys) {
+    const auto it = offset.find(k);
+    CHECK(it != offset.end()) << "FactorGraph: no variable " << k;
+    for (int i = 0; i < k.Size(); ++i) E(it->second + i, col++) = 1.0;
+  }
+  const Eigen::MatrixXd X = ldlt.solve(E);
+  if (ldlt.info() != Eigen::Success) return std::nullopt;
+  return Eigen::MatrixXd(E.transpose() * X);
+}
+
+std::map<StateKey, Eigen::MatrixXd> FactorGraph::SparseCovariances(
+    const std::vector<StateKey>& keys) const {
+  std::map<StateKey, Eigen::MatrixXd> out;
+  ceres::Covariance::Options options;
+  options.algorithm_type = ceres::SPARSE_QR;
+  options.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
+  options.apply_loss_function = true;
+  ceres::Covariance covariance(options);
+  std::vector<std::pair<const double*, const double*>> pairs;
+  for (const StateKey& k : keys) {
+    const double* v = Value(k);
+    pairs.emplace_back(v, v);
+  }
+  if (!covariance.Compute(pairs, problem_.get())) return out;
+  for (const StateKey& k : keys) {
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> block(k.Size(),
+                                                                                 k.Size());
+    const double* v = Value(k);
+    if (covariance.GetCovarianceBlock(v, v, block.data())) out[k] = block;
+  }
+  return out;
+}
+
+std::map<std::string, int> FactorGraph::FactorCounts() const {
+  std::map<std::string, int> counts;
+  for (const Factor& f : factors_) ++counts[f.type];
+  return counts;
+}
+
+double FactorGraph::Cost() const {
+  double cost = 0.0;
+  ceres::Problem::EvaluateOptions options;
+  problem_->Evaluate(options, &cost, nullptr, nullptr, nullptr);
+  return cost;
+}
+
+}  // namespace rovar::graph

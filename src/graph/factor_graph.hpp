@@ -1,0 +1,112 @@
+#pragma once
+// The Ceres adapter of the smoothers (src/graph internal): variables by StateKey with
+// stable storage, factors with their types and keys, one persistent ceres::Problem
+// (fast removal) for warm-started solves, marginalisation of a variable into a
+// MarginalPrior by a Schur complement, and marginal covariances.
+//
+// Marginalisation of variable m: the factors touching m are linearised at the current
+// estimate (a robust loss through its first-order weight sqrt(rho'), as IRLS does),
+// giving H = J^T J and b = J^T r over [m, C] (C: the other variables they touch); the
+// Schur complement H* = H_CC - H_Cm H_mm^+ H_mC, b* = b_C - H_Cm H_mm^+ b_m becomes one
+// MarginalPrior on C (factors/marginal_prior.hpp), and m and its factors leave.
+
+#include <ceres/ceres.h>
+
+#include <Eigen/Core>
+#include <array>
+#include <list>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "rovar/graph/state_key.hpp"
+
+namespace rovar::graph {
+
+struct SolveOptions {
+  int max_iterations = 10;
+  double max_time_s = 0.0;  // <= 0: no budget
+  ceres::LinearSolverType linear_solver = ceres::DENSE_QR;
+  ceres::SparseLinearAlgebraLibraryType sparse_library = ceres::SUITE_SPARSE;
+  int threads = 1;
+  double function_tolerance = 1e-8;
+  double gradient_tolerance = 1e-10;
+  double parameter_tolerance = 1e-8;
+};
+
+struct SolveSummary {
+  bool usable = false;  // ceres says the solution is usable
+  int iterations = 0;
+  double initial_cost = 0.0, final_cost = 0.0;
+  double time_s = 0.0;
+  std::string message;
+};
+
+class FactorGraph {
+ public:
+  FactorGraph();
+  ~FactorGraph();
+  FactorGraph(const FactorGraph&) = delete;
+  FactorGraph& operator=(const FactorGraph&) = delete;
+
+  bool Has(const StateKey& key) const { return variables_.count(key) != 0; }
+  // Adds a variable with its initial value (key.Size() numbers). CHECKs it is new.
+  void AddVariable(const StateKey& key, const double* initial);
+  const double* Value(const StateKey& key) const;
+  double* MutableValue(const StateKey& key);
+  std::vector<StateKey> Keys() const;
+
+  // Adds a factor over `keys` (existing variables); takes ownership of cost and loss.
+  // outlier_chi2 > 0: RemoveOutliers drops it when |r|^2 exceeds that.
+  void AddFactor(const std::string& type,
+                 ceres::CostFunction* cost,
+                 ceres::LossFunction* loss,
+                 const std::vector<StateKey>& keys,
+                 double outlier_chi2 = 0.0);
+  // Removes the factors whose squared residual (without loss) at the current estimate
+  // is over their outlier_chi2; returns the counts by type.
+  std::map<std::string, int> RemoveOutliers();
+
+  SolveSummary Solve(const SolveOptions& options);
+
+  // Marginalises `key` into a MarginalPrior on its neighbours and removes it.
+  void Marginalize(const StateKey& key);
+
+  // Marginal covariances of `keys` at the current estimate, from the information matrix
+  // of the whole graph (sparse LDLT; windows). Nullopt when it is singular.
+  std::optional<Eigen::MatrixXd> DenseCovariance(const std::vector<StateKey>& keys) const;
+  // Per-key marginal covariance blocks through ceres::Covariance (sparse; batch).
+  std::map<StateKey, Eigen::MatrixXd> SparseCovariances(const std::vector<StateKey>& keys) const;
+
+  int NumFactors() const { return static_cast<int>(factors_.size()); }
+  std::map<std::string, int> FactorCounts() const;
+  // The factors' whitened residual norm squared by type (after a solve).
+  double Cost() const;
+
+ private:
+  struct Variable {
+    std::array<double, 3> value{};
+    int size = 3;
+    std::vector<bool> is_angle;
+  };
+  struct Factor {
+    std::string type;
+    std::unique_ptr<ceres::CostFunction> cost;
+    std::unique_ptr<ceres::LossFunction> loss;
+    std::vector<StateKey> keys;
+    double outlier_chi2 = 0.0;
+    ceres::ResidualBlockId id = nullptr;
+  };
+  using FactorList = std::list<Factor>;
+
+  void RemoveFactor(FactorList::iterator it);
+
+  std::map<StateKey, Variable> variables_;
+  FactorList factors_;
+  std::map<StateKey, std::vector<FactorList::iterator>> factors_of_;  // per variable
+  std::unique_ptr<ceres::Problem> problem_;
+};
+
+}  // namespace rovar::graph

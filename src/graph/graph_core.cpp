@@ -1,0 +1,326 @@
+#include "graph/graph_core.hpp"
+
+#include <glog/logging.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "factors/marginal_prior.hpp"
+#include "factors/registry.hpp"
+#include "rovar/error.hpp"
+
+namespace rovar::graph {
+namespace {
+
+bool FiniteInput(const NodeInput& input) {
+  for (const rf::RangeObs& r : input.ranges) {
+    if (!std::isfinite(r.range_m) || !r.p_w_anchor.allFinite() || !r.offset_w.allFinite()) {
+      return false;
+    }
+  }
+  if (input.fix_xy && !input.fix_xy->allFinite()) return false;
+  if (input.vo) {
+    const vo::VoFeatures& f = *input.vo;
+    if (!std::isfinite(f.dx) || !std::isfinite(f.dy) || !std::isfinite(f.dyaw)) return false;
+  }
+  for (const PeerRange& p : input.peer_ranges) {
+    if (!std::isfinite(p.range_m)) return false;
+  }
+  if (input.prior && (!input.prior->mean.allFinite() || !input.prior->cov.allFinite())) {
+    return false;
+  }
+  return std::isfinite(input.weights.a_rf) && std::isfinite(input.weights.a_vo);
+}
+
+// A weak prior on one variable: r = S (x - x0), S = diag(1 / sigma).
+ceres::CostFunction* DiagonalPrior(const StateKey& key,
+                                   const double* x0,
+                                   const std::vector<double>& sigma) {
+  const int n = key.Size();
+  Eigen::VectorXd x(n), b = Eigen::VectorXd::Zero(n);
+  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(n, n);
+  std::vector<bool> is_angle;
+  for (int i = 0; i < n; ++i) {
+    x[i] = x0[i];
+    H(i, i) = 1.0 / (sigma[i] * sigma[i]);
+    is_angle.push_back(key.IsAngle(i));
+  }
+  return factors::MarginalPrior::FromInformation({n}, x, is_angle, H, b).release();
+}
+
+}  // namespace
+
+GraphCore::GraphCore(const SmootherOptions& options,
+                     const FactorConfig& config,
+                     std::map<std::string, factors::TagMount> mounts)
+    : options_(options), mounts_(std::move(mounts)) {
+  std::string error;
+  if (!options_.IsValid(&error)) throw DataError(error);
+  for (const auto& [name, params] : config.factors) {
+    builders_.emplace_back(name, factors::MakeFactorBuilder(name, params));
+  }
+}
+
+std::array<double, 3> GraphCore::InitialGuess(const NodeInput& input,
+                                              const AgentState& agent) const {
+  if (agent.node_times.empty()) {
+    std::array<double, 3> x{0.0, 0.0, 0.0};
+    if (input.fix_xy) {
+      x[0] = input.fix_xy->x();
+      x[1] = input.fix_xy->y();
+    } else if (input.prior) {
+      x[0] = input.prior->mean.x();
+      x[1] = input.prior->mean.y();
+    } else if (!input.ranges.empty()) {
+      // No fix (e.g. one range an epoch): on the nearest anchor's range circle at the
+      // tag height, on its +x side (never on the anchor itself: the range has no
+      // derivative there).
+      const auto nearest = std::min_element(
+          input.ranges.begin(), input.ranges.end(),
+          [](const rf::RangeObs& a, const rf::RangeObs& b) { return a.range_m < b.range_m; });
+      const double dz = Mount(input.agent).tag_height_m - nearest->p_w_anchor.z();
+      const double horizontal =
+          std::sqrt(std::max(nearest->range_m * nearest->range_m - dz * dz, 0.0));
+      x[0] = nearest->p_w_anchor.x() + std::max(horizontal, 0.1);
+      x[1] = nearest->p_w_anchor.y();
+    }
+    return x;
+  }
+  const double* prev = graph_.Value(StateKey::Pose(input.agent, agent.node_times.back()));
+  std::array<double, 3> x{prev[0], prev[1], prev[2]};
+  if (input.vo && input.vo->valid && !input.vo->reset) {
+    const double c = std::cos(prev[2]), s = std::sin(prev[2]);
+    x[0] += c * input.vo->dx - s * input.vo->dy;
+    x[1] += s * input.vo->dx + c * input.vo->dy;
+    x[2] = factors::NormalizeAngle(prev[2] + input.vo->dyaw);
+  } else if (agent.node_times.size() >= 2) {
+    // Constant velocity from the last two nodes.
+    const int64_t t1 = agent.node_times.back();
+    const int64_t t0 = agent.node_times[agent.node_times.size() - 2];
+    const double* p0 = graph_.Value(StateKey::Pose(input.agent, t0));
+    const double ratio = static_cast<double>(input.t_ns - t1) / static_cast<double>(t1 - t0);
+    x[0] += std::clamp(ratio, 0.0, 10.0) * (prev[0] - p0[0]);
+    x[1] += std::clamp(ratio, 0.0, 10.0) * (prev[1] - p0[1]);
+  }
+  return x;
+}
+
+Eigen::Matrix3d GraphCore::PredictionNoise(const NodeInput& input, int64_t dt_ns) const {
+  const double dt = static_cast<double>(dt_ns) * 1e-9;
+  double sigma_xy, sigma_yaw;
+  if (input.vo && input.vo->valid && !input.vo->reset) {
+    sigma_xy = 0.05 + 0.1 * input.vo->r_m;
+    sigma_yaw = 0.02 + 0.1 * std::abs(input.vo->dyaw);
+  } else {
+    sigma_xy = options_.no_vo_sigma_mps * dt + 0.05;
+    sigma_yaw = 0.5 * dt + 0.02;
+  }
+  return Eigen::Vector3d(sigma_xy * sigma_xy, sigma_xy * sigma_xy, sigma_yaw * sigma_yaw)
+      .asDiagonal();
+}
+
+bool GraphCore::AddNode(const NodeInput& input) {
+  AgentState& agent = agents_[input.agent];
+  if ((agent.started && input.t_ns <= agent.last_t_ns) || !FiniteInput(input) ||
+      !std::isfinite(input.weights.a_rf)) {
+    ++stats_.rejected_inputs;
+    VLOG(1) << "graph: input of " << input.agent << " at " << input.t_ns << " ns rejected";
+    return false;
+  }
+  const std::array<double, 3> x0 = InitialGuess(input, agent);
+  const StateKey key = StateKey::Pose(input.agent, input.t_ns);
+  predicted_cov_.reset();
+  if (agent.newest_cov && !agent.node_times.empty()) {
+    predicted_cov_ =
+        *agent.newest_cov + PredictionNoise(input, input.t_ns - agent.node_times.back());
+  }
+  graph_.AddVariable(key, x0.data());
+  const bool first = agent.node_times.empty() && !agent.started;
+  if (first) agent.first_t_ns = input.t_ns;
+  agent.node_times.push_back(input.t_ns);
+  agent.last_t_ns = input.t_ns;
+  agent.started = true;
+  ++stats_.nodes;
+  if (first) {
+    graph_.AddFactor("first_pose_prior",
+                     DiagonalPrior(key, x0.data(),
+                                   {options_.first_position_sigma_m,
+                                    options_.first_position_sigma_m, options_.first_yaw_sigma_rad}),
+                     nullptr, {key});
+    ++stats_.factors["first_pose_prior"];
+  }
+  input_ = &input;
+  for (auto& [name, builder] : builders_) builder->Build(*this);
+  input_ = nullptr;
+  return true;
+}
+
+void GraphCore::MarginalizeOld(double lag_s,
+                               int max_nodes,
+                               double init_yaw_sigma_rad,
+                               double init_max_s) {
+  const int64_t lag_ns = static_cast<int64_t>(std::llround(lag_s * 1e9));
+  for (auto& [name, agent] : agents_) {
+    if (!agent.initialised && !agent.node_times.empty()) {
+      const bool yaw_known =
+          agent.newest_cov && (*agent.newest_cov)(2, 2) <= init_yaw_sigma_rad * init_yaw_sigma_rad;
+      const bool too_long = agent.node_times.back() - agent.first_t_ns >
+                            static_cast<int64_t>(std::llround(init_max_s * 1e9));
+      agent.initialised = yaw_known || too_long;
+      if (!agent.initialised) continue;
+    }
+    while (agent.node_times.size() > 1) {
+      const int64_t oldest = agent.node_times.front();
+      const bool too_old = agent.node_times.back() - oldest > lag_ns;
+      const bool too_many = max_nodes > 0 && static_cast<int>(agent.node_times.size()) > max_nodes;
+      if (!too_old && !too_many) break;
+      graph_.Marginalize(StateKey::Pose(name, oldest));
+      agent.node_times.pop_front();
+      ++stats_.marginalised;
+    }
+  }
+}
+
+SolveSummary GraphCore::Solve(const SolveOptions& options) {
+  const SolveSummary summary = graph_.Solve(options);
+  ++stats_.solves;
+  if (!summary.usable) {
+    ++stats_.unusable_solves;
+    LOG_EVERY_N(WARNING, 100) << "graph: solve not usable: " << summary.message;
+  }
+  // Keep yaws in (-pi, pi].
+  for (auto& [name, agent] : agents_) {
+    for (int64_t t : agent.node_times) {
+      double* x = graph_.MutableValue(StateKey::Pose(name, t));
+      x[2] = factors::NormalizeAngle(x[2]);
+    }
+  }
+  return summary;
+}
+
+int GraphCore::RejectOutliers() {
+  const std::map<std::string, int> removed = graph_.RemoveOutliers();
+  int total = 0;
+  for (const auto& [type, n] : removed) {
+    stats_.rejected[type] += n;
+    stats_.factors[type] -= n;
+    total += n;
+  }
+  return total;
+}
+
+void GraphCore::UpdateNewestCovariance(const std::string& agent) {
+  AgentState& state = agents_[agent];
+  if (state.node_times.empty()) return;
+  const StateKey key = StateKey::Pose(agent, state.node_times.back());
+  const std::optional<Eigen::MatrixXd> cov = graph_.DenseCovariance({key});
+  if (cov) {
+    state.newest_cov = Eigen::Matrix3d(*cov);
+  } else {
+    state.newest_cov.reset();
+  }
+}
+
+NodeEstimate GraphCore::Estimate(const std::string& agent, int64_t t_ns) const {
+  const double* x = graph_.Value(StateKey::Pose(agent, t_ns));
+  NodeEstimate e;
+  e.agent = agent;
+  e.t_ns = t_ns;
+  e.x = x[0];
+  e.y = x[1];
+  e.yaw = x[2];
+  return e;
+}
+
+bool GraphCore::Initialised(const std::string& agent) const {
+  const auto it = agents_.find(agent);
+  return it != agents_.end() && it->second.initialised;
+}
+
+std::optional<NodeEstimate> GraphCore::Newest(const std::string& agent) const {
+  const auto it = agents_.find(agent);
+  if (it == agents_.end() || it->second.node_times.empty()) return std::nullopt;
+  NodeEstimate e = Estimate(agent, it->second.node_times.back());
+  e.cov = it->second.newest_cov;
+  return e;
+}
+
+std::vector<NodeEstimate> GraphCore::AllNodes() const {
+  std::vector<NodeEstimate> out;
+  for (const auto& [name, agent] : agents_) {
+    for (int64_t t : agent.node_times) out.push_back(Estimate(name, t));
+  }
+  std::stable_sort(out.begin(), out.end(),
+                   [](const NodeEstimate& a, const NodeEstimate& b) { return a.t_ns < b.t_ns; });
+  return out;
+}
+
+// --- factors::FactorContext ---------------------------------------------------------
+
+const NodeInput& GraphCore::input() const {
+  CHECK(input_ != nullptr) << "GraphCore: input() outside a build";
+  return *input_;
+}
+
+StateKey GraphCore::node() const { return StateKey::Pose(input().agent, input().t_ns); }
+
+std::vector<StateKey> GraphCore::RecentNodes(const std::string& agent, int count) const {
+  std::vector<StateKey> out;
+  const auto it = agents_.find(agent);
+  if (it == agents_.end()) return out;
+  const auto& times = it->second.node_times;
+  const int n = static_cast<int>(times.size());
+  for (int i = std::max(0, n - count); i < n; ++i) out.push_back(StateKey::Pose(agent, times[i]));
+  return out;
+}
+
+std::optional<StateKey> GraphCore::NodeNear(const std::string& agent,
+                                            int64_t t_ns,
+                                            int64_t max_dt_ns) const {
+  const auto it = agents_.find(agent);
+  if (it == agents_.end()) return std::nullopt;
+  std::optional<StateKey> best;
+  int64_t best_dt = max_dt_ns + 1;
+  for (int64_t t : it->second.node_times) {
+    const int64_t dt = t > t_ns ? t - t_ns : t_ns - t;
+    if (dt < best_dt) {
+      best_dt = dt;
+      best = StateKey::Pose(agent, t);
+    }
+  }
+  return best;
+}
+
+const double* GraphCore::Value(const StateKey& key) const { return graph_.Value(key); }
+
+std::optional<Eigen::Matrix3d> GraphCore::PredictedCovariance() const { return predicted_cov_; }
+
+factors::TagMount GraphCore::Mount(const std::string& agent) const {
+  const auto it = mounts_.find(agent);
+  return it == mounts_.end() ? factors::TagMount{} : it->second;
+}
+
+StateKey GraphCore::RangeBias(const std::string& anchor, double prior_sigma_m) {
+  const StateKey key = StateKey::RangeBias(anchor);
+  if (!graph_.Has(key)) {
+    const double zero = 0.0;
+    graph_.AddVariable(key, &zero);
+    graph_.AddFactor("range_bias_prior", DiagonalPrior(key, &zero, {prior_sigma_m}), nullptr,
+                     {key});
+    ++stats_.factors["range_bias_prior"];
+  }
+  return key;
+}
+
+void GraphCore::Add(const std::string& type,
+                    ceres::CostFunction* cost,
+                    ceres::LossFunction* loss,
+                    const std::vector<StateKey>& keys,
+                    double outlier_chi2) {
+  graph_.AddFactor(type, cost, loss, keys, outlier_chi2);
+  ++stats_.factors[type];
+}
+
+void GraphCore::CountRejected(const std::string& type) { ++stats_.rejected[type]; }
+
+}  // namespace rovar::graph

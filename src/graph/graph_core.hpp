@@ -1,0 +1,88 @@
+#pragma once
+// What the window and batch smoothers share (src/graph internal): the graph, the factor
+// builders, the per-agent node bookkeeping and the FactorContext the builders see.
+
+#include <deque>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "factors/factor_builder.hpp"
+#include "graph/factor_graph.hpp"
+#include "rovar/graph/smoother.hpp"
+
+namespace rovar::graph {
+
+class GraphCore : public factors::FactorContext {
+ public:
+  GraphCore(const SmootherOptions& options,
+            const FactorConfig& config,
+            std::map<std::string, factors::TagMount> mounts);
+
+  // Adds the node and its factors; false (counted) for a late, duplicated or
+  // non-finite input.
+  bool AddNode(const NodeInput& input);
+  // Marginalises each agent's nodes older than its newest minus lag_s (and beyond
+  // max_nodes), except while the agent initialises (SmootherOptions::init_*).
+  void MarginalizeOld(double lag_s, int max_nodes, double init_yaw_sigma_rad, double init_max_s);
+  SolveSummary Solve(const SolveOptions& options);
+  // Drops the factors over their outlier_chi2 at the current estimate (counted as
+  // rejected by type); returns how many.
+  int RejectOutliers();
+  // Stores the newest pose covariance of `agent` (for its next prediction).
+  void UpdateNewestCovariance(const std::string& agent);
+
+  std::optional<NodeEstimate> Newest(const std::string& agent) const;
+  // Whether the agent's heading is known (MarginalizeOld's initialisation guard passed).
+  bool Initialised(const std::string& agent) const;
+  std::vector<NodeEstimate> AllNodes() const;  // time order
+  FactorGraph& graph() { return graph_; }
+  SmootherStats& stats() { return stats_; }
+  const SmootherStats& stats() const { return stats_; }
+  const std::map<std::string, factors::TagMount>& mounts() const { return mounts_; }
+
+  // --- factors::FactorContext ---
+  const NodeInput& input() const override;
+  StateKey node() const override;
+  std::vector<StateKey> RecentNodes(const std::string& agent, int count) const override;
+  std::optional<StateKey> NodeNear(const std::string& agent,
+                                   int64_t t_ns,
+                                   int64_t max_dt_ns) const override;
+  const double* Value(const StateKey& key) const override;
+  std::optional<Eigen::Matrix3d> PredictedCovariance() const override;
+  factors::TagMount Mount(const std::string& agent) const override;
+  StateKey RangeBias(const std::string& anchor, double prior_sigma_m) override;
+  void Add(const std::string& type,
+           ceres::CostFunction* cost,
+           ceres::LossFunction* loss,
+           const std::vector<StateKey>& keys,
+           double outlier_chi2 = 0.0) override;
+  void CountRejected(const std::string& type) override;
+
+ private:
+  struct AgentState {
+    std::deque<int64_t> node_times;  // in the graph, oldest first
+    int64_t last_t_ns = 0;           // newest node ever added (also after marginalisation)
+    bool started = false;
+    int64_t first_t_ns = 0;
+    bool initialised = false;                   // heading observed (or init_max_s passed)
+    std::optional<Eigen::Matrix3d> newest_cov;  // at node_times.back()
+  };
+  std::array<double, 3> InitialGuess(const NodeInput& input, const AgentState& agent) const;
+  Eigen::Matrix3d PredictionNoise(const NodeInput& input, int64_t dt_ns) const;
+  NodeEstimate Estimate(const std::string& agent, int64_t t_ns) const;
+
+  SmootherOptions options_;
+  std::vector<std::pair<std::string, std::unique_ptr<factors::FactorBuilder>>> builders_;
+  std::map<std::string, factors::TagMount> mounts_;
+  FactorGraph graph_;
+  std::map<std::string, AgentState> agents_;
+  SmootherStats stats_;
+  const NodeInput* input_ = nullptr;  // while building a node
+  std::optional<Eigen::Matrix3d> predicted_cov_;
+};
+
+}  // namespace rovar::graph

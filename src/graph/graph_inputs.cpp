@@ -1,0 +1,168 @@
+#include "rovar/graph/graph_inputs.hpp"
+
+#include <glog/logging.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <utility>
+
+#include "rovar/error.hpp"
+
+namespace rovar::graph {
+
+bool GraphInputOptions::IsValid(std::string* error) const {
+  if (!epochs.IsValid(error) || !multilateration.IsValid(error) || !vo.IsValid(error)) {
+    return false;
+  }
+  if (!(fill_rate_hz >= 0.0) || fill_rate_hz > 1000.0) {
+    if (error) *error = "GraphInputOptions: fill_rate_hz must be in [0, 1000]";
+    return false;
+  }
+  return true;
+}
+
+NodeInput MakeEpochNode(const Recording& anchors,
+                        const rf::RangeEpoch& epoch,
+                        const GraphInputOptions& options,
+                        const rf::MultilaterationOptions& multilateration,
+                        rf::MotionPropagator* propagator,
+                        GraphInputReport* report) {
+  std::vector<rf::AnchorReading> readings =
+      rf::BuildAnchorReadings(anchors, epoch, propagator->Offsets(epoch));
+  if (options.select) rf::AnnotateReadings(&readings, multilateration, options.wall_map);
+  rf::MultilaterationResult fix;
+  const rf::RfFeatures features = rf::ComputeRfFeatures(
+      epoch.t_ns, epoch.agent, readings, options.select, multilateration, std::nullopt, &fix);
+  NodeInput node;
+  node.agent = epoch.agent;
+  node.t_ns = epoch.t_ns;
+  std::vector<bool> selected(readings.size(), !options.select);
+  if (options.select) {
+    for (int i : options.select(readings)) selected.at(i) = true;
+  }
+  for (size_t i = 0; i < readings.size(); ++i) {
+    if (selected[i]) {
+      node.ranges.push_back(readings[i].range);
+    } else {
+      ++node.ranges_unselected;
+    }
+  }
+  if (features.ok()) {
+    node.fix_xy = Eigen::Vector2d(features.x_u, features.y_u);
+    node.fix_cov = features.cov_xy;
+    propagator->AddFix(epoch.t_ns, Eigen::Vector3d(features.x_u, features.y_u, features.z_u));
+  }
+  report->ranges_selected += static_cast<int>(node.ranges.size());
+  report->ranges_unselected += node.ranges_unselected;
+  ++report->epochs;
+  return node;
+}
+
+namespace {
+
+// One agent's nodes before the VO and peer ranges are attached.
+std::vector<NodeInput> EpochNodes(const Recording& recording,
+                                  const std::string& agent,
+                                  const GraphInputOptions& options,
+                                  const rf::MultilaterationOptions& multilateration,
+                                  GraphInputReport* report) {
+  std::vector<NodeInput> nodes;
+  rf::MotionPropagator propagator(options.epochs);
+  for (const rf::RangeEpoch& epoch : rf::GroupEpochs(recording, agent, options.epochs)) {
+    if (!nodes.empty() && epoch.t_ns <= nodes.back().t_ns) continue;  // repeated time
+    nodes.push_back(MakeEpochNode(recording, epoch, options, multilateration, &propagator, report));
+  }
+  return nodes;
+}
+
+// Fixed-rate nodes in the gaps between epochs that VO covers.
+std::vector<NodeInput> WithFillNodes(std::vector<NodeInput> nodes,
+                                     const std::vector<VoSample>& vo,
+                                     const std::string& agent,
+                                     double fill_rate_hz,
+                                     GraphInputReport* report) {
+  if (fill_rate_hz <= 0.0 || vo.empty()) return nodes;
+  const int64_t step = static_cast<int64_t>(std::llround(1e9 / fill_rate_hz));
+  const int64_t max_gap = step + step / 2;
+  const int64_t vo_begin = vo.front().t_ns, vo_end = vo.back().t_ns;
+  std::vector<NodeInput> out;
+  out.reserve(nodes.size());
+  const auto fill = [&](int64_t from, int64_t to) {  // nodes in (from, to), to exclusive
+    for (int64_t t = from + step; to - t > step / 2; t += step) {
+      if (t < vo_begin || t > vo_end) continue;
+      NodeInput node;
+      node.agent = agent;
+      node.t_ns = t;
+      out.push_back(std::move(node));
+      ++report->fill_nodes;
+    }
+  };
+  for (size_t i = 0; i < nodes.size(); ++i) {
+    if (i > 0 && nodes[i].t_ns - nodes[i - 1].t_ns > max_gap)
+      fill(nodes[i - 1].t_ns, nodes[i].t_ns);
+    out.push_back(std::move(nodes[i]));
+  }
+  if (!out.empty() && vo_end - out.back().t_ns > max_gap) fill(out.back().t_ns, vo_end + step);
+  return out;
+}
+
+}  // namespace
+
+std::vector<NodeInput> BuildNodeInputs(const Recording& recording,
+                                       const GraphInputOptions& options,
+                                       GraphInputReport* report) {
+  std::string error;
+  if (!options.IsValid(&error)) throw DataError(error);
+  if (recording.uwb.empty()) throw DataError("graph: the recording has no uwb.csv ranges");
+  GraphInputReport local;
+  GraphInputReport& out_report = report ? *report : local;
+  out_report = GraphInputReport{};
+  rf::MultilaterationOptions multilateration = options.multilateration;
+  if (!multilateration.tag_height_m) multilateration.tag_height_m = recording.meta.tag_height_m;
+
+  std::vector<NodeInput> all;
+  for (const std::string& agent : recording.Agents()) {
+    std::vector<NodeInput> nodes =
+        EpochNodes(recording, agent, options, multilateration, &out_report);
+    const std::vector<VoSample> vo = vo::VoOfAgent(recording.vo, agent);
+    nodes = WithFillNodes(std::move(nodes), vo, agent, options.fill_rate_hz, &out_report);
+    if (nodes.empty()) continue;
+    if (vo.size() >= 2) {
+      std::vector<int64_t> times;
+      times.reserve(nodes.size());
+      for (const NodeInput& node : nodes) times.push_back(node.t_ns);
+      const std::vector<vo::VoFeatures> features = vo::ComputeVoFeatures(vo, times, options.vo);
+      for (size_t i = 0; i < features.size(); ++i) {
+        if (!features[i].valid) continue;
+        nodes[i + 1].vo = features[i];
+        ++out_report.vo_intervals;
+        out_report.vo_resets += features[i].reset;
+      }
+    }
+    // Inter-agent ranges to the node whose interval holds them.
+    for (const InterAgentRange& r : recording.inter_agent) {
+      if (r.agent != agent) continue;
+      ++out_report.peer_ranges;
+      const auto it =
+          std::lower_bound(nodes.begin(), nodes.end(), r.t_ns,
+                           [](const NodeInput& node, int64_t t) { return node.t_ns < t; });
+      if (it == nodes.end() || (it == nodes.begin() && r.t_ns < it->t_ns)) {
+        ++out_report.peer_ranges_unused;
+        continue;
+      }
+      it->peer_ranges.push_back({r.peer, r.t_ns, r.range_m});
+    }
+    for (NodeInput& node : nodes) all.push_back(std::move(node));
+  }
+  std::stable_sort(all.begin(), all.end(),
+                   [](const NodeInput& a, const NodeInput& b) { return a.t_ns < b.t_ns; });
+  LOG(INFO) << "graph inputs: " << all.size() << " nodes (" << out_report.epochs << " epochs, "
+            << out_report.fill_nodes << " fixed-rate), " << out_report.ranges_selected
+            << " ranges selected, " << out_report.ranges_unselected << " not, "
+            << out_report.vo_intervals << " VO intervals (" << out_report.vo_resets << " resets), "
+            << out_report.peer_ranges << " inter-agent ranges";
+  return all;
+}
+
+}  // namespace rovar::graph

@@ -1,0 +1,467 @@
+#include "rovar/graph/online_inputs.hpp"
+
+// The batch path (graph_inputs.cpp) per agent, as a state machine: the epoch grouping of
+// rf::GroupEpochs on one range at a time, the epoch node of EpochNodes (graph_inputs.cpp)
+// when an epoch closes, the fixed-rate nodes of WithFillNodes decided as soon as the next
+// epoch is known to be far enough away, the VO features of ComputeVoFeatures on the
+// agent's samples since its previous node, and the inter-agent ranges of the interval.
+//
+// Why the result equals the batch path in a time-ordered replay: every later push has a
+// time >= the clock, so (a) an epoch closed by the clock (clock - first > max_span) could
+// not have been joined by a later range either; (b) a fixed-rate node at t decided by
+// "the next epoch comes after t + step / 2" uses a lower bound on that epoch's time (the
+// open epoch's last range, or the clock); (c) vo::ComputeVoFeatures of an interval
+// (t0, t1] depends only on the samples from the last one at or before t0 to the first one
+// at or after t1 (interpolation, BodyDeltas steps, keypoint statistics), all held once VO
+// has reached t1; the buffer keeps the last sample at or before the previous node, so its
+// first sample is at or before t0 (or the stream's first), and the coverage check of
+// ComputeVoFeatures against the stream's ends gives the same answer.
+
+#include <glog/logging.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <deque>
+#include <limits>
+#include <set>
+#include <utility>
+
+#include "rovar/error.hpp"
+#include "rovar/rf/rf_features.hpp"
+#include "rovar/vo/vo_features.hpp"
+
+namespace rovar::graph {
+
+OnlineInputSettings OnlineInputSettings::FromMeta(const RecordingMeta& meta) {
+  OnlineInputSettings settings;
+  settings.tag_height_m = meta.tag_height_m;
+  settings.prf_mhz = meta.prf_mhz;
+  return settings;
+}
+
+bool OnlineInputOptions::IsValid(std::string* error) const {
+  const char* why = nullptr;
+  if (!std::isfinite(vo_wait_s) || vo_wait_s < 0.0 || vo_wait_s > 60.0) {
+    why = "vo_wait_s must be in [0, 60]";
+  } else if (!std::isfinite(max_range_m) || !(max_range_m > 0.0)) {
+    why = "max_range_m must be finite and > 0";
+  } else if (max_messages < 0) {
+    why = "max_messages must be >= 0";
+  }
+  if (why == nullptr) return true;
+  if (error) *error = std::string("OnlineInputOptions: ") + why;
+  return false;
+}
+
+struct OnlineInputs::AgentState {
+  explicit AgentState(const rf::EpochOptions& epochs) : propagator(epochs) {}
+
+  std::string id;
+  int index = 0;
+  // UWB: the stream's last time and the anchors seen at it (duplicates), the open epoch.
+  bool uwb_seen = false;
+  int64_t uwb_last_ns = 0;
+  std::set<std::string> uwb_keys_at_last;
+  std::optional<rf::RangeEpoch> open;
+  std::set<std::string> open_anchors;
+  rf::MotionPropagator propagator;
+  std::optional<int64_t> last_epoch_ns;  // the last epoch node made (released or not)
+  std::deque<NodeInput> epochs;          // closed epoch nodes not yet released
+  // VO: the samples from the last one at or before the previous node (or the first).
+  std::vector<VoSample> vo;
+  int vo_total = 0;
+  int64_t vo_first_ns = 0;
+  // Inter-agent ranges not yet given to a node.
+  bool peer_seen = false;
+  int64_t peer_last_ns = 0;
+  std::set<std::string> peer_keys_at_last;
+  std::deque<InterAgentRange> peers;
+  // Released nodes.
+  std::optional<int64_t> last_node_ns;
+  std::optional<int64_t> last_released_epoch_ns;
+  int64_t fill_k = 1;  // the next fixed-rate node: last released epoch + fill_k steps
+};
+
+OnlineInputs::OnlineInputs(std::vector<Anchor> anchors,
+                           const OnlineInputSettings& settings,
+                           const GraphInputOptions& options,
+                           const OnlineInputOptions& online)
+    : options_(options), online_(online), prf_mhz_(settings.prf_mhz) {
+  std::string error;
+  if (!options_.IsValid(&error) || !online_.IsValid(&error)) throw DataError(error);
+  if (anchors.empty()) throw DataError("online inputs: no anchors");
+  std::set<std::string> ids;
+  for (const Anchor& anchor : anchors) {
+    if (!ids.insert(anchor.id).second) {
+      throw DataError("online inputs: anchor '" + anchor.id + "' is listed twice");
+    }
+    if (!anchor.p_w_anchor.allFinite()) {
+      throw DataError("online inputs: anchor '" + anchor.id + "' has a non-finite position");
+    }
+  }
+  anchors_.anchors = std::move(anchors);
+  multilateration_ = options_.multilateration;
+  if (!multilateration_.tag_height_m) multilateration_.tag_height_m = settings.tag_height_m;
+  max_span_ns_ = SecondsToNs(options_.epochs.max_span_s);
+  vo_wait_ns_ = SecondsToNs(online_.vo_wait_s);
+  if (options_.fill_rate_hz > 0.0) {
+    fill_step_ns_ = static_cast<int64_t>(std::llround(1e9 / options_.fill_rate_hz));
+  }
+}
+
+OnlineInputs::~OnlineInputs() = default;
+
+OnlineInputs::AgentState& OnlineInputs::Agent(const std::string& id) {
+  auto it = agents_.find(id);
+  if (it == agents_.end()) {
+    auto state = std::make_unique<AgentState>(options_.epochs);
+    state->id = id;
+    state->index = static_cast<int>(agent_order_.size());
+    agent_order_.push_back(state.get());
+    it = agents_.emplace(id, std::move(state)).first;
+  }
+  return *it->second;
+}
+
+bool OnlineInputs::Reject(int* counter, const std::string& message, std::string* why) {
+  ++*counter;
+  if (static_cast<int>(report_.messages.size()) < online_.max_messages) {
+    report_.messages.push_back(message);
+  }
+  VLOG(1) << "online inputs: " << message;
+  if (why) *why = message;
+  return false;
+}
+
+namespace {
+
+std::string Seconds(int64_t t_ns) {
+  char buffer[40];
+  std::snprintf(buffer, sizeof(buffer), "%.9f s", NsToSeconds(t_ns));
+  return buffer;
+}
+
+bool UsableId(const std::string& id) { return !id.empty() && id.size() <= 64; }
+
+bool UsableRange(double range_m, double max_range_m) {
+  return std::isfinite(range_m) && range_m >= 0.0 && range_m <= max_range_m;
+}
+
+bool UsablePositive(const std::optional<double>& value) {
+  return !value || (std::isfinite(*value) && *value > 0.0);
+}
+
+bool UsableFinite(const std::optional<double>& value) { return !value || std::isfinite(*value); }
+
+}  // namespace
+
+bool OnlineInputs::Push(const UwbRange& range, std::string* why) {
+  const std::string what =
+      "uwb range of '" + range.agent + "' to '" + range.anchor + "' at " + Seconds(range.t_ns);
+  if (finished_) return Reject(&report_.invalid, what + ": pushed after Finish()", why);
+  if (!UsableId(range.agent) || !UsableId(range.anchor)) {
+    return Reject(&report_.invalid, what + ": empty or overlong id", why);
+  }
+  if (!UsableRange(range.range_m, online_.max_range_m) || !UsablePositive(range.cir_power) ||
+      !UsablePositive(range.preamble_count) || !UsableFinite(range.rx_power_dbm) ||
+      !UsableFinite(range.fp_power_dbm)) {
+    return Reject(&report_.invalid, what + ": range not in [0, max_range_m] or a bad power", why);
+  }
+  if (anchors_.FindAnchor(range.anchor) == nullptr) {
+    return Reject(&report_.unknown_anchor,
+                  what + ": unknown anchor '" + range.anchor + "' (not in the anchor list)", why);
+  }
+  AgentState& agent = Agent(range.agent);
+  if (agent.uwb_seen && range.t_ns < agent.uwb_last_ns) {
+    return Reject(&report_.late,
+                  what + ": late (the stream is at " + Seconds(agent.uwb_last_ns) + ")", why);
+  }
+  if (agent.uwb_seen && range.t_ns == agent.uwb_last_ns &&
+      agent.uwb_keys_at_last.count(range.anchor) > 0) {
+    return Reject(&report_.duplicate, what + ": duplicate", why);
+  }
+  if (!agent.uwb_seen || range.t_ns > agent.uwb_last_ns) agent.uwb_keys_at_last.clear();
+  agent.uwb_seen = true;
+  agent.uwb_last_ns = range.t_ns;
+  agent.uwb_keys_at_last.insert(range.anchor);
+  ++report_.uwb;
+  clock_ns_ = clock_set_ ? std::max(clock_ns_, range.t_ns) : range.t_ns;
+  clock_set_ = true;
+
+  UwbRange r = range;
+  if (!r.rx_power_dbm && r.cir_power && r.preamble_count) {  // as the uwb.csv reader
+    r.rx_power_dbm = RxPowerDbm(*r.cir_power, *r.preamble_count, prf_mhz_);
+    r.rx_power_derived = true;
+  }
+  // rf::GroupEpochs, one range at a time.
+  const bool start_new = !agent.open || r.t_ns - agent.open->ranges.front().t_ns > max_span_ns_ ||
+                         agent.open_anchors.count(r.anchor) > 0;
+  if (start_new) {
+    if (agent.open) CloseEpoch(&agent);
+    agent.open.emplace();
+    agent.open->agent = r.agent;
+    agent.open_anchors.clear();
+  }
+  agent.open->t_ns = r.t_ns;
+  agent.open_anchors.insert(r.anchor);
+  agent.open->ranges.push_back(std::move(r));
+  Advance();
+  return true;
+}
+
+bool OnlineInputs::Push(const VoSample& sample, std::string* why) {
+  const std::string what = "vo sample of '" + sample.agent + "' at " + Seconds(sample.t_ns);
+  if (finished_) return Reject(&report_.invalid, what + ": pushed after Finish()", why);
+  if (!UsableId(sample.agent)) return Reject(&report_.invalid, what + ": empty agent id", why);
+  if (!std::isfinite(sample.x) || !std::isfinite(sample.y) || !std::isfinite(sample.yaw) ||
+      sample.keypoints < 0) {
+    return Reject(&report_.invalid, what + ": non-finite pose or negative keypoints", why);
+  }
+  AgentState& agent = Agent(sample.agent);
+  if (agent.vo_total > 0 && sample.t_ns <= agent.vo.back().t_ns) {
+    const bool same = sample.t_ns == agent.vo.back().t_ns;
+    return Reject(same ? &report_.duplicate : &report_.late,
+                  what + (same ? ": duplicate time"
+                               : ": late (the stream is at " + Seconds(agent.vo.back().t_ns) + ")"),
+                  why);
+  }
+  if (agent.vo_total == 0) agent.vo_first_ns = sample.t_ns;
+  ++agent.vo_total;
+  agent.vo.push_back(sample);
+  ++report_.vo;
+  clock_ns_ = clock_set_ ? std::max(clock_ns_, sample.t_ns) : sample.t_ns;
+  clock_set_ = true;
+  Advance();
+  return true;
+}
+
+bool OnlineInputs::Push(const InterAgentRange& range, std::string* why) {
+  const std::string what = "inter-agent range of '" + range.agent + "' to '" + range.peer +
+                           "' at " + Seconds(range.t_ns);
+  if (finished_) return Reject(&report_.invalid, what + ": pushed after Finish()", why);
+  if (!UsableId(range.agent) || !UsableId(range.peer) || range.agent == range.peer) {
+    return Reject(&report_.invalid, what + ": empty id or peer equals agent", why);
+  }
+  if (!UsableRange(range.range_m, online_.max_range_m)) {
+    return Reject(&report_.invalid, what + ": range not in [0, max_range_m]", why);
+  }
+  AgentState& agent = Agent(range.agent);
+  if (agent.peer_seen && range.t_ns < agent.peer_last_ns) {
+    return Reject(&report_.late,
+                  what + ": late (the stream is at " + Seconds(agent.peer_last_ns) + ")", why);
+  }
+  if (agent.peer_seen && range.t_ns == agent.peer_last_ns &&
+      agent.peer_keys_at_last.count(range.peer) > 0) {
+    return Reject(&report_.duplicate, what + ": duplicate", why);
+  }
+  if (agent.last_node_ns && range.t_ns <= *agent.last_node_ns) {
+    return Reject(&report_.late,
+                  what + ": late (the agent's node at " + Seconds(*agent.last_node_ns) + " is out)",
+                  why);
+  }
+  if (!agent.peer_seen || range.t_ns > agent.peer_last_ns) agent.peer_keys_at_last.clear();
+  agent.peer_seen = true;
+  agent.peer_last_ns = range.t_ns;
+  agent.peer_keys_at_last.insert(range.peer);
+  agent.peers.push_back(range);
+  ++report_.peer;
+  ++report_.inputs.peer_ranges;
+  clock_ns_ = clock_set_ ? std::max(clock_ns_, range.t_ns) : range.t_ns;
+  clock_set_ = true;
+  Advance();
+  return true;
+}
+
+// The epoch node of graph_inputs.cpp's EpochNodes.
+void OnlineInputs::CloseEpoch(AgentState* agent) {
+  CHECK(agent->open);
+  rf::RangeEpoch epoch = std::move(*agent->open);
+  agent->open.reset();
+  agent->open_anchors.clear();
+  if (agent->last_epoch_ns && epoch.t_ns <= *agent->last_epoch_ns) return;  // repeated time
+  if (agent->last_node_ns && epoch.t_ns <= *agent->last_node_ns) {
+    ++report_.late_epochs;
+    VLOG(1) << "online inputs: epoch of '" << agent->id << "' at " << Seconds(epoch.t_ns)
+            << " is not after its last node; dropped";
+    return;
+  }
+  NodeInput node = MakeEpochNode(anchors_, epoch, options_, multilateration_, &agent->propagator,
+                                 &report_.inputs);
+  agent->last_epoch_ns = epoch.t_ns;
+  agent->epochs.push_back(std::move(node));
+}
+
+void OnlineInputs::Advance() {
+  for (AgentState* agent : agent_order_) {
+    if (agent->open && (finished_ || clock_ns_ - agent->open->ranges.front().t_ns > max_span_ns_)) {
+      CloseEpoch(agent);
+    }
+    Release(agent);
+    Trim(agent);
+  }
+}
+
+// Releases the agent's complete nodes in time order: fixed-rate nodes while the next
+// epoch is far enough away (WithFillNodes), then the next epoch node once VO is there.
+void OnlineInputs::Release(AgentState* agent) {
+  const int64_t step = fill_step_ns_;
+  const int64_t max_gap = step + step / 2;
+  bool fills = step > 0;
+  while (true) {
+    if (fills && agent->last_released_epoch_ns) {
+      const int64_t from = *agent->last_released_epoch_ns;
+      const int64_t t = from + agent->fill_k * step;
+      // Is the next epoch node after t + step / 2 (the batch condition `to - t > step / 2`)?
+      bool decided = true, before = false;
+      if (!agent->epochs.empty()) {
+        before = agent->epochs.front().t_ns - t > step / 2;
+      } else if (finished_) {
+        before = true;  // no epoch any more: the trailing fill of the batch path
+      } else {
+        // A lower bound on the next epoch's time: the open epoch ends at or after its last
+        // range; without one, every later range comes at or after the clock.
+        const int64_t bound = agent->open ? agent->open->ranges.back().t_ns : clock_ns_;
+        before = bound - t > step / 2;
+        decided = before;
+      }
+      if (!decided) return;  // wait for the next range or a later clock
+      if (before) {
+        if (agent->vo_total == 0 || t < agent->vo_first_ns) {  // before VO starts: none
+          ++agent->fill_k;
+          if (agent->vo_total == 0 && agent->epochs.empty() && finished_) fills = false;
+          continue;
+        }
+        // VO must cover t (batch: t <= the stream's end); with no later epoch known, also
+        // run on past the last epoch + 1.5 steps (the batch rule after the last epoch).
+        const int64_t need = agent->epochs.empty() ? std::max(t, from + max_gap + 1) : t;
+        if (agent->vo.back().t_ns >= need) {
+          NodeInput node;
+          node.agent = agent->id;
+          node.t_ns = t;
+          ++report_.inputs.fill_nodes;
+          ++agent->fill_k;
+          Emit(agent, std::move(node));
+          continue;
+        }
+        if (finished_) {  // VO ended before t: no more fixed-rate nodes before the next epoch
+          if (agent->epochs.empty()) {
+            fills = false;
+          } else {
+            ++agent->fill_k;
+          }
+          continue;
+        }
+        if (clock_ns_ - need > vo_wait_ns_) {  // VO stopped: give this node up
+          ++report_.fill_skipped;
+          ++agent->fill_k;
+          continue;
+        }
+        return;  // wait for VO
+      }
+    }
+    if (agent->epochs.empty()) break;
+    const int64_t t = agent->epochs.front().t_ns;
+    const bool vo_short = agent->vo_total > 0 && agent->vo.back().t_ns < t;
+    if (vo_short && !finished_ && clock_ns_ - t <= vo_wait_ns_) return;  // wait for VO
+    if (vo_short) ++report_.vo_timeouts;
+    NodeInput node = std::move(agent->epochs.front());
+    agent->epochs.pop_front();
+    agent->last_released_epoch_ns = t;
+    agent->fill_k = 1;
+    fills = step > 0;
+    Emit(agent, std::move(node));
+  }
+}
+
+// A complete node: its VO interval from the agent's previous node, its inter-agent ranges.
+void OnlineInputs::Emit(AgentState* agent, NodeInput node) {
+  CHECK(!agent->last_node_ns || node.t_ns > *agent->last_node_ns)
+      << "online inputs: node of " << agent->id << " at " << node.t_ns << " ns not after "
+      << *agent->last_node_ns;
+  if (agent->last_node_ns && agent->vo_total > 0) {
+    const std::vector<vo::VoFeatures> features =
+        vo::ComputeVoFeatures(agent->vo, {*agent->last_node_ns, node.t_ns}, options_.vo);
+    if (features.size() == 1 && features[0].valid) {
+      node.vo = features[0];
+      ++report_.inputs.vo_intervals;
+      report_.inputs.vo_resets += features[0].reset;
+    }
+  }
+  // Inter-agent ranges in (previous node, node]; before the agent's first node: unused.
+  while (!agent->peers.empty() && agent->peers.front().t_ns <= node.t_ns) {
+    const InterAgentRange& r = agent->peers.front();
+    if (!agent->last_node_ns && r.t_ns < node.t_ns) {
+      ++report_.inputs.peer_ranges_unused;
+    } else {
+      node.peer_ranges.push_back({r.peer, r.t_ns, r.range_m});
+    }
+    agent->peers.pop_front();
+  }
+  agent->last_node_ns = node.t_ns;
+  ready_order_.push_back(agent->index);
+  ready_.push_back(std::move(node));
+}
+
+// Drops the VO samples no later interval needs: those before the last one at or before
+// the next interval's start (the last node, or before the agent's first node a lower bound
+// on its time), and the inter-agent ranges that can only be unused.
+void OnlineInputs::Trim(AgentState* agent) {
+  int64_t keep_from;
+  if (agent->last_node_ns) {
+    keep_from = *agent->last_node_ns;
+  } else if (!agent->epochs.empty()) {
+    keep_from = agent->epochs.front().t_ns;
+  } else if (agent->open) {
+    keep_from = agent->open->ranges.front().t_ns;
+  } else if (finished_) {
+    keep_from = std::numeric_limits<int64_t>::max();
+  } else {
+    keep_from = clock_ns_;
+  }
+  if (agent->vo.size() > 1) {
+    const auto it = std::upper_bound(agent->vo.begin(), agent->vo.end(), keep_from,
+                                     [](int64_t t, const VoSample& s) { return t < s.t_ns; });
+    const long last_at_or_before = static_cast<long>(it - agent->vo.begin()) - 1;
+    if (last_at_or_before > 0) {
+      agent->vo.erase(agent->vo.begin(), agent->vo.begin() + last_at_or_before);
+    }
+  }
+  if (!agent->last_node_ns) {
+    while (!agent->peers.empty() && agent->peers.front().t_ns < keep_from) {
+      ++report_.inputs.peer_ranges_unused;
+      agent->peers.pop_front();
+    }
+  }
+}
+
+std::vector<NodeInput> OnlineInputs::Pop() {
+  std::vector<size_t> order(ready_.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [this](size_t a, size_t b) {
+    if (ready_[a].t_ns != ready_[b].t_ns) return ready_[a].t_ns < ready_[b].t_ns;
+    return ready_order_[a] < ready_order_[b];
+  });
+  std::vector<NodeInput> out;
+  out.reserve(ready_.size());
+  for (size_t i : order) out.push_back(std::move(ready_[i]));
+  ready_.clear();
+  ready_order_.clear();
+  return out;
+}
+
+void OnlineInputs::Finish() {
+  if (finished_) return;
+  finished_ = true;
+  Advance();
+  for (AgentState* agent : agent_order_) {
+    report_.inputs.peer_ranges_unused += static_cast<int>(agent->peers.size());
+    agent->peers.clear();
+  }
+  LOG(INFO) << "online inputs: " << report_.inputs.epochs << " epochs, "
+            << report_.inputs.fill_nodes << " fixed-rate nodes, " << report_.inputs.vo_intervals
+            << " VO intervals (" << report_.inputs.vo_resets << " resets), " << report_.Rejected()
+            << " measurements rejected, " << report_.vo_timeouts << " nodes without VO in time";
+}
+
+}  // namespace rovar::graph

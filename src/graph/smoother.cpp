@@ -1,0 +1,163 @@
+#include "rovar/graph/smoother.hpp"
+
+#include <glog/logging.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "graph/graph_core.hpp"
+#include "rovar/error.hpp"
+
+namespace rovar::graph {
+
+FactorConfig FactorConfig::Default() {
+  // The same as config/tracker.yaml (tested): tuned on trained-environment recordings.
+  const auto params = [](const char* factor, std::map<std::string, std::string> values) {
+    return factors::FactorParams("defaults", factor, std::move(values));
+  };
+  FactorConfig config;
+  config.factors.emplace_back("uwb_range", params("uwb_range", {{"sigma_m", "0.1"},
+                                                                {"loss", "huber"},
+                                                                {"loss_scale", "1"},
+                                                                {"gate_chi2", "16"},
+                                                                {"anchor_bias", "false"},
+                                                                {"bias_prior_sigma_m", "0.1"}}));
+  config.factors.emplace_back("vo_motion", params("vo_motion", {{"sigma_xy_min_m", "0.003"},
+                                                                {"sigma_xy_per_m", "0.015"},
+                                                                {"sigma_yaw_min_rad", "0.001"},
+                                                                {"sigma_yaw_per_rad", "0.01"},
+                                                                {"sigma_yaw_per_m", "0.003"}}));
+  config.factors.emplace_back(
+      "inter_agent_range", params("inter_agent_range", {{"sigma_m", "0.1"}, {"max_dt_s", "0.1"}}));
+  return config;
+}
+
+bool SmootherOptions::IsValid(std::string* error) const {
+  const char* why = nullptr;
+  if (!(lag_s > 0.0) || lag_s > 3600.0) {
+    why = "lag_s must be in (0, 3600]";
+  } else if (!(init_yaw_sigma_rad > 0.0) || !(init_max_s >= 0.0) || !std::isfinite(init_max_s)) {
+    why = "init_yaw_sigma_rad must be > 0 and init_max_s finite and >= 0";
+  } else if (max_nodes < 0 || max_nodes == 1) {
+    why = "max_nodes must be 0 (no limit) or >= 2";
+  } else if (max_iterations < 1 || batch_max_iterations < 1 || init_max_iterations < 1) {
+    why = "max_iterations, init_max_iterations and batch_max_iterations must be >= 1";
+  } else if (!(max_solve_time_s >= 0.0)) {
+    why = "max_solve_time_s must be >= 0";
+  } else if (!(covariance_scale > 0.0) || !std::isfinite(covariance_scale)) {
+    why = "covariance_scale must be finite and > 0";
+  } else if (batch_threads < 1) {
+    why = "batch_threads must be >= 1";
+  } else if (!(first_position_sigma_m > 0.0) || !(first_yaw_sigma_rad > 0.0) ||
+             !std::isfinite(first_position_sigma_m) || !std::isfinite(first_yaw_sigma_rad)) {
+    why = "first_position_sigma_m and first_yaw_sigma_rad must be finite and > 0";
+  } else if (!(no_vo_sigma_mps >= 0.0) || !std::isfinite(no_vo_sigma_mps)) {
+    why = "no_vo_sigma_mps must be finite and >= 0";
+  }
+  if (why == nullptr) return true;
+  if (error) *error = std::string("SmootherOptions: ") + why;
+  return false;
+}
+
+// --- WindowSmoother -----------------------------------------------------------------
+
+WindowSmoother::WindowSmoother(const SmootherOptions& options,
+                               const FactorConfig& factors,
+                               std::map<std::string, factors::TagMount> mounts)
+    : options_(options), core_(std::make_unique<GraphCore>(options, factors, std::move(mounts))) {}
+
+WindowSmoother::~WindowSmoother() = default;
+
+std::optional<NodeEstimate> WindowSmoother::Update(const NodeInput& input) {
+  if (!core_->AddNode(input)) return std::nullopt;
+  SolveOptions solve;
+  // While the agent initialises (heading unknown, far from the solution) the warm
+  // start is poor: more iterations (init_max_iterations) until it is known.
+  solve.max_iterations = core_->Initialised(input.agent)
+                             ? options_.max_iterations
+                             : std::max(options_.max_iterations, options_.init_max_iterations);
+  solve.max_time_s = options_.max_solve_time_s;
+  // The window is block-tridiagonal per agent: a sparse Cholesky costs O(nodes), a
+  // dense QR O(nodes^3) (5 ms an iteration at 60 nodes).
+  solve.linear_solver = ceres::SPARSE_NORMAL_CHOLESKY;
+  solve.sparse_library = ceres::SUITE_SPARSE;
+  core_->Solve(solve);
+  if (options_.newest_covariance) core_->UpdateNewestCovariance(input.agent);
+  std::optional<NodeEstimate> newest = core_->Newest(input.agent);
+  if (newest && newest->cov) *newest->cov *= options_.covariance_scale;
+  core_->MarginalizeOld(options_.lag_s, options_.max_nodes, options_.init_yaw_sigma_rad,
+                        options_.init_max_s);
+  return newest;
+}
+
+std::vector<NodeEstimate> WindowSmoother::Window() const { return core_->AllNodes(); }
+
+std::optional<NodeEstimate> WindowSmoother::Newest(const std::string& agent) const {
+  std::optional<NodeEstimate> newest = core_->Newest(agent);
+  if (newest && newest->cov) *newest->cov *= options_.covariance_scale;
+  return newest;
+}
+
+const SmootherStats& WindowSmoother::stats() const { return core_->stats(); }
+
+// --- BatchSmoother ------------------------------------------------------------------
+
+BatchSmoother::BatchSmoother(const SmootherOptions& options,
+                             const FactorConfig& factors,
+                             std::map<std::string, factors::TagMount> mounts)
+    : options_(options), core_(std::make_unique<GraphCore>(options, factors, std::move(mounts))) {}
+
+BatchSmoother::~BatchSmoother() = default;
+
+bool BatchSmoother::Update(const NodeInput& input) { return core_->AddNode(input); }
+
+std::vector<NodeEstimate> BatchSmoother::Estimate() {
+  SolveOptions solve;
+  solve.max_iterations = options_.batch_max_iterations;
+  solve.linear_solver = ceres::SPARSE_NORMAL_CHOLESKY;
+  solve.sparse_library = ceres::SUITE_SPARSE;
+  solve.threads = options_.batch_threads;
+  const auto start = std::chrono::steady_clock::now();
+  SolveSummary summary = core_->Solve(solve);
+  // Outliers (factors over their outlier_chi2 at the solution, e.g. NLoS ranges) out,
+  // then solve again from there.
+  const int outliers = core_->RejectOutliers();
+  if (outliers > 0) summary = core_->Solve(solve);
+  last_solve_s_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  LOG(INFO) << "batch smoother: " << core_->stats().nodes << " nodes, "
+            << core_->graph().NumFactors() << " factors, " << summary.iterations << " iterations, "
+            << outliers << " outliers removed, cost " << summary.initial_cost << " -> "
+            << summary.final_cost << " in " << last_solve_s_ << " s (" << summary.message << ")";
+  std::vector<NodeEstimate> out = core_->AllNodes();
+  if (options_.batch_covariances) {
+    std::vector<StateKey> keys;
+    for (const NodeEstimate& e : out) keys.push_back(StateKey::Pose(e.agent, e.t_ns));
+    const std::map<StateKey, Eigen::MatrixXd> cov = core_->graph().SparseCovariances(keys);
+    for (NodeEstimate& e : out) {
+      const auto it = cov.find(StateKey::Pose(e.agent, e.t_ns));
+      if (it != cov.end()) e.cov = Eigen::Matrix3d(it->second * options_.covariance_scale);
+    }
+  }
+  return out;
+}
+
+const SmootherStats& BatchSmoother::stats() const { return core_->stats(); }
+
+Trajectories ToTrajectories(const std::vector<NodeEstimate>& estimates,
+                            const std::map<std::string, factors::TagMount>& mounts) {
+  Trajectories out;
+  for (const NodeEstimate& e : estimates) {
+    Trajectory& trajectory = out[e.agent];
+    trajectory.agent = e.agent;
+    if (!trajectory.points.empty() && e.t_ns <= trajectory.points.back().t_ns) continue;
+    const auto mount = mounts.find(e.agent);
+    const double z = mount == mounts.end() ? 0.0 : mount->second.tag_height_m;
+    TrajectoryPoint point = MakePlanarPoint(e.t_ns, e.x, e.y, z, e.yaw);
+    if (e.cov) point.cov_xy = e.cov->topLeftCorner<2, 2>();
+    trajectory.points.push_back(std::move(point));
+  }
+  return out;
+}
+
+}  // namespace rovar::graph

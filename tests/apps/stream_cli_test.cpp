@@ -1,0 +1,200 @@
+// End-to-end test of `rovar stream`: the first 20 s of the sample recording's uwb.csv and
+// vo.csv, merged in time order into measurement lines, go in on stdin; the estimate
+// lines that come out parse, increase in time per agent and are close to gt.csv; a
+// malformed line is reported with its line number and field and skipped.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "rovar/eval/metrics.hpp"
+#include "rovar/recording.hpp"
+#include "testing/run_rovar.hpp"
+#include "testing/temp_dir.hpp"
+
+namespace rovar {
+namespace {
+
+const char kSample[] = "data/sample/home-practical-walk";
+
+// `rovar ARGS < stdin_file`, stdout and stderr apart.
+struct StreamResult {
+  int status = -1;
+  std::string out, err;
+};
+
+StreamResult RunStream(const std::string& args,
+                       const std::string& stdin_file,
+                       const testing::TempDir& tmp) {
+  const std::string err_file = tmp.File("stderr.txt");
+  const std::string command =
+      std::string(ROVAR_BINARY) + " " + args + " < " + stdin_file + " 2> " + err_file;
+  StreamResult result;
+  FILE* pipe = popen(command.c_str(), "r");
+  if (pipe == nullptr) return result;
+  char buffer[4096];
+  size_t n;
+  while ((n = fread(buffer, 1, sizeof(buffer), pipe)) > 0) result.out.append(buffer, n);
+  const int status = pclose(pipe);
+  result.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  result.err = testing::ReadFile(err_file);
+  return result;
+}
+
+std::vector<std::string> Lines(const std::string& text) {
+  std::vector<std::string> lines;
+  std::stringstream ss(text);
+  std::string line;
+  while (std::getline(ss, line)) lines.push_back(line);
+  return lines;
+}
+
+std::vector<std::string> Split(const std::string& line) {
+  std::vector<std::string> fields;
+  std::stringstream ss(line);
+  std::string field;
+  while (std::getline(ss, field, ',')) fields.push_back(field);
+  if (!line.empty() && line.back() == ',') fields.push_back("");
+  return fields;
+}
+
+// The first `seconds` of uwb.csv and vo.csv as stream lines, in time order (ties: uwb).
+std::vector<std::string> SampleStream(double seconds) {
+  struct Line {
+    double t;
+    int order;
+    std::string text;
+  };
+  std::vector<Line> lines;
+  int order = 0;
+  for (const char* file : {"uwb.csv", "vo.csv"}) {
+    const std::vector<std::string> rows =
+        Lines(testing::ReadFile(testing::SourcePath(std::string(kSample) + "/" + file)));
+    for (size_t i = 1; i < rows.size(); ++i) {
+      const double t = std::stod(rows[i].substr(0, rows[i].find(',')));
+      if (t >= seconds) continue;
+      lines.push_back({t, order++, std::string(file[0] == 'u' ? "uwb," : "vo,") + rows[i]});
+    }
+  }
+  std::stable_sort(lines.begin(), lines.end(), [](const Line& a, const Line& b) {
+    return a.t < b.t || (a.t == b.t && a.order < b.order);
+  });
+  std::vector<std::string> out;
+  for (const Line& line : lines) out.push_back(line.text);
+  return out;
+}
+
+std::string Joined(const std::vector<std::string>& lines) {
+  std::string text;
+  for (const std::string& line : lines) text += line + "\n";
+  return text;
+}
+
+std::string Flags() {
+  const std::string sample = testing::SourcePath(kSample);
+  return "stream --anchors " + sample + "/anchors.csv --meta " + sample + "/meta.yaml";
+}
+
+TEST(StreamCli, TheSampleStreamGivesEstimatesCloseToTheTruth) {
+  testing::TempDir tmp;
+  const std::vector<std::string> input = SampleStream(20.0);
+  ASSERT_GT(input.size(), 3000u);
+  testing::WriteFile(tmp.File("in.txt"), Joined(input));
+  const StreamResult r = RunStream(Flags(), tmp.File("in.txt"), tmp);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.err.find("0 malformed"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("per line: median"), std::string::npos) << r.err;
+
+  const Recording rec = ReadRecording(testing::SourcePath(kSample));
+  std::map<std::string, std::vector<GtSample>> gt;
+  for (const std::string& agent : rec.Agents()) gt[agent] = eval::GtOfAgent(rec, agent);
+  std::map<std::string, double> last_t;
+  std::vector<double> errors;
+  int with_cov = 0;
+  const std::vector<std::string> out = Lines(r.out);
+  ASSERT_GT(out.size(), 300u) << r.err;
+  for (const std::string& line : out) {
+    const std::vector<std::string> f = Split(line);
+    ASSERT_EQ(f.size(), 8u) << line;
+    const double t = std::stod(f[0]);
+    ASSERT_TRUE(gt.count(f[1])) << line;
+    if (last_t.count(f[1])) {
+      EXPECT_GT(t, last_t[f[1]]) << line;
+    }
+    last_t[f[1]] = t;
+    const double x = std::stod(f[2]), y = std::stod(f[3]), yaw = std::stod(f[4]);
+    EXPECT_TRUE(std::isfinite(x) && std::isfinite(y) && std::abs(yaw) <= M_PI + 1e-6) << line;
+    if (!f[5].empty()) {
+      const double cxx = std::stod(f[5]), cxy = std::stod(f[6]), cyy = std::stod(f[7]);
+      EXPECT_GT(cxx, 0.0) << line;
+      EXPECT_GT(cyy, 0.0) << line;
+      EXPECT_LE(cxy * cxy, cxx * cyy * (1 + 1e-6)) << line;
+      ++with_cov;
+    }
+    Eigen::Vector2d p;
+    std::optional<double> z;
+    if (eval::InterpolateGt(gt[f[1]], SecondsToNs(t), 0.1, &p, &z)) {
+      errors.push_back(std::hypot(x - p.x(), y - p.y()));
+    }
+  }
+  EXPECT_EQ(last_t.size(), 2u);  // a0 and a1
+  EXPECT_GT(with_cov, static_cast<int>(out.size()) / 2);
+  ASSERT_GT(errors.size(), out.size() / 2);
+  std::sort(errors.begin(), errors.end());
+  const double median = errors[errors.size() / 2];
+  std::printf(
+      "rovar stream on the first 20 s of %s: %zu estimates, median error %.3f m, p90 "
+      "%.3f m\n%s",
+      kSample, out.size(), median, errors[errors.size() * 9 / 10], r.err.c_str());
+  EXPECT_LT(median, 0.3);
+}
+
+TEST(StreamCli, AMalformedLineIsReportedWithItsNumberAndSkipped) {
+  testing::TempDir tmp;
+  std::vector<std::string> input = SampleStream(3.0);
+  ASSERT_GT(input.size(), 100u);
+  // Line 5: a bad time; line 9: a missing field; line 12: an unknown kind; line 20: a
+  // range to an unknown anchor (well-formed: rejected, not malformed).
+  input.insert(input.begin() + 4, "uwb,abc,a0,H0,2.0");
+  input.insert(input.begin() + 8, "vo,1.0,a0,0.0,0.0,0.1");
+  input.insert(input.begin() + 11, "imu,1.0,a0,0,0,0");
+  input.insert(input.begin() + 19, "uwb,0.5,a0,H99,2.0");
+  input.insert(input.begin() + 24, "peer,0.2,a0,a1,2.0");  // line 25: needs --joint
+  input.insert(input.begin() + 30, "# a comment");
+  testing::WriteFile(tmp.File("in.txt"), Joined(input));
+  const StreamResult r = RunStream(Flags(), tmp.File("in.txt"), tmp);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.err.find("stdin:5: field t (column 2)"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("stdin:9: field keypoints (column 7): missing"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("stdin:12: field kind (column 1)"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("stdin:20: rejected"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("unknown anchor 'H99'"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("line skipped"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("stdin:25: rejected: inter-agent ranges need --joint"), std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("3 malformed; 2 rejected"), std::string::npos) << r.err;
+  EXPECT_GT(Lines(r.out).size(), 20u) << r.err;  // the rest went through
+
+  // With --joint one window holds both agents and takes the inter-agent line.
+  const StreamResult joint = RunStream(Flags() + " --joint", tmp.File("in.txt"), tmp);
+  ASSERT_EQ(joint.status, 0) << joint.err;
+  EXPECT_NE(joint.err.find("3 malformed; 1 rejected"), std::string::npos) << joint.err;
+  EXPECT_NE(joint.err.find("1 peer accepted"), std::string::npos) << joint.err;
+  EXPECT_EQ(Lines(joint.out).size(), Lines(r.out).size());
+
+  // The format is in the help; setup errors are one line and exit 1.
+  testing::RovarResult help = testing::RunRovar("stream --help");
+  EXPECT_EQ(help.status, 0);
+  EXPECT_NE(help.output.find("vo,t,agent,x,y,yaw,keypoints"), std::string::npos) << help.output;
+  const StreamResult missing = RunStream("stream", tmp.File("in.txt"), tmp);
+  EXPECT_EQ(missing.status, 1);
+  EXPECT_NE(missing.err.find("--anchors"), std::string::npos) << missing.err;
+}
+
+}  // namespace
+}  // namespace rovar

@@ -1,0 +1,168 @@
+#include "factors/inter_agent_range_factor.hpp"
+
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+#include <memory>
+#include <random>
+
+#include "testing/jacobian_check.hpp"
+
+namespace rovar::factors {
+namespace {
+
+using rovar::testing::CheckJacobians;
+using rovar::testing::CheckPartialEvaluation;
+using rovar::testing::JacobianCheckOptions;
+using Pose = std::array<double, 3>;
+
+double Residual(const ceres::CostFunction& cost, const Pose& a, const Pose& b) {
+  const double* params[] = {a.data(), b.data()};
+  double r = 0.0;
+  EXPECT_TRUE(cost.Evaluate(params, &r, nullptr));
+  return r;
+}
+
+double TagDistance(const Pose& a, const TagMount& ma, const Pose& b, const TagMount& mb) {
+  double pa[3], pb[3];
+  TagPosition(a.data(), ma, pa);
+  TagPosition(b.data(), mb, pb);
+  return std::sqrt((pa[0] - pb[0]) * (pa[0] - pb[0]) + (pa[1] - pb[1]) * (pa[1] - pb[1]) +
+                   (pa[2] - pb[2]) * (pa[2] - pb[2]));
+}
+
+struct RandomCase {
+  Pose a, b;
+  TagMount ma, mb;
+  InterAgentRangeMeasurement z;
+};
+
+RandomCase Draw(std::mt19937& rng) {
+  std::uniform_real_distribution<double> xy(-10.0, 10.0), yaw(-kPi, kPi), lever(-0.4, 0.4),
+      height(0.2, 2.0), noise(-0.3, 0.3), sigma(0.05, 0.5), w(0.2, 2.0);
+  RandomCase c;
+  c.a = {xy(rng), xy(rng), yaw(rng)};
+  c.b = {xy(rng), xy(rng), yaw(rng)};
+  c.ma.tag_height_m = height(rng);
+  c.mb.tag_height_m = height(rng);
+  c.ma.p_b_tag = Eigen::Vector3d(lever(rng), lever(rng), 0.0);
+  c.mb.p_b_tag = Eigen::Vector3d(lever(rng), lever(rng), 0.0);
+  c.z.range_m = std::max(0.0, TagDistance(c.a, c.ma, c.b, c.mb) + noise(rng));
+  c.z.sigma_m = sigma(rng);
+  c.z.weight = w(rng);
+  return c;
+}
+
+TEST(InterAgentRangeFactorTest, ZeroAtTruth) {
+  std::mt19937 rng(42);
+  for (int i = 0; i < 10; ++i) {
+    RandomCase c = Draw(rng);
+    c.z.range_m = TagDistance(c.a, c.ma, c.b, c.mb);
+    std::unique_ptr<ceres::CostFunction> cost(InterAgentRangeFactor::Create(c.z, c.ma, c.mb));
+    EXPECT_NEAR(Residual(*cost, c.a, c.b), 0.0, 1e-12) << i;
+  }
+}
+
+TEST(InterAgentRangeFactorTest, HandComputedValue) {
+  // Tag a: (0, 0) + R(0) (0.5, 0) = (0.5, 0), z 1.2. Tag b: (4, 4) + R(pi) (0.5, 0) =
+  // (3.5, 4), z 13.2. d = (-3, -4, -12), |d| = 13; r = 0.5 (13 - 12) / 0.2 = 2.5.
+  TagMount ma, mb;
+  ma.tag_height_m = 1.2;
+  ma.p_b_tag = Eigen::Vector3d(0.5, 0.0, 0.0);
+  mb.tag_height_m = 13.2;
+  mb.p_b_tag = Eigen::Vector3d(0.5, 0.0, 0.0);
+  InterAgentRangeMeasurement z;
+  z.range_m = 12.0;
+  z.sigma_m = 0.2;
+  z.weight = 0.5;
+  std::unique_ptr<ceres::CostFunction> cost(InterAgentRangeFactor::Create(z, ma, mb));
+  EXPECT_NEAR(Residual(*cost, {0.0, 0.0, 0.0}, {4.0, 4.0, kPi}), 2.5, 1e-12);
+  // Swapping the agents (and their mounts) gives the same residual.
+  std::unique_ptr<ceres::CostFunction> swapped(InterAgentRangeFactor::Create(z, mb, ma));
+  EXPECT_NEAR(Residual(*swapped, {4.0, 4.0, kPi}, {0.0, 0.0, 0.0}), 2.5, 1e-12);
+}
+
+TEST(InterAgentRangeFactorTest, JacobiansAtRandomStates) {
+  std::mt19937 rng(42);
+  for (int i = 0; i < 8; ++i) {
+    const RandomCase c = Draw(rng);
+    std::unique_ptr<ceres::CostFunction> cost(InterAgentRangeFactor::Create(c.z, c.ma, c.mb));
+    EXPECT_TRUE(CheckJacobians(*cost, {c.a.data(), c.b.data()})) << "state " << i;
+  }
+}
+
+TEST(InterAgentRangeFactorTest, JacobiansAtEdgeCases) {
+  TagMount ma, mb;
+  ma.tag_height_m = 1.0;
+  ma.p_b_tag = Eigen::Vector3d(0.2, 0.1, 0.0);
+  mb.tag_height_m = 1.0;
+  mb.p_b_tag = Eigen::Vector3d(-0.1, 0.3, 0.0);
+  InterAgentRangeMeasurement z;
+  z.range_m = 2.0;
+  std::unique_ptr<ceres::CostFunction> cost(InterAgentRangeFactor::Create(z, ma, mb));
+  for (double yaw : {kPi - 1e-9, -kPi + 1e-9, kPi, 5.0}) {
+    const Pose a = {0.0, 0.0, yaw}, b = {1.5, -1.0, -yaw};
+    EXPECT_TRUE(CheckJacobians(*cost, {a.data(), b.data()})) << "yaw " << yaw;
+  }
+  // The two tags 1 mm apart (same height).
+  const Pose a = {1.0, 1.0, 0.4};
+  double pa[3];
+  TagPosition(a.data(), ma, pa);
+  const double rb[2] = {-0.1, 0.3};
+  double rb_w[2];
+  RotateYaw(-1.0, rb, rb_w);
+  const Pose b = {pa[0] + 1e-3 - rb_w[0], pa[1] - rb_w[1], -1.0};
+  EXPECT_NEAR(TagDistance(a, ma, b, mb), 1e-3, 1e-12);
+  JacobianCheckOptions near;
+  near.ridders_relative_initial_step_size = 1e-6;
+  near.relative_precision = 1e-6;
+  EXPECT_TRUE(CheckJacobians(*cost, {a.data(), b.data()}, near));
+}
+
+TEST(InterAgentRangeFactorTest, CoincidingTagsFailTheEvaluation) {
+  TagMount m;
+  m.tag_height_m = 1.0;
+  InterAgentRangeMeasurement z;
+  z.range_m = 0.5;
+  std::unique_ptr<ceres::CostFunction> cost(InterAgentRangeFactor::Create(z, m, m));
+  const Pose a = {2.0, 3.0, 0.1}, b = {2.0, 3.0, -2.0};
+  const double* params[] = {a.data(), b.data()};
+  double r = 0.0, ja[3], jb[3];
+  double* jacs[] = {ja, jb};
+  EXPECT_FALSE(cost->Evaluate(params, &r, nullptr));
+  EXPECT_FALSE(cost->Evaluate(params, &r, jacs));
+  // Different tag heights never coincide.
+  TagMount high = m;
+  high.tag_height_m = 1.5;
+  std::unique_ptr<ceres::CostFunction> stacked(InterAgentRangeFactor::Create(z, m, high));
+  EXPECT_TRUE(stacked->Evaluate(params, &r, jacs));
+  EXPECT_NEAR(r, (0.5 - 0.5) / 0.1, 1e-12);
+}
+
+TEST(InterAgentRangeFactorTest, EvaluatesWithoutAndWithSomeJacobians) {
+  std::mt19937 rng(42);
+  for (int i = 0; i < 5; ++i) {
+    const RandomCase c = Draw(rng);
+    std::unique_ptr<ceres::CostFunction> cost(InterAgentRangeFactor::Create(c.z, c.ma, c.mb));
+    EXPECT_TRUE(CheckPartialEvaluation(*cost, {c.a.data(), c.b.data()}));
+  }
+}
+
+TEST(InterAgentRangeFactorTest, IsValidRejectsBadMeasurements) {
+  std::string error;
+  EXPECT_TRUE(InterAgentRangeFactor::IsValid(InterAgentRangeMeasurement{}, &error));
+  InterAgentRangeMeasurement z;
+  z.sigma_m = 0.0;
+  EXPECT_FALSE(InterAgentRangeFactor::IsValid(z, &error));
+  z = InterAgentRangeMeasurement{};
+  z.range_m = -0.1;
+  EXPECT_FALSE(InterAgentRangeFactor::IsValid(z, &error));
+  z = InterAgentRangeMeasurement{};
+  z.weight = NAN;
+  EXPECT_FALSE(InterAgentRangeFactor::IsValid(z, &error));
+  EXPECT_DEATH(InterAgentRangeFactor::Create(z, TagMount{}, TagMount{}), "finite");
+}
+
+}  // namespace
+}  // namespace rovar::factors

@@ -1,0 +1,218 @@
+#include "factors/uwb_range_factor.hpp"
+
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+#include <memory>
+#include <random>
+
+#include "testing/jacobian_check.hpp"
+
+namespace rovar::factors {
+namespace {
+
+using rovar::testing::CheckJacobians;
+using rovar::testing::CheckPartialEvaluation;
+using rovar::testing::JacobianCheckOptions;
+using Pose = std::array<double, 3>;
+
+double Residual(const ceres::CostFunction& cost, const std::vector<const double*>& params) {
+  double r = 0.0;
+  EXPECT_TRUE(cost.Evaluate(params.data(), &r, nullptr));
+  return r;
+}
+
+double Distance(const Pose& pose, const TagMount& mount, const Eigen::Vector3d& anchor) {
+  double p[3];
+  TagPosition(pose.data(), mount, p);
+  return (Eigen::Vector3d(p[0], p[1], p[2]) - anchor).norm();
+}
+
+struct RandomCase {
+  Pose pose;
+  TagMount mount;
+  UwbRangeMeasurement z;
+  double bias_m = 0.0;
+};
+
+RandomCase Draw(std::mt19937& rng) {
+  std::uniform_real_distribution<double> xy(-10.0, 10.0), yaw(-kPi, kPi), lever(-0.4, 0.4),
+      height(0.2, 2.0), anchor_z(0.0, 3.0), noise(-0.5, 0.5), sigma(0.05, 0.5), w(0.2, 2.0),
+      bias(0.0, 0.75);
+  RandomCase c;
+  c.pose = {xy(rng), xy(rng), yaw(rng)};
+  c.mount.tag_height_m = height(rng);
+  c.mount.p_b_tag = Eigen::Vector3d(lever(rng), lever(rng), lever(rng));
+  c.z.p_w_anchor = Eigen::Vector3d(xy(rng), xy(rng), anchor_z(rng));
+  c.z.range_m = std::max(0.0, Distance(c.pose, c.mount, c.z.p_w_anchor) + noise(rng));
+  c.z.sigma_m = sigma(rng);
+  c.z.weight = w(rng);
+  c.bias_m = bias(rng);
+  return c;
+}
+
+TEST(UwbRangeFactorTest, ZeroAtTruth) {
+  std::mt19937 rng(42);
+  for (int i = 0; i < 10; ++i) {
+    RandomCase c = Draw(rng);
+    const double d = Distance(c.pose, c.mount, c.z.p_w_anchor);
+    c.z.range_m = d;
+    std::unique_ptr<ceres::CostFunction> cost(UwbRangeFactor::Create(c.z, c.mount));
+    EXPECT_NEAR(Residual(*cost, {c.pose.data()}), 0.0, 1e-12);
+    // With a bias state: the range reads long by the bias.
+    c.z.range_m = d + c.bias_m;
+    std::unique_ptr<ceres::CostFunction> biased(UwbRangeFactor::CreateWithBias(c.z, c.mount));
+    EXPECT_NEAR(Residual(*biased, {c.pose.data(), &c.bias_m}), 0.0, 1e-12);
+  }
+}
+
+TEST(UwbRangeFactorTest, HandComputedValue) {
+  // Tag: (1, 2) + R(pi/2) (0.5, 0.1) = (0.9, 2.5), height 1; anchor (3.9, 6.5, 13):
+  // d = (3, 4, 12), |d| = 13. r = 2 (13 - 12.5) / 0.25 = 4; bias 0.3: 2 (13.3 - 12.5) / 0.25.
+  TagMount mount;
+  mount.tag_height_m = 1.0;
+  mount.p_b_tag = Eigen::Vector3d(0.5, 0.1, 5.0);  // the lever arm's z is ignored
+  UwbRangeMeasurement z;
+  z.p_w_anchor = Eigen::Vector3d(3.9, 6.5, 13.0);
+  z.range_m = 12.5;
+  z.sigma_m = 0.25;
+  z.weight = 2.0;
+  const Pose pose = {1.0, 2.0, 0.5 * kPi};
+  std::unique_ptr<ceres::CostFunction> cost(UwbRangeFactor::Create(z, mount));
+  EXPECT_NEAR(Residual(*cost, {pose.data()}), 4.0, 1e-12);
+  const double bias = 0.3;
+  std::unique_ptr<ceres::CostFunction> biased(UwbRangeFactor::CreateWithBias(z, mount));
+  EXPECT_NEAR(Residual(*biased, {pose.data(), &bias}), 6.4, 1e-12);
+  // The same pose with yaw + 2 pi gives the same value; a weight of 0 gives 0.
+  const Pose turned = {1.0, 2.0, 0.5 * kPi + 2.0 * kPi};
+  EXPECT_NEAR(Residual(*cost, {turned.data()}), 4.0, 1e-12);
+  z.weight = 0.0;
+  std::unique_ptr<ceres::CostFunction> off(UwbRangeFactor::Create(z, mount));
+  EXPECT_EQ(Residual(*off, {pose.data()}), 0.0);
+}
+
+TEST(UwbRangeFactorTest, JacobiansAtRandomStates) {
+  std::mt19937 rng(42);
+  for (int i = 0; i < 8; ++i) {
+    const RandomCase c = Draw(rng);
+    std::unique_ptr<ceres::CostFunction> cost(UwbRangeFactor::Create(c.z, c.mount));
+    EXPECT_TRUE(CheckJacobians(*cost, {c.pose.data()})) << "state " << i;
+    std::unique_ptr<ceres::CostFunction> biased(UwbRangeFactor::CreateWithBias(c.z, c.mount));
+    EXPECT_TRUE(CheckJacobians(*biased, {c.pose.data(), &c.bias_m})) << "state " << i;
+  }
+}
+
+TEST(UwbRangeFactorTest, JacobiansAtEdgeCases) {
+  TagMount mount;
+  mount.tag_height_m = 1.1;
+  mount.p_b_tag = Eigen::Vector3d(0.3, -0.2, 0.0);
+  UwbRangeMeasurement z;
+  z.p_w_anchor = Eigen::Vector3d(4.0, -3.0, 2.5);
+  z.range_m = 5.0;
+  // Yaw near +pi, -pi, 0 and outside (-pi, pi].
+  for (double yaw : {kPi - 1e-9, -kPi + 1e-9, kPi, 0.0, 1e-10, 4.0, -9.0}) {
+    const Pose pose = {1.0, 2.0, yaw};
+    std::unique_ptr<ceres::CostFunction> cost(UwbRangeFactor::Create(z, mount));
+    EXPECT_TRUE(CheckJacobians(*cost, {pose.data()})) << "yaw " << yaw;
+  }
+  // The tag 1 mm and 1 cm from an anchor at tag height: the range's gradient turns fast,
+  // so the numeric steps start small.
+  JacobianCheckOptions near;
+  near.ridders_relative_initial_step_size = 1e-6;
+  near.relative_precision = 1e-6;
+  for (double offset : {1e-3, 1e-2}) {
+    const Pose pose = {2.0, 1.0, 0.7};
+    double p[3];
+    TagPosition(pose.data(), mount, p);
+    UwbRangeMeasurement close = z;
+    close.p_w_anchor = Eigen::Vector3d(p[0] + offset, p[1] - 0.5 * offset, p[2]);
+    close.range_m = 0.0;
+    std::unique_ptr<ceres::CostFunction> cost(UwbRangeFactor::Create(close, mount));
+    EXPECT_TRUE(CheckJacobians(*cost, {pose.data()}, near)) << "offset " << offset;
+  }
+}
+
+TEST(UwbRangeFactorTest, TagOnTheAnchorFailsTheEvaluation) {
+  TagMount mount;
+  mount.tag_height_m = 1.0;
+  const Pose pose = {2.0, 1.0, 0.3};
+  UwbRangeMeasurement z;
+  z.p_w_anchor = Eigen::Vector3d(2.0, 1.0, 1.0);
+  z.range_m = 0.1;
+  std::unique_ptr<ceres::CostFunction> cost(UwbRangeFactor::Create(z, mount));
+  const double* params[] = {pose.data()};
+  double r = 0.0, jac[3];
+  double* jacs[] = {jac};
+  EXPECT_FALSE(cost->Evaluate(params, &r, nullptr));
+  EXPECT_FALSE(cost->Evaluate(params, &r, jacs));
+  // 1e-7 m away (|d|^2 = 1e-14 < 1e-12) still fails; 1e-5 m away evaluates.
+  z.p_w_anchor.x() += 1e-7;
+  std::unique_ptr<ceres::CostFunction> tiny(UwbRangeFactor::Create(z, mount));
+  EXPECT_FALSE(tiny->Evaluate(params, &r, jacs));
+  z.p_w_anchor.x() += 1e-5;
+  std::unique_ptr<ceres::CostFunction> small(UwbRangeFactor::Create(z, mount));
+  EXPECT_TRUE(small->Evaluate(params, &r, jacs));
+  EXPECT_TRUE(std::isfinite(r) && std::isfinite(jac[0]) && std::isfinite(jac[2]));
+}
+
+TEST(UwbRangeFactorTest, EvaluatesWithoutAndWithSomeJacobians) {
+  std::mt19937 rng(42);
+  for (int i = 0; i < 5; ++i) {
+    const RandomCase c = Draw(rng);
+    std::unique_ptr<ceres::CostFunction> cost(UwbRangeFactor::Create(c.z, c.mount));
+    EXPECT_TRUE(CheckPartialEvaluation(*cost, {c.pose.data()}));
+    std::unique_ptr<ceres::CostFunction> biased(UwbRangeFactor::CreateWithBias(c.z, c.mount));
+    EXPECT_TRUE(CheckPartialEvaluation(*biased, {c.pose.data(), &c.bias_m}));
+  }
+}
+
+TEST(UwbRangeFactorTest, BiasJacobianIsInverseSigmaTimesWeight) {
+  UwbRangeMeasurement z;
+  z.p_w_anchor = Eigen::Vector3d(3.0, 4.0, 0.0);
+  z.range_m = 5.0;
+  z.sigma_m = 0.2;
+  z.weight = 0.5;
+  std::unique_ptr<ceres::CostFunction> cost(UwbRangeFactor::CreateWithBias(z, TagMount{}));
+  const Pose pose = {0.0, 0.0, 0.0};
+  const double bias = 0.1;
+  const double* params[] = {pose.data(), &bias};
+  double r = 0.0, j_pose[3], j_bias = 0.0;
+  double* jacs[] = {j_pose, &j_bias};
+  ASSERT_TRUE(cost->Evaluate(params, &r, jacs));
+  EXPECT_NEAR(r, 0.5 * 0.1 / 0.2, 1e-12);
+  EXPECT_NEAR(j_bias, 0.5 / 0.2, 1e-12);
+  // d r / d (x, y) = -weight / sigma * unit vector to the anchor; no lever arm: no yaw.
+  EXPECT_NEAR(j_pose[0], -2.5 * 0.6, 1e-12);
+  EXPECT_NEAR(j_pose[1], -2.5 * 0.8, 1e-12);
+  EXPECT_NEAR(j_pose[2], 0.0, 1e-15);
+}
+
+TEST(UwbRangeFactorTest, IsValidRejectsBadMeasurements) {
+  std::string error;
+  UwbRangeMeasurement good;
+  good.range_m = 3.0;
+  EXPECT_TRUE(UwbRangeFactor::IsValid(good, &error));
+  UwbRangeMeasurement z = good;
+  z.sigma_m = 0.0;
+  EXPECT_FALSE(UwbRangeFactor::IsValid(z, &error));
+  EXPECT_NE(error.find("sigma_m"), std::string::npos);
+  z = good;
+  z.weight = -0.1;
+  EXPECT_FALSE(UwbRangeFactor::IsValid(z, &error));
+  z = good;
+  z.range_m = -1.0;
+  EXPECT_FALSE(UwbRangeFactor::IsValid(z, &error));
+  z = good;
+  z.p_w_anchor.y() = std::nan("");
+  EXPECT_FALSE(UwbRangeFactor::IsValid(z, &error));
+  z = good;
+  z.range_m = INFINITY;
+  EXPECT_FALSE(UwbRangeFactor::IsValid(z, nullptr));
+  z = good;
+  z.sigma_m = -0.1;
+  EXPECT_DEATH(UwbRangeFactor::Create(z, TagMount{}), "sigma_m");
+}
+
+}  // namespace
+}  // namespace rovar::factors

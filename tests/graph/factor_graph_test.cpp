@@ -1,0 +1,161 @@
+// The smoothers' Ceres adapter: marginalisation by Schur complement is exact on a
+// linear-Gaussian problem (the window matches the batch solution), covariances.
+#include "graph/factor_graph.hpp"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <random>
+#include <vector>
+
+#include "factors/learned_prior_factor.hpp"
+#include "factors/marginal_prior.hpp"
+
+namespace rovar::graph {
+namespace {
+
+// A linear test factor: world-frame pose difference, r = (x_j - x_i - d) / sigma (the
+// yaw entry wrapped; the test keeps yaws small so the wrap never acts).
+struct LinearOdometry {
+  Eigen::Vector3d d;
+  double sigma;
+  template <typename T>
+  bool operator()(const T* a, const T* b, T* r) const {
+    for (int i = 0; i < 3; ++i) r[i] = (b[i] - a[i] - T(d[i])) / T(sigma);
+    return true;
+  }
+  static ceres::CostFunction* Create(const Eigen::Vector3d& d, double sigma) {
+    return new ceres::AutoDiffCostFunction<LinearOdometry, 3, 3, 3>(new LinearOdometry{d, sigma});
+  }
+};
+
+// A linear absolute prior on the whole pose.
+struct LinearPose {
+  Eigen::Vector3d z;
+  double sigma;
+  template <typename T>
+  bool operator()(const T* a, T* r) const {
+    for (int i = 0; i < 3; ++i) r[i] = (a[i] - T(z[i])) / T(sigma);
+    return true;
+  }
+  static ceres::CostFunction* Create(const Eigen::Vector3d& z, double sigma) {
+    return new ceres::AutoDiffCostFunction<LinearPose, 3, 3>(new LinearPose{z, sigma});
+  }
+};
+
+struct Chain {
+  std::vector<Eigen::Vector3d> odometry, absolute;  // odometry[k]: node k -> k + 1
+};
+
+Chain MakeChain(int n, uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> noise(0.0, 0.05);
+  Chain chain;
+  for (int k = 0; k < n; ++k) {
+    chain.absolute.emplace_back(0.5 * k + noise(rng), 0.1 * k + noise(rng), 0.01 * k + noise(rng));
+    chain.odometry.emplace_back(0.5 + noise(rng), 0.1 + noise(rng), 0.01 + noise(rng));
+  }
+  return chain;
+}
+
+void AddNode(FactorGraph* graph, const Chain& chain, int k, bool link = true) {
+  const StateKey key = StateKey::Pose("a", k);
+  const double zero[3] = {0.0, 0.0, 0.0};
+  graph->AddVariable(key, zero);
+  // Absolute priors on every third node only, so the chain carries information.
+  if (k % 3 == 0)
+    graph->AddFactor("abs", LinearPose::Create(chain.absolute[k], 0.3), nullptr, {key});
+  if (k > 0 && link) {
+    graph->AddFactor("odo", LinearOdometry::Create(chain.odometry[k - 1], 0.05), nullptr,
+                     {StateKey::Pose("a", k - 1), key});
+  }
+}
+
+SolveOptions Exact() {
+  SolveOptions options;
+  options.max_iterations = 50;
+  options.function_tolerance = 1e-16;
+  options.gradient_tolerance = 1e-16;
+  options.parameter_tolerance = 1e-16;
+  return options;
+}
+
+TEST(FactorGraph, WindowWithMarginalisationMatchesBatchOnALinearProblem) {
+  const int n = 40, window = 6;
+  const Chain chain = MakeChain(n, 7);
+  FactorGraph batch;
+  for (int k = 0; k < n; ++k) AddNode(&batch, chain, k);
+  batch.Solve(Exact());
+
+  FactorGraph online;
+  int marginalised = 0;
+  for (int k = 0; k < n; ++k) {
+    AddNode(&online, chain, k);
+    online.Solve(Exact());
+    if (k >= window) {
+      online.Marginalize(StateKey::Pose("a", k - window));
+      ++marginalised;
+    }
+  }
+  EXPECT_EQ(marginalised, n - window);
+  EXPECT_GT(online.FactorCounts()["marginal_prior"], 0);
+  online.Solve(Exact());
+  // The newest node has seen everything: it must equal the batch solution.
+  for (int k = n - window; k < n; ++k) {
+    const StateKey key = StateKey::Pose("a", k);
+    for (int i = 0; i < 3; ++i) {
+      EXPECT_NEAR(online.Value(key)[i], batch.Value(key)[i], 1e-6)
+          << "node " << k << " entry " << i;
+    }
+  }
+  // And so must its marginal covariance (the window's newest vs the batch's).
+  const StateKey newest = StateKey::Pose("a", n - 1);
+  const auto cov_online = online.DenseCovariance({newest});
+  const auto cov_batch = batch.DenseCovariance({newest});
+  ASSERT_TRUE(cov_online && cov_batch);
+  EXPECT_LT((*cov_online - *cov_batch).cwiseAbs().maxCoeff(), 1e-9);
+  // Without marginalisation (just dropping old nodes) the answer differs: the test can fail.
+  FactorGraph dropped;
+  for (int k = n - window; k < n; ++k) AddNode(&dropped, chain, k, k > n - window);
+  dropped.Solve(Exact());
+  const double diff = std::abs(dropped.Value(newest)[0] - batch.Value(newest)[0]) +
+                      std::abs(dropped.Value(newest)[1] - batch.Value(newest)[1]);
+  EXPECT_GT(diff, 1e-4);
+}
+
+TEST(FactorGraph, MarginalisingAnUnconstrainedDirectionAddsNoInformation) {
+  // A node with only an (x, y) prior and an odometry link: its yaw is unobserved by the
+  // prior; after marginalising it, the neighbour's yaw stays as free as before.
+  FactorGraph graph;
+  const double zero[3] = {0.0, 0.0, 0.0};
+  graph.AddVariable(StateKey::Pose("a", 0), zero);
+  graph.AddVariable(StateKey::Pose("a", 1), zero);
+  factors::PositionPrior prior;
+  prior.cov = Eigen::Matrix2d::Identity() * 0.01;
+  graph.AddFactor("prior", factors::LearnedPriorFactor::Create(prior), nullptr,
+                  {StateKey::Pose("a", 0)});
+  graph.AddFactor("odo", LinearOdometry::Create(Eigen::Vector3d(1, 0, 0), 0.1), nullptr,
+                  {StateKey::Pose("a", 0), StateKey::Pose("a", 1)});
+  graph.Marginalize(StateKey::Pose("a", 0));
+  EXPECT_EQ(graph.NumFactors(), 1);
+  graph.Solve(Exact());
+  EXPECT_NEAR(graph.Value(StateKey::Pose("a", 1))[0], 1.0, 1e-9);
+  // x, y are determined; yaw is not: the dense covariance is singular.
+  EXPECT_FALSE(graph.DenseCovariance({StateKey::Pose("a", 1)}).has_value());
+}
+
+TEST(FactorGraph, SparseAndDenseCovariancesAgree) {
+  const Chain chain = MakeChain(12, 3);
+  FactorGraph graph;
+  for (int k = 0; k < 12; ++k) AddNode(&graph, chain, k);
+  graph.Solve(Exact());
+  const StateKey key = StateKey::Pose("a", 5);
+  const auto dense = graph.DenseCovariance({key});
+  const auto sparse = graph.SparseCovariances({key});
+  ASSERT_TRUE(dense.has_value());
+  ASSERT_EQ(sparse.count(key), 1u);
+  EXPECT_LT((*dense - sparse.at(key)).cwiseAbs().maxCoeff(), 1e-9);
+}
+
+}  // namespace
+}  // namespace rovar::graph

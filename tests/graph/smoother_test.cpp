@@ -1,0 +1,349 @@
+// The window and batch smoothers on simulated recordings: accuracy against the
+// baselines, consistency (NEES), robustness to outages, outliers and bad inputs, strict
+// configuration, and a research factor added by configuration alone.
+#include "rovar/graph/smoother.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "rovar/baselines/rf_only.hpp"
+#include "rovar/error.hpp"
+#include "rovar/eval/metrics.hpp"
+#include "rovar/graph/graph_config.hpp"
+#include "rovar/graph/graph_inputs.hpp"
+#include "rovar/io/importers.hpp"
+#include "rovar/sim/environment.hpp"
+#include "rovar/sim/simulator.hpp"
+#include "testing/temp_dir.hpp"
+
+namespace rovar::graph {
+namespace {
+
+using testing::SourcePath;
+
+Recording Office(const std::string& conditions = "favorable", uint64_t seed = 1) {
+  const sim::Environment env =
+      sim::LoadEnvironment(SourcePath("config/environments/office-1.yaml"));
+  const sim::UwbModelParams uwb = sim::LoadUwbModelParams(SourcePath("config/sim/uwb_model.yaml"));
+  const sim::VoModelParams vo = sim::LoadVoModelParams(SourcePath("config/sim/vo_model.yaml"));
+  sim::SimOptions options;
+  options.conditions = conditions;
+  options.seed = seed;
+  return sim::Simulate(env, uwb, vo, options);
+}
+
+std::map<std::string, factors::TagMount> Mounts(const Recording& rec) {
+  std::map<std::string, factors::TagMount> mounts;
+  for (const std::string& agent : rec.Agents()) {
+    mounts[agent].tag_height_m = rec.meta.tag_height_m.value_or(0.0);
+  }
+  return mounts;
+}
+
+// Position errors of estimates against GT (no alignment: the world frame is absolute).
+std::vector<double> Errors(const std::vector<NodeEstimate>& estimates, const Recording& rec) {
+  std::vector<double> errors;
+  const std::vector<GtSample> gt = eval::GtOfAgent(rec, rec.Agents().front());
+  for (const NodeEstimate& e : estimates) {
+    Eigen::Vector2d p;
+    std::optional<double> z;
+    if (!eval::InterpolateGt(gt, e.t_ns, 0.1, &p, &z)) continue;
+    errors.push_back(std::hypot(e.x - p.x(), e.y - p.y()));
+  }
+  return errors;
+}
+
+double Quantile(std::vector<double> v, double q) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  return v[static_cast<size_t>(q * (v.size() - 1) + 0.5)];
+}
+
+std::vector<NodeEstimate> RunWindow(const std::vector<NodeInput>& inputs,
+                                    const Recording& rec,
+                                    const FactorConfig& factors = FactorConfig::Default(),
+                                    SmootherStats* stats = nullptr) {
+  WindowSmoother window(SmootherOptions{}, factors, Mounts(rec));
+  std::vector<NodeEstimate> newest;
+  for (const NodeInput& input : inputs) {
+    if (const auto e = window.Update(input)) newest.push_back(*e);
+  }
+  if (stats) *stats = window.stats();
+  return newest;
+}
+
+std::vector<NodeEstimate> RunBatch(const std::vector<NodeInput>& inputs, const Recording& rec) {
+  BatchSmoother batch(SmootherOptions{}, FactorConfig::Default(), Mounts(rec));
+  for (const NodeInput& input : inputs) batch.Update(input);
+  return batch.Estimate();
+}
+
+TEST(Smoothers, WindowAndBatchBeatMultilaterationOnTheSimulatedOffice) {
+  const Recording rec = Office("practical");
+  const std::vector<NodeInput> inputs = BuildNodeInputs(rec);
+  ASSERT_GT(inputs.size(), 200u);
+  const std::vector<double> window = Errors(RunWindow(inputs, rec), rec);
+  const std::vector<double> batch = Errors(RunBatch(inputs, rec), rec);
+  std::vector<double> rf;
+  for (const auto& [agent, trajectory] : baselines::RfOnly(rec)) {
+    std::vector<NodeEstimate> fixes;
+    for (const TrajectoryPoint& p : trajectory.points) {
+      fixes.push_back({agent, p.t_ns, p.p_w_b.x(), p.p_w_b.y(), 0.0, std::nullopt});
+    }
+    rf = Errors(fixes, rec);
+  }
+  std::printf(
+      "office-1 practical: window median %.3f p90 %.3f, batch %.3f / %.3f, rf %.3f / %.3f m\n",
+      Quantile(window, 0.5), Quantile(window, 0.9), Quantile(batch, 0.5), Quantile(batch, 0.9),
+      Quantile(rf, 0.5), Quantile(rf, 0.9));
+  EXPECT_LT(Quantile(batch, 0.5), Quantile(rf, 0.5));
+  EXPECT_LT(Quantile(window, 0.5), Quantile(rf, 0.5));
+  EXPECT_LT(Quantile(batch, 0.9), Quantile(rf, 0.9));
+  EXPECT_LE(Quantile(batch, 0.5), Quantile(window, 0.5) * 1.1);  // smoothing sees the future
+}
+
+TEST(Smoothers, WindowCovarianceIsConsistent) {
+  const Recording rec = Office("favorable", 3);
+  const std::vector<NodeInput> inputs = BuildNodeInputs(rec);
+  const std::vector<NodeEstimate> newest = RunWindow(inputs, rec);
+  const std::vector<GtSample> gt = eval::GtOfAgent(rec, "a0");
+  int inside = 0, n = 0;
+  double nees = 0.0;
+  for (const NodeEstimate& e : newest) {
+    Eigen::Vector2d p;
+    std::optional<double> z;
+    if (!e.cov || !eval::InterpolateGt(gt, e.t_ns, 0.1, &p, &z)) continue;
+    const Eigen::Vector2d err(e.x - p.x(), e.y - p.y());
+    const double d2 = err.dot(e.cov->topLeftCorner<2, 2>().inverse() * err);
+    nees += d2;
+    inside += d2 <= 5.991;  // chi-square 2 dof, 95 %
+    ++n;
+  }
+  ASSERT_GT(n, 100);
+  std::printf(
+      "window NEES (x, y): mean %.2f (2 = consistent), inside the 2-sigma (95%%) ellipse %.1f%%\n",
+      nees / n, 100.0 * inside / n);
+  EXPECT_GT(static_cast<double>(inside) / n, 0.80);
+  EXPECT_LT(nees / n, 4.0);
+  EXPECT_GT(nees / n, 0.5);  // not absurdly conservative either
+}
+
+// Window errors after `from_s` seconds of the recording's span.
+double MedianAfter(const std::vector<NodeEstimate>& estimates,
+                   const Recording& rec,
+                   double from_s,
+                   double to_s) {
+  const int64_t t0 = rec.uwb.front().t_ns;
+  std::vector<NodeEstimate> part;
+  for (const NodeEstimate& e : estimates) {
+    const double t = (e.t_ns - t0) * 1e-9;
+    if (t >= from_s && t < to_s) part.push_back(e);
+  }
+  return Quantile(Errors(part, rec), 0.5);
+}
+
+TEST(Smoothers, SurvivesATenSecondUwbOutage) {
+  Recording rec = Office();
+  const int64_t t0 = rec.uwb.front().t_ns;
+  const auto in_outage = [t0](int64_t t) {
+    return t > t0 + 5 * kNsPerSecond && t < t0 + 15 * kNsPerSecond;
+  };
+  rec.uwb.erase(std::remove_if(rec.uwb.begin(), rec.uwb.end(),
+                               [&](const UwbRange& r) { return in_outage(r.t_ns); }),
+                rec.uwb.end());
+  GraphInputReport report;
+  const std::vector<NodeInput> inputs = BuildNodeInputs(rec, {}, &report);
+  EXPECT_GT(report.fill_nodes, 40);  // VO-only nodes at 5 Hz through the outage
+  const std::vector<NodeEstimate> newest = RunWindow(inputs, rec);
+  const double during = MedianAfter(newest, rec, 6.0, 15.0);
+  const double after = MedianAfter(newest, rec, 18.0, 1e9);
+  std::printf("UWB outage 5-15 s: median error during %.3f m, after 18 s %.3f m\n", during, after);
+  EXPECT_LT(during, 1.5);  // VO dead reckoning
+  EXPECT_LT(after, 0.3);   // recovered
+}
+
+TEST(Smoothers, SurvivesAFiveSecondVoLoss) {
+  Recording rec = Office();
+  const int64_t t0 = rec.vo.front().t_ns;
+  for (VoSample& s : rec.vo) {
+    if (s.t_ns > t0 + 6 * kNsPerSecond && s.t_ns < t0 + 11 * kNsPerSecond) s.keypoints = 20;
+  }
+  GraphInputReport report;
+  const std::vector<NodeInput> inputs = BuildNodeInputs(rec, {}, &report);
+  EXPECT_GT(report.vo_resets, 50);
+  SmootherStats stats;
+  const std::vector<NodeEstimate> newest = RunWindow(inputs, rec, FactorConfig::Default(), &stats);
+  const double during = MedianAfter(newest, rec, 6.5, 11.0);
+  const double after = MedianAfter(newest, rec, 13.0, 1e9);
+  std::printf("VO loss 6-11 s: median error during %.3f m, after 13 s %.3f m\n", during, after);
+  EXPECT_LT(during, 0.5);  // UWB alone
+  EXPECT_LT(after, 0.3);
+  EXPECT_EQ(stats.rejected_inputs, 0);
+}
+
+TEST(Smoothers, NlosOutlierBurstIsGatedOrDownweighted) {
+  const Recording clean = Office();
+  Recording rec = clean;
+  const int64_t t0 = rec.uwb.front().t_ns;
+  int biased = 0;
+  for (size_t i = 0; i < rec.uwb.size(); ++i) {
+    UwbRange& r = rec.uwb[i];
+    if (r.t_ns > t0 + 8 * kNsPerSecond && r.t_ns < t0 + 11 * kNsPerSecond && i % 3 == 0) {
+      r.range_m += 2.0;
+      ++biased;
+    }
+  }
+  ASSERT_GT(biased, 20);
+  SmootherStats stats;
+  const std::vector<NodeEstimate> newest =
+      RunWindow(BuildNodeInputs(rec), rec, FactorConfig::Default(), &stats);
+  const std::vector<NodeEstimate> reference = RunWindow(BuildNodeInputs(clean), clean);
+  const double burst = MedianAfter(newest, rec, 8.0, 11.0);
+  const double clean_burst = MedianAfter(reference, clean, 8.0, 11.0);
+  std::printf("2 m NLoS burst 8-11 s (%d ranges): median error %.3f m (clean %.3f m), %d gated\n",
+              biased, burst, clean_burst, stats.rejected["uwb_range"]);
+  EXPECT_GT(stats.rejected["uwb_range"], biased / 2);
+  EXPECT_LT(burst, clean_burst + 0.15);
+}
+
+TEST(Smoothers, LateDuplicatedAndNonFiniteInputsAreRejected) {
+  const Recording rec = Office();
+  std::vector<NodeInput> inputs = BuildNodeInputs(rec);
+  inputs.resize(60);
+  WindowSmoother window(SmootherOptions{}, FactorConfig::Default(), Mounts(rec));
+  for (int i = 0; i < 50; ++i) ASSERT_TRUE(window.Update(inputs[i]).has_value());
+  EXPECT_FALSE(window.Update(inputs[49]).has_value());  // duplicated
+  EXPECT_FALSE(window.Update(inputs[20]).has_value());  // late
+  NodeInput bad = inputs[50];
+  ASSERT_FALSE(bad.ranges.empty());
+  bad.ranges[0].range_m = NAN;
+  EXPECT_FALSE(window.Update(bad).has_value());
+  for (int i = 50; i < 60; ++i) EXPECT_TRUE(window.Update(inputs[i]).has_value());
+  EXPECT_EQ(window.stats().rejected_inputs, 3);
+  const std::optional<NodeEstimate> last = window.Newest("a0");
+  ASSERT_TRUE(last.has_value());
+  EXPECT_EQ(last->t_ns, inputs[59].t_ns);
+  EXPECT_TRUE(std::isfinite(last->x) && std::isfinite(last->y));
+  // The window holds ~2 s of nodes (15 Hz).
+  const std::vector<NodeEstimate> w = window.Window();
+  EXPECT_GE(w.size(), 25u);
+  EXPECT_LE(w.size(), 35u);
+  EXPECT_LE(w.back().t_ns - w.front().t_ns, 2 * kNsPerSecond);
+}
+
+TEST(Smoothers, OneRangeAnEpochOnTheRealLibrsfRobot) {
+  // libRSF: 4 anchors ranged one at a time (no epoch has a multilateration fix), wheel
+  // odometry as the VO stream, tag and anchors in one plane. The graph needs no fix: a
+  // first node off the anchor, single-range factors, the initialisation guard.
+  const std::string src = testing::SharedDataPath("TUC-ProAut+libRSF/datasets/Indoor_UWB");
+  if (!testing::SharedDataAvailable("TUC-ProAut+libRSF/datasets/Indoor_UWB"))
+    GTEST_SKIP() << src << " absent";
+  const Recording rec = io::ImportLibrsf(src, io::ImportOptions{});
+  const std::vector<NodeInput> inputs = BuildNodeInputs(rec);
+  int with_fix = 0;
+  for (const NodeInput& input : inputs) with_fix += input.fix_xy.has_value();
+  EXPECT_EQ(with_fix, 0);
+  const std::vector<double> batch = Errors(RunBatch(inputs, rec), rec);
+  const std::vector<double> window = Errors(RunWindow(inputs, rec), rec);
+  std::printf("libRSF robot: batch median %.3f p90 %.3f m, window %.3f / %.3f m\n",
+              Quantile(batch, 0.5), Quantile(batch, 0.9), Quantile(window, 0.5),
+              Quantile(window, 0.9));
+  EXPECT_LT(Quantile(batch, 0.5), 0.15);
+  EXPECT_LT(Quantile(window, 0.5), 0.3);
+}
+
+// ---- configuration ---------------------------------------------------------------------
+
+TEST(GraphConfig, CommittedFileLoadsAndMatchesTheDefaults) {
+  const GraphConfig file = LoadGraphConfig(SourcePath("config/tracker.yaml"));
+  const GraphConfig defaults;
+  EXPECT_EQ(file.mode, defaults.mode);
+  EXPECT_EQ(file.smoother.lag_s, defaults.smoother.lag_s);
+  EXPECT_EQ(file.smoother.max_iterations, defaults.smoother.max_iterations);
+  EXPECT_EQ(file.smoother.max_solve_time_s, defaults.smoother.max_solve_time_s);
+  EXPECT_EQ(file.smoother.covariance_scale, defaults.smoother.covariance_scale);
+  EXPECT_EQ(file.fill_rate_hz, defaults.fill_rate_hz);
+  std::vector<std::string> names, default_names;
+  for (const auto& [name, params] : file.factors.factors) names.push_back(name);
+  for (const auto& [name, params] : defaults.factors.factors) default_names.push_back(name);
+  EXPECT_EQ(names, default_names);
+  // Same numbers from both on a recording.
+  const Recording rec = Office();
+  std::vector<NodeInput> inputs = BuildNodeInputs(rec);
+  inputs.resize(100);
+  const std::vector<NodeEstimate> a = RunWindow(inputs, rec, file.factors);
+  const std::vector<NodeEstimate> b = RunWindow(inputs, rec, defaults.factors);
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t i = 0; i < a.size(); ++i) {
+    EXPECT_DOUBLE_EQ(a[i].x, b[i].x);
+    EXPECT_DOUBLE_EQ(a[i].y, b[i].y);
+  }
+}
+
+void ExpectConfigError(const std::string& yaml, const std::string& field, const std::string& text) {
+  testing::TempDir dir;
+  const std::string path = dir.File("tracker.yaml");
+  testing::WriteFile(path, yaml);
+  try {
+    LoadGraphConfig(path);
+    ADD_FAILURE() << "no error for " << field;
+  } catch (const DataError& e) {
+    EXPECT_EQ(e.file(), path) << e.what();
+    EXPECT_EQ(e.field(), field) << e.what();
+    EXPECT_NE(std::string(e.what()).find(text), std::string::npos) << e.what();
+  }
+}
+
+TEST(GraphConfig, StrictErrorsNameTheKey) {
+  const std::string base =
+      "mode: batch\nwindow: {lag_s: 2, max_nodes: 0, init_yaw_sigma_rad: 0.1, init_max_s: 30, "
+      "init_max_iterations: 10, "
+      "max_iterations: 3, max_solve_time_s: 0, "
+      "newest_covariance: true, covariance_scale: 5.5}\nbatch: {max_iterations: 50, covariances: "
+      "false, threads: 1}\n"
+      "nodes: {fill_rate_hz: 5, first_position_sigma_m: 5, first_yaw_sigma_rad: 3, "
+      "no_vo_sigma_mps: 1.5}\n";
+  testing::TempDir dir;
+  testing::WriteFile(dir.File("ok.yaml"),
+                     base + "factors: {uwb_range: {sigma_m: 0.2}, vo_motion: {}}\n");
+  EXPECT_EQ(LoadGraphConfig(dir.File("ok.yaml")).factors.factors.size(), 2u);
+  ExpectConfigError(base + "factors: {uwb_range: {sigma: 0.2}}\n", "factors.uwb_range.sigma",
+                    "unknown key");
+  ExpectConfigError(base + "factors: {uwb_range: {sigma_m: -1}}\n", "factors.uwb_range.sigma_m",
+                    "> 0");
+  ExpectConfigError(base + "factors: {uwb_range: {loss: tukey}}\n", "factors.uwb_range.loss",
+                    "huber");
+  ExpectConfigError(base + "factors: {wheel_odometry: {}}\n", "factors.wheel_odometry",
+                    "unknown factor type");
+  ExpectConfigError(base + "factors: {}\nspeed: 3\n", "speed", "unknown key");
+  ExpectConfigError(base, "factors", "missing key");
+  std::string bad_lag = base;
+  bad_lag.replace(bad_lag.find("lag_s: 2"), 8, "lag_s: x");
+  ExpectConfigError(bad_lag + "factors: {}\n", "lag_s", "expected a number");
+}
+
+TEST(GraphConfig, AResearchFactorJoinsByConfigurationAlone) {
+  const Recording rec = Office();
+  std::vector<NodeInput> inputs = BuildNodeInputs(rec);
+  inputs.resize(150);
+  FactorConfig with = FactorConfig::Default();
+  with.factors.emplace_back(
+      "constant_velocity",
+      factors::FactorParams("test", "constant_velocity", {{"sigma_acc_mps2", "0.5"}}));
+  SmootherStats stats;
+  const std::vector<NodeEstimate> a = RunWindow(inputs, rec, with, &stats);
+  const std::vector<NodeEstimate> b = RunWindow(inputs, rec);
+  EXPECT_EQ(stats.factors["constant_velocity"], 148);  // every node from the third
+  ASSERT_EQ(a.size(), b.size());
+  double diff = 0.0;
+  for (size_t i = 0; i < a.size(); ++i) diff += std::hypot(a[i].x - b[i].x, a[i].y - b[i].y);
+  EXPECT_GT(diff / a.size(), 1e-4);  // it really enters the solution
+}
+
+}  // namespace
+}  // namespace rovar::graph
