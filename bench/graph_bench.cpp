@@ -4,9 +4,9 @@
 //    (default options: 2 s lag, 5 iterations; FactorConfig::Default()), one agent, and
 //    three agents jointly with inter-agent ranges (one smoother, the agents' inputs
 //    interleaved in time); cov:1 the default newest_covariance = true, cov:0 without it
-//    (what the newest pose's covariance costs). Warm-up: kWarmupS, and on until the
-//    window marginalises plus kWarmupS (without a covariance the smoother holds an
-//    agent's nodes for init_max_s while it initialises), counter warmup_s; then every
+//    and without the initialisation hold (init_max_s = 0; see BM_WindowUpdate): what the
+//    newest pose's covariance costs. Warm-up: until the window marginalises, then
+//    kWarmupS more (counter warmup_s: the time of the first timed node); then every
 //    Update() is timed alone (steady_clock, manual time). Counters (ms): median_ms,
 //    p99_ms, max_ms, mean_ms per Update(); for three agents also epoch_median_ms /
 //    epoch_p99_ms, the sum of the three updates of one UWB epoch; paper_ratio =
@@ -68,6 +68,8 @@ constexpr double kVoSigmaXyM = 0.005;     // per interval (~0.093 m travelled)
 constexpr double kVoSigmaYawRad = 0.002;  // per interval
 constexpr double kWarmupS = 5.0;          // > the 2 s lag
 constexpr double kTimedS = 120.0;         // timed updates after the warm-up
+constexpr int64_t kTimedEpochs = 1800;    // kTimedS * kRateHz
+static_assert(kTimedEpochs == static_cast<int64_t>(kTimedS * kRateHz), "kTimedEpochs");
 
 struct Pose2 {
   double x = 0.0, y = 0.0, yaw = 0.0;
@@ -226,12 +228,17 @@ void BM_WindowUpdate(benchmark::State& state) {
   const bool peers = agents > 1;
   rovar::graph::SmootherOptions options;
   options.newest_covariance = state.range(1) != 0;
+  // Without the covariance the initialisation hold cannot end by the yaw std, only after
+  // init_max_s (30 s); then one agent's 30 s of nodes are marginalised in one burst and
+  // with inter-agent ranges that prior fills in over every held node of the others (a
+  // dense prior over thousands of variables: the update takes minutes). No hold here.
+  if (!options.newest_covariance) options.init_max_s = 0.0;
   const std::vector<NodeInput> inputs =
-      MakeInputs(agents, options.init_max_s + kWarmupS + kTimedS + 1.0, peers);
+      MakeInputs(agents, options.init_max_s + options.lag_s + 2 * kWarmupS + kTimedS + 1.0, peers);
   rovar::graph::WindowSmoother smoother(options, rovar::graph::FactorConfig::Default(),
                                         Mounts(agents));
-  // Warm-up: kWarmupS, and on until the window marginalises (the smoother holds an
-  // agent's nodes while it initialises, for up to init_max_s without a covariance).
+  // Warm-up: until the window marginalises (the smoother holds an agent's nodes while
+  // it initialises), then kWarmupS more.
   size_t next = 0;
   const int64_t warmup_ns = static_cast<int64_t>(kWarmupS * 1e9);
   int64_t steady_ns = -1;  // when marginalisation started
@@ -292,14 +299,14 @@ BENCHMARK(BM_WindowUpdate)
     ->ArgNames({"agents", "cov"})
     ->Args({1, 1})
     ->Args({1, 0})
-    ->Iterations(static_cast<int64_t>(kTimedS* kRateHz))
+    ->Iterations(kTimedEpochs)
     ->UseManualTime()
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_WindowUpdate)
     ->ArgNames({"agents", "cov"})
     ->Args({3, 1})
     ->Args({3, 0})
-    ->Iterations(static_cast<int64_t>(3 * kTimedS * kRateHz))
+    ->Iterations(3 * kTimedEpochs)
     ->UseManualTime()
     ->Unit(benchmark::kMillisecond);
 

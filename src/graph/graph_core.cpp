@@ -2,6 +2,7 @@
 
 #include <glog/logging.h>
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 
@@ -137,6 +138,7 @@ bool GraphCore::AddNode(const NodeInput& input) {
   graph_.AddVariable(key, x0.data());
   const bool first = agent.node_times.empty() && !agent.started;
   if (first) agent.first_t_ns = input.t_ns;
+  if (input.fix_xy) agent.fixes.emplace_back(input.t_ns, *input.fix_xy);
   agent.node_times.push_back(input.t_ns);
   agent.last_t_ns = input.t_ns;
   agent.started = true;
@@ -230,6 +232,46 @@ NodeEstimate GraphCore::Estimate(const std::string& agent, int64_t t_ns) const {
   e.y = x[1];
   e.yaw = x[2];
   return e;
+}
+
+int GraphCore::AlignInitialGuesses() {
+  int aligned = 0;
+  for (auto& [name, agent] : agents_) {
+    std::vector<Eigen::Vector2d> from, to;
+    for (const auto& [t, fix] : agent.fixes) {
+      if (!graph_.Has(StateKey::Pose(name, t))) continue;
+      const double* x = graph_.Value(StateKey::Pose(name, t));
+      from.emplace_back(x[0], x[1]);
+      to.push_back(fix);
+    }
+    if (from.size() < 10) continue;
+    Eigen::Vector2d mean_from = Eigen::Vector2d::Zero(), mean_to = Eigen::Vector2d::Zero();
+    for (size_t i = 0; i < from.size(); ++i) {
+      mean_from += from[i];
+      mean_to += to[i];
+    }
+    mean_from /= static_cast<double>(from.size());
+    mean_to /= static_cast<double>(to.size());
+    double spread = 0.0, sxx = 0.0, sxy = 0.0;  // 2-D Umeyama without scale
+    for (size_t i = 0; i < from.size(); ++i) {
+      const Eigen::Vector2d a = from[i] - mean_from, b = to[i] - mean_to;
+      spread = std::max(spread, b.norm());
+      sxx += a.dot(b);
+      sxy += a.x() * b.y() - a.y() * b.x();
+    }
+    if (spread < 1.0) continue;  // under ~2 m of travel: no heading to fit
+    const double theta = std::atan2(sxy, sxx);
+    const Eigen::Rotation2Dd R(theta);
+    for (int64_t t : agent.node_times) {
+      double* x = graph_.MutableValue(StateKey::Pose(name, t));
+      const Eigen::Vector2d p = R * (Eigen::Vector2d(x[0], x[1]) - mean_from) + mean_to;
+      x[0] = p.x();
+      x[1] = p.y();
+      x[2] = factors::NormalizeAngle(x[2] + theta);
+    }
+    ++aligned;
+  }
+  return aligned;
 }
 
 bool GraphCore::Initialised(const std::string& agent) const {

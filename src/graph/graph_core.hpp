@@ -36,6 +36,12 @@ class GraphCore : public factors::FactorContext {
   void UpdateNewestCovariance(const std::string& agent);
 
   std::optional<NodeEstimate> Newest(const std::string& agent) const;
+  // Batch start: per agent, the rigid 2-D fit (rotation about z + translation) of the
+  // initial node positions (dead-reckoned by VO from a first yaw of 0) onto the epochs'
+  // multilateration fixes, applied to its nodes, so that an agent starting in any heading
+  // is not left in a local minimum. Needs >= 10 fixes spanning >= 2 m; returns the
+  // agents aligned.
+  int AlignInitialGuesses();
   // Whether the agent's heading is known (MarginalizeOld's initialisation guard passed).
   bool Initialised(const std::string& agent) const;
   std::vector<NodeEstimate> AllNodes() const;  // time order
@@ -70,6 +76,7 @@ class GraphCore : public factors::FactorContext {
     int64_t first_t_ns = 0;
     bool initialised = false;                   // heading observed (or init_max_s passed)
     std::optional<Eigen::Matrix3d> newest_cov;  // at node_times.back()
+    std::vector<std::pair<int64_t, Eigen::Vector2d>> fixes;  // the nodes' fixes (batch)
   };
   std::array<double, 3> InitialGuess(const NodeInput& input, const AgentState& agent) const;
   Eigen::Matrix3d PredictionNoise(const NodeInput& input, int64_t dt_ns) const;

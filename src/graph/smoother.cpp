@@ -119,6 +119,7 @@ std::vector<NodeEstimate> BatchSmoother::Estimate() {
   solve.sparse_library = ceres::SUITE_SPARSE;
   solve.threads = options_.batch_threads;
   const auto start = std::chrono::steady_clock::now();
+  if (core_->stats().solves == 0) core_->AlignInitialGuesses();  // the first solve only
   SolveSummary summary = core_->Solve(solve);
   // Outliers (factors over their outlier_chi2 at the solution, e.g. NLoS ranges) out,
   // then solve again from there.
