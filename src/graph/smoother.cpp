@@ -86,8 +86,10 @@ std::optional<NodeEstimate> WindowSmoother::Update(const NodeInput& input) {
   if (options_.newest_covariance) core_->UpdateNewestCovariance(input.agent);
   std::optional<NodeEstimate> newest = core_->Newest(input.agent);
   if (newest && newest->cov) *newest->cov *= options_.covariance_scale;
+  // The initialisation guard reads the newest covariance; without it there is none
+  // (holding nodes for init_max_s would then marginalise them all at once).
   core_->MarginalizeOld(options_.lag_s, options_.max_nodes, options_.init_yaw_sigma_rad,
-                        options_.init_max_s);
+                        options_.newest_covariance ? options_.init_max_s : 0.0);
   return newest;
 }
 

@@ -42,7 +42,7 @@ struct SmootherOptions {
   int max_nodes = 0;   // > 0: also at most this many pose nodes per agent
   // Initialisation: an agent's nodes are not marginalised while its newest yaw std is
   // over init_yaw_sigma_rad (its heading not yet observed, so a linearisation would bake
-  // a wrong yaw into the marginal prior), for at most init_max_s. Needs
+  // a wrong yaw into the marginal prior), for at most init_max_s. Off without
   // newest_covariance.
   double init_yaw_sigma_rad = 0.1;
   double init_max_s = 30.0;
