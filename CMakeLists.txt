@@ -28,6 +28,11 @@ function(rovar_target_defaults target)
     target_compile_options(${target} PRIVATE -fsanitize=address,undefined -fno-omit-frame-pointer
                                              -fno-sanitize-recover=undefined)
     target_link_options(${target} PUBLIC -fsanitize=address,undefined)
+    # Eigen drops its "glibc malloc is 16-byte aligned" assumption under ASan and then
+    # frees with its own aligned allocator; Debian's (unsanitized) Ceres keeps it. Eigen
+    # matrices allocated in libceres and freed here (ceres::GradientChecker::ProbeResults)
+    # would be freed the wrong way: keep the assumption, as libceres does.
+    target_compile_definitions(${target} PRIVATE EIGEN_MALLOC_ALREADY_ALIGNED=1)
   endif()
 endfunction()
 
