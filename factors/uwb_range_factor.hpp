@@ -16,6 +16,7 @@
 
 #include <ceres/autodiff_cost_function.h>
 #include <ceres/cost_function.h>
+#include <ceres/jet.h>
 #include <glog/logging.h>
 
 #include <Eigen/Core>
@@ -161,23 +162,19 @@ class UwbRangeBuilder : public FactorBuilder {
 
  private:
   // The innovation nu = range - |p_tag - a| against the prediction, S = h P h^T + sigma^2.
+  // Whitened (weight 1) by the factor itself, with its autodiff Jacobian J = d r / d x:
+  // r^2 / (J P J^T + 1) is the innovation's chi-square nu^2 / (h P h^T + sigma^2).
   bool Passes(const UwbRangeMeasurement& z,
               const TagMount& mount,
               const double* x,
               const Eigen::Matrix3d& P) const {
-    double p_w_tag[3];
-    TagPosition(x, mount, p_w_tag);
-    const Eigen::Vector3d d = Eigen::Vector3d(p_w_tag[0], p_w_tag[1], p_w_tag[2]) - z.p_w_anchor;
-    const double range = d.norm();
-    if (range < 1e-6) return true;
-    // d range / d (x, y, yaw); the yaw term through the lever arm.
-    const double c = std::cos(x[2]), s = std::sin(x[2]);
-    const double lx = mount.p_b_tag.x(), ly = mount.p_b_tag.y();
-    const Eigen::Vector3d h(d.x() / range, d.y() / range,
-                            (d.x() * (-s * lx - c * ly) + d.y() * (c * lx - s * ly)) / range);
-    const double S = h.dot(P * h) + z.sigma_m * z.sigma_m;
-    const double nu = z.range_m - range;
-    return nu * nu / S <= gate_chi2_;
+    using Jet = ceres::Jet<double, kPoseSize>;
+    UwbRangeMeasurement unweighted = z;
+    unweighted.weight = 1.0;
+    const Jet pose[kPoseSize] = {Jet(x[0], 0), Jet(x[1], 1), Jet(x[2], 2)};
+    Jet r;
+    if (!UwbRangeFactor(unweighted, mount)(pose, &r)) return true;  // tag on the anchor
+    return r.a * r.a / (r.v.dot(P * r.v) + 1.0) <= gate_chi2_;
   }
 
   // The outlier gate on the whitened residual (weight / sigma scales it).

@@ -92,6 +92,10 @@ Recording ReadRecording(const std::string& dir,
                         const ReadOptions& options = {},
                         ReadReport* report = nullptr);
 
+// One anchors.csv on its own (e.g. for `rovar stream`), as strictly as ReadRecording
+// reads it; also an error when it lists no anchor.
+std::vector<Anchor> ReadAnchorsCsv(const std::string& path);
+
 // Writes a recording folder (creates it). Optional files are written only when the
 // stream is non-empty. Output is byte-deterministic for equal input.
 void WriteRecording(const Recording& recording, const std::string& dir);

@@ -11,6 +11,8 @@ add_executable(rovar
   cmd_stream.cpp
 )
 rovar_target_defaults(rovar)
+# stream parses its input lines with the recording readers' field parsers (src/io/csv.hpp).
+target_include_directories(rovar PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_compile_definitions(rovar PRIVATE ROVAR_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                          ROVAR_VERSION="${PROJECT_VERSION}")
 target_link_libraries(rovar PRIVATE rovar_trackers Ceres::ceres glog::glog)

@@ -56,6 +56,7 @@ TrackerConfig ConfigFor(const std::string& method,
     if (flags.Has("batch")) config["mode"] = "batch";
   }
   if (method != "rf" && method != "ekf" && method != "rovar-graph") return config;
+  if (flags.Has("epoch-span")) config["epoch_span_s"] = flags.Get("epoch-span");
   if (flags.Has("selector")) config["selector"] = ResolvePath(flags.Get("selector"));
   if (flags.Has("map")) {
     config["map"] = EnvironmentMapPath(flags.Get("map"), recording, recording_dir);

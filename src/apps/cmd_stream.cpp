@@ -37,8 +37,8 @@
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <map>
-#include <memory>
 #include <optional>
 #include <set>
 #include <sstream>
@@ -47,7 +47,9 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "io/csv.hpp"
 #include "rovar/error.hpp"
+#include "rovar/eval/metrics.hpp"
 #include "rovar/graph/graph_config.hpp"
 #include "rovar/graph/online_inputs.hpp"
 #include "rovar/graph/smoother.hpp"
@@ -67,100 +69,42 @@ struct FieldError {
   std::string message;
 };
 
-std::string_view Trim(std::string_view text) {
-  while (!text.empty() && (text.front() == ' ' || text.front() == '\t')) text.remove_prefix(1);
-  while (!text.empty() && (text.back() == ' ' || text.back() == '\t' || text.back() == '\r')) {
-    text.remove_suffix(1);
-  }
-  return text;
-}
-
+// Fields split at ',' and trimmed (as the CSV readers; io::Trim also drops a '\r').
 std::vector<std::string_view> SplitFields(std::string_view line) {
   std::vector<std::string_view> fields;
   size_t start = 0;
   while (true) {
     const size_t comma = line.find(',', start);
-    fields.push_back(Trim(line.substr(start, comma - start)));
+    fields.push_back(io::Trim(line.substr(start, comma - start)));
     if (comma == std::string_view::npos) break;
     start = comma + 1;
   }
   return fields;
 }
 
-std::string Quote(std::string_view text) {
-  std::string out = "'";
-  for (char c : text.substr(0, 40)) {
-    if (c >= 32 && c < 127) {
-      out += c;
-    } else {
-      char hex[8];
-      std::snprintf(hex, sizeof(hex), "\\x%02X", static_cast<unsigned char>(c));
-      out += hex;
-    }
-  }
-  return out + (text.size() > 40 ? "...'" : "'");
-}
-
-// Seconds [+]DIGITS[.DIGITS] (at most 9 decimals) exactly into ns, as the CSV readers.
+// The recording readers' parsers (src/io/csv.hpp), with the same formats and messages.
 bool ParseTime(std::string_view text, int64_t* t_ns, std::string* error) {
-  if (!text.empty() && text.front() == '+') text.remove_prefix(1);
-  const size_t dot = text.find('.');
-  const std::string_view whole = text.substr(0, dot);
-  const std::string_view frac = dot == std::string_view::npos ? "" : text.substr(dot + 1);
-  const auto digits = [](std::string_view s) {
-    return std::all_of(s.begin(), s.end(), [](char c) { return c >= '0' && c <= '9'; });
-  };
-  if (whole.empty() || !digits(whole) || !digits(frac) ||
-      (dot != std::string_view::npos && frac.empty())) {
-    *error = "expected a time in seconds (DIGITS[.DIGITS], >= 0), got " + Quote(text);
-    return false;
-  }
-  if (frac.size() > 9) {
-    *error = "more than 9 decimals in time " + Quote(text);
-    return false;
-  }
-  if (whole.size() > 9) {
-    *error = "time " + Quote(text) + " is too large";
-    return false;
-  }
-  int64_t seconds = 0, nanos = 0;
-  for (char c : whole) seconds = seconds * 10 + (c - '0');
-  for (size_t i = 0; i < 9; ++i) nanos = nanos * 10 + (i < frac.size() ? frac[i] - '0' : 0);
-  *t_ns = seconds * kNsPerSecond + nanos;
-  return true;
+  return io::ParseSecondsToNs(text, /*lenient=*/false, t_ns, error);
 }
 
 bool ParseDouble(std::string_view text, double* value, std::string* error) {
-  std::string_view digits = text;
-  if (!digits.empty() && digits.front() == '+') digits.remove_prefix(1);
-  const char* end = digits.data() + digits.size();
-  const auto result = std::from_chars(digits.data(), end, *value);
-  if (digits.empty() || result.ec != std::errc() || result.ptr != end || !std::isfinite(*value)) {
-    *error = "expected a finite number, got " + Quote(text);
-    return false;
-  }
-  return true;
+  return io::ParseFiniteDouble(text, value, error);
 }
 
 bool ParseCount(std::string_view text, int* value, std::string* error) {
-  const char* end = text.data() + text.size();
-  const auto result = std::from_chars(text.data(), end, *value);
-  if (text.empty() || result.ec != std::errc() || result.ptr != end || *value < 0) {
-    *error = "expected a non-negative integer, got " + Quote(text);
+  int64_t v = 0;
+  if (!io::ParseInt64(text, &v, error)) return false;
+  if (v < 0 || v > std::numeric_limits<int>::max()) {
+    *error = "expected a non-negative integer, got " + io::QuoteForError(text);
     return false;
   }
+  *value = static_cast<int>(v);
   return true;
 }
 
-// As the recording readers' ids: 1..64 of [A-Za-z0-9_.:-], not "." or "..".
 bool ParseId(std::string_view text, std::string* id, std::string* error) {
-  const bool ok = !text.empty() && text.size() <= 64 && text != "." && text != ".." &&
-                  std::all_of(text.begin(), text.end(), [](char c) {
-                    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') ||
-                           (c >= '0' && c <= '9') || c == '_' || c == '.' || c == ':' || c == '-';
-                  });
-  if (!ok) {
-    *error = "expected an id (1-64 of A-Z a-z 0-9 _ . : -), got " + Quote(text);
+  if (!io::IsValidId(text)) {
+    *error = "expected an id (1-64 of A-Z a-z 0-9 _ . : -), got " + io::QuoteForError(text);
     return false;
   }
   *id = std::string(text);
@@ -201,7 +145,7 @@ bool ParseLine(std::string_view line, Measurement* m, FieldError* error) {
     names = &kPeer;
     min_fields = 5;
   } else {
-    *error = {1, "kind", "expected uwb, vo or peer, got " + Quote(f[0])};
+    *error = {1, "kind", "expected uwb, vo or peer, got " + io::QuoteForError(f[0])};
     return false;
   }
   if (f.size() < min_fields || f.size() > names->size()) {
@@ -278,7 +222,7 @@ bool ParseLine(std::string_view line, Measurement* m, FieldError* error) {
       r.agent = agent;
       if (!ParseId(f[3], &r.peer, &why)) return fail(3);
       if (r.peer == r.agent) {
-        why = "peer equals agent " + Quote(agent);
+        why = "peer equals agent " + io::QuoteForError(agent);
         return fail(3);
       }
       if (!number(4, &r.range_m)) return fail(4);
@@ -292,66 +236,11 @@ bool ParseLine(std::string_view line, Measurement* m, FieldError* error) {
   return false;
 }
 
-// anchors.csv (`anchor,x,y,z`), strictly: a bad line throws DataError naming it.
-std::vector<Anchor> ReadAnchorsCsv(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw DataError(path, 0, 0, "", "cannot open the anchors file");
-  std::vector<Anchor> anchors;
-  std::set<std::string> ids;
-  std::string line;
-  int number = 0;
-  while (std::getline(in, line)) {
-    ++number;
-    std::string_view text = line;
-    if (number == 1 && text.substr(0, 3) == "\xEF\xBB\xBF") text.remove_prefix(3);
-    if (Trim(text).empty()) continue;
-    const std::vector<std::string_view> f = SplitFields(text);
-    if (number == 1) {
-      if (f != std::vector<std::string_view>{"anchor", "x", "y", "z"}) {
-        throw DataError(path, 1, 0, "", "expected the header anchor,x,y,z");
-      }
-      continue;
-    }
-    if (f.size() != 4) {
-      throw DataError(path, number, 0, "", "expected 4 fields, got " + std::to_string(f.size()));
-    }
-    Anchor anchor;
-    std::string why;
-    if (!ParseId(f[0], &anchor.id, &why)) throw DataError(path, number, 1, "anchor", why);
-    for (int c = 1; c <= 3; ++c) {
-      if (!ParseDouble(f[c], &anchor.p_w_anchor[c - 1], &why)) {
-        throw DataError(path, number, c + 1, c == 1 ? "x" : c == 2 ? "y" : "z", why);
-      }
-    }
-    if (!ids.insert(anchor.id).second) {
-      throw DataError(path, number, 1, "anchor", "duplicate anchor id " + Quote(anchor.id));
-    }
-    anchors.push_back(anchor);
-  }
-  if (number == 0) throw DataError(path, 0, 0, "", "empty file (expected the header anchor,x,y,z)");
-  if (anchors.empty()) throw DataError(path, 0, 0, "", "no anchors");
-  return anchors;
-}
-
-// "S.NNNNNNNNN" by integer arithmetic (times here are >= 0).
-std::string FormatTime(int64_t t_ns) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof(buffer), "%lld.%09lld", static_cast<long long>(t_ns / kNsPerSecond),
-                static_cast<long long>(t_ns % kNsPerSecond));
-  return buffer;
-}
-
-double Percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v[std::min(v.size() - 1, static_cast<size_t>(q * (v.size() - 1) + 0.5))];
-}
-
 }  // namespace
 
 int RunStream(const Flags& flags) {
   // --- setup: anything wrong here is a DataError (one line, exit 1) -------------------
-  const std::string config_path = ResolvePath(flags.Get("config"));
+  const std::string config_path = ResolvePath(flags.Get("graph-config"));
   const graph::GraphConfig config = graph::LoadGraphConfig(config_path);
   if (!flags.Has("anchors")) {
     throw DataError("--anchors anchors.csv is required (the UWB anchor positions)");
@@ -362,9 +251,7 @@ int RunStream(const Flags& flags) {
   if (flags.Has("meta")) meta = io::ReadRecordingMeta(ResolvePath(flags.Get("meta")));
   std::vector<std::string> agents = meta.agents;
   if (flags.Has("agents")) agents = flags.GetAll("agents");
-  factors::TagMount mount;
-  mount.tag_height_m = meta.tag_height_m.value_or(0.0);
-  mount.p_b_tag = meta.p_b_tag;
+  const factors::TagMount mount = graph::TagMountOf(meta);
   // The smoother takes the mounts up front; an agent it does not know gets the default
   // mount (height 0), so with a mount from meta.yaml the agents must be named.
   if (agents.empty() && (mount.tag_height_m != 0.0 || !mount.p_b_tag.isZero())) {
@@ -372,8 +259,7 @@ int RunStream(const Flags& flags) {
         "meta.yaml gives the tag mount but no agents; name them with --agents A,B (the "
         "window smoother needs every agent's mount up front)");
   }
-  std::map<std::string, factors::TagMount> mounts;
-  for (const std::string& agent : agents) mounts[agent] = mount;
+  const std::map<std::string, factors::TagMount> mounts = graph::TagMounts(meta, agents);
   const std::set<std::string> listed(agents.begin(), agents.end());
 
   TrackerConfig selection_config;
@@ -393,7 +279,7 @@ int RunStream(const Flags& flags) {
   // One window per agent (each device runs its own), or one for all with --joint, where
   // the inter-agent ranges become factors (as rovar track --online with inter-agent data).
   const bool joint = flags.Has("joint");
-  std::map<std::string, std::unique_ptr<graph::WindowSmoother>> windows;
+  graph::AgentWindows windows(config.smoother, config.factors, mounts, joint);
 
   std::string factor_names;
   for (const auto& [name, params] : config.factors.factors) {
@@ -413,12 +299,8 @@ int RunStream(const Flags& flags) {
   int lines = 0, malformed = 0, rejected = 0, unlisted = 0, without_joint = 0, estimates = 0;
   std::vector<double> line_ms, update_ms;
   const auto update = [&](const graph::NodeInput& node) {
-    std::unique_ptr<graph::WindowSmoother>& window = windows[joint ? "" : node.agent];
-    if (!window) {
-      window = std::make_unique<graph::WindowSmoother>(config.smoother, config.factors, mounts);
-    }
     const auto start = std::chrono::steady_clock::now();
-    const std::optional<graph::NodeEstimate> e = window->Update(node);
+    const std::optional<graph::NodeEstimate> e = windows.Update(node);
     update_ms.push_back(
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
             .count());
@@ -427,11 +309,11 @@ int RunStream(const Flags& flags) {
     if (e->cov) {
       const Eigen::Matrix3d& c = *e->cov;
       std::snprintf(buffer, sizeof(buffer), "%s,%s,%.6f,%.6f,%.6f,%.6g,%.6g,%.6g\n",
-                    FormatTime(e->t_ns).c_str(), e->agent.c_str(), e->x, e->y, e->yaw, c(0, 0),
-                    c(0, 1), c(1, 1));
+                    io::FormatSecondsNs(e->t_ns).c_str(), e->agent.c_str(), e->x, e->y, e->yaw,
+                    c(0, 0), c(0, 1), c(1, 1));
     } else {
       std::snprintf(buffer, sizeof(buffer), "%s,%s,%.6f,%.6f,%.6f,,,\n",
-                    FormatTime(e->t_ns).c_str(), e->agent.c_str(), e->x, e->y, e->yaw);
+                    io::FormatSecondsNs(e->t_ns).c_str(), e->agent.c_str(), e->x, e->y, e->yaw);
     }
     std::fputs(buffer, stdout);
     std::fflush(stdout);
@@ -449,7 +331,7 @@ int RunStream(const Flags& flags) {
   while (std::getline(std::cin, line)) {
     ++lines;
     const auto start = std::chrono::steady_clock::now();
-    const std::string_view text = Trim(line);
+    const std::string_view text = io::Trim(line);
     if (text.empty() || text.front() == '#') continue;
     Measurement m;
     FieldError error;
@@ -461,7 +343,8 @@ int RunStream(const Flags& flags) {
     }
     if (!listed.empty() && listed.count(m.agent()) == 0) {
       ++unlisted;
-      report_rejection("agent " + Quote(m.agent()) + " is not listed (--agents / meta.yaml)");
+      report_rejection("agent " + io::QuoteForError(m.agent()) +
+                       " is not listed (--agents / meta.yaml)");
       continue;
     }
     if (m.kind == Measurement::Kind::kPeer && !joint) {
@@ -483,14 +366,18 @@ int RunStream(const Flags& flags) {
   for (const graph::NodeInput& node : inputs.Pop()) update(node);
 
   const graph::OnlineInputReport& report = inputs.report();
-  int nodes = 0;
-  for (const auto& [key, window] : windows) nodes += window->stats().nodes;
+  const int nodes = windows.stats().nodes;
+  std::sort(line_ms.begin(), line_ms.end());
+  std::sort(update_ms.begin(), update_ms.end());
+  const auto quantile = [](const std::vector<double>& sorted, double q) {
+    return sorted.empty() ? 0.0 : eval::Percentile(sorted, q);
+  };
   char latency[256];
   std::snprintf(latency, sizeof(latency),
                 "per line: median %.3f ms, p99 %.3f ms, max %.3f ms; per update: median %.3f ms, "
                 "p99 %.3f ms",
-                Percentile(line_ms, 0.5), Percentile(line_ms, 0.99), Percentile(line_ms, 1.0),
-                Percentile(update_ms, 0.5), Percentile(update_ms, 0.99));
+                quantile(line_ms, 50), quantile(line_ms, 99), quantile(line_ms, 100),
+                quantile(update_ms, 50), quantile(update_ms, 99));
   std::cerr << "rovar stream: " << lines << " lines: " << report.uwb << " uwb, " << report.vo
             << " vo, " << report.peer << " peer accepted; " << malformed << " malformed; "
             << rejected << " rejected (late " << report.late << ", duplicate " << report.duplicate

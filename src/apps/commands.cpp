@@ -12,10 +12,17 @@ std::string ResolvePath(const std::string& path) {
 }
 
 // The flags of the trackers that select anchors (track, compare).
+const FlagSpec kRecordingFlag = {"data", "DIR", "recording folder", "", "recording"};
+const FlagSpec kEpochSpanFlag = {
+    "epoch-span", "S",
+    "rf, ekf, rovar-graph: ranges within S seconds form one UWB epoch, one fix (0.1 when "
+    "unset); raise it "
+    "for a slow round-robin over the anchors (libRSF: 0.6)",
+    ""};
 const FlagSpec kSelectorFlag = {
     "selector", "FILE",
-    "anchor-selector model for rf and ekf, e.g. data/models/anchor_selector.yml (default: all "
-    "anchors)",
+    "anchor-selector model of the trackers that select anchors (rf, ekf, rovar-graph), e.g. "
+    "data/models/anchor_selector.yml (default: all anchors)",
     ""};
 const FlagSpec kMapFlag = {
     "map", "ENV",
@@ -27,7 +34,7 @@ const FlagSpec kEkfConfigFlag = {"ekf-config", "FILE",
                                  "config/trackers/ekf.yaml"};
 // The factor-graph tracker's settings and mode (track, compare).
 const FlagSpec kGraphConfigFlag = {"graph-config", "FILE",
-                                   "factor-graph settings for rovar-graph (config/tracker.yaml)",
+                                   "factor-graph settings of rovar-graph and stream",
                                    "config/tracker.yaml"};
 const FlagSpec kOnlineFlag = {
     "online", "",
@@ -71,13 +78,14 @@ const std::vector<Command>& Commands() {
        "run one tracker on a recording and write a TUM trajectory per agent",
        "",
        {{"method", "NAME", "tracker name (--list shows them)", "vo"},
-        {"data", "DIR", "recording folder", ""},
+        kRecordingFlag,
         {"out", "DIR", "folder for AGENT.tum files", ""},
         {"list", "", "list the registered trackers", ""},
         kSelectorFlag,
         kMapFlag,
         kEkfConfigFlag,
         kGraphConfigFlag,
+        kEpochSpanFlag,
         kOnlineFlag,
         kBatchFlag},
        RunTrack},
@@ -93,13 +101,14 @@ const std::vector<Command>& Commands() {
       {"compare",
        "run every registered tracker on a recording and print the ATE table",
        "",
-       {{"data", "DIR", "recording folder", ""},
+       {kRecordingFlag,
         {"out", "DIR", "write each tracker's trajectories to OUT/TRACKER/", ""},
         {"methods", "A,B", "comma-separated trackers (default: all registered)", ""},
         kSelectorFlag,
         kMapFlag,
         kEkfConfigFlag,
         kGraphConfigFlag,
+        kEpochSpanFlag,
         kOnlineFlag,
         kBatchFlag},
        RunCompare},
@@ -220,11 +229,11 @@ const std::vector<Command>& Commands() {
        "stdout (t,agent,x,y,yaw,cov_xx,cov_xy,cov_yy); a bad line is reported on stderr and "
        "skipped",
        "< LINES",
-       {{"config", "FILE", "factor-graph settings", "config/tracker.yaml"},
+       {kGraphConfigFlag,
         {"anchors", "FILE", "anchors.csv (anchor,x,y,z) of the UWB anchors (required)", ""},
         {"meta", "FILE", "meta.yaml: tag height, lever arm, PRF, agents", ""},
         {"agents", "A,B", "the agents (default: meta.yaml's; needed with a tag mount)", ""},
-        {"selector", "FILE", "anchor-selector model (default: all anchors)", ""},
+        kSelectorFlag,
         {"map", "ENV", "environment YAML whose walls the selector's ray casts use", ""},
         {"vo-wait", "S", "how long a node waits for its agent's VO, measurement seconds", "0.25"},
         {"joint", "", "one window for all agents (needed for peer lines); default: one each", ""}},

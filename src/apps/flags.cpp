@@ -35,13 +35,13 @@ Flags::Flags(const std::vector<std::string>& args, const std::vector<FlagSpec>& 
       }
       value = args[++i];
     }
-    values_.emplace_back(name, value);
+    values_.emplace_back(spec->name, value);
   }
 }
 
 const FlagSpec* Flags::Find(const std::string& name) const {
   for (const FlagSpec& spec : specs_) {
-    if (spec.name == name) return &spec;
+    if (spec.name == name || (!spec.alias.empty() && spec.alias == name)) return &spec;
   }
   return nullptr;
 }
@@ -123,6 +123,7 @@ std::string FlagsHelp(const std::vector<FlagSpec>& specs) {
     if (left.size() < 28) left.resize(28, ' ');
     out += left + " " + spec.help;
     if (!spec.default_value.empty()) out += " (default: " + spec.default_value + ")";
+    if (!spec.alias.empty()) out += " (also --" + spec.alias + ")";
     out += "\n";
   }
   return out;

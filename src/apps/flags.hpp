@@ -13,6 +13,7 @@ struct FlagSpec {
   std::string value_name;  // "" for a switch
   std::string help;
   std::string default_value;  // shown in --help; "" = required or unset
+  std::string alias = "";     // a second name for the same flag ("" = none)
 };
 
 class Flags {

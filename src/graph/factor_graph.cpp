@@ -52,13 +52,6 @@ double* FactorGraph::MutableValue(const StateKey& key) {
   return it->second.value.data();
 }
 
-std::vector<StateKey> FactorGraph::Keys() const {
-  std::vector<StateKey> keys;
-  keys.reserve(variables_.size());
-  for (const auto& [key, v] : variables_) keys.push_back(key);
-  return keys;
-}
-
 void FactorGraph::AddFactor(const std::string& type,
                             ceres::CostFunction* cost,
                             ceres::LossFunction* loss,
@@ -311,13 +304,6 @@ std::map<std::string, int> FactorGraph::FactorCounts() const {
   std::map<std::string, int> counts;
   for (const Factor& f : factors_) ++counts[f.type];
   return counts;
-}
-
-double FactorGraph::Cost() const {
-  double cost = 0.0;
-  ceres::Problem::EvaluateOptions options;
-  problem_->Evaluate(options, &cost, nullptr, nullptr, nullptr);
-  return cost;
 }
 
 }  // namespace rovar::graph

@@ -56,7 +56,6 @@ class FactorGraph {
   void AddVariable(const StateKey& key, const double* initial);
   const double* Value(const StateKey& key) const;
   double* MutableValue(const StateKey& key);
-  std::vector<StateKey> Keys() const;
 
   // Adds a factor over `keys` (existing variables); takes ownership of cost and loss.
   // outlier_chi2 > 0: RemoveOutliers drops it when |r|^2 exceeds that.
@@ -82,8 +81,6 @@ class FactorGraph {
 
   int NumFactors() const { return static_cast<int>(factors_.size()); }
   std::map<std::string, int> FactorCounts() const;
-  // The factors' whitened residual norm squared by type (after a solve).
-  double Cost() const;
 
  private:
   struct Variable {

@@ -321,15 +321,20 @@ std::optional<StateKey> GraphCore::NodeNear(const std::string& agent,
                                             int64_t max_dt_ns) const {
   const auto it = agents_.find(agent);
   if (it == agents_.end()) return std::nullopt;
+  // node_times is sorted: the nearest is at or just before the first time >= t_ns.
+  const std::deque<int64_t>& times = it->second.node_times;
+  const auto after = std::lower_bound(times.begin(), times.end(), t_ns);
   std::optional<StateKey> best;
   int64_t best_dt = max_dt_ns + 1;
-  for (int64_t t : it->second.node_times) {
-    const int64_t dt = t > t_ns ? t - t_ns : t_ns - t;
+  const auto consider = [&](std::deque<int64_t>::const_iterator at) {
+    const int64_t dt = *at > t_ns ? *at - t_ns : t_ns - *at;
     if (dt < best_dt) {
       best_dt = dt;
-      best = StateKey::Pose(agent, t);
+      best = StateKey::Pose(agent, *at);
     }
-  }
+  };
+  if (after != times.begin()) consider(std::prev(after));
+  if (after != times.end()) consider(after);
   return best;
 }
 

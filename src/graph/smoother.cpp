@@ -103,6 +103,36 @@ std::optional<NodeEstimate> WindowSmoother::Newest(const std::string& agent) con
 
 const SmootherStats& WindowSmoother::stats() const { return core_->stats(); }
 
+// --- AgentWindows -------------------------------------------------------------------
+
+AgentWindows::AgentWindows(const SmootherOptions& options,
+                           const FactorConfig& factors,
+                           std::map<std::string, factors::TagMount> mounts,
+                           bool joint)
+    : options_(options), factors_(factors), mounts_(std::move(mounts)), joint_(joint) {}
+
+std::optional<NodeEstimate> AgentWindows::Update(const NodeInput& input) {
+  std::unique_ptr<WindowSmoother>& window = windows_[joint_ ? "" : input.agent];
+  if (!window) window = std::make_unique<WindowSmoother>(options_, factors_, mounts_);
+  return window->Update(input);
+}
+
+SmootherStats AgentWindows::stats() const {
+  SmootherStats total;
+  for (const auto& [key, window] : windows_) Accumulate(window->stats(), &total);
+  return total;
+}
+
+void Accumulate(const SmootherStats& stats, SmootherStats* total) {
+  total->nodes += stats.nodes;
+  total->rejected_inputs += stats.rejected_inputs;
+  total->marginalised += stats.marginalised;
+  for (const auto& [type, n] : stats.factors) total->factors[type] += n;
+  for (const auto& [type, n] : stats.rejected) total->rejected[type] += n;
+  total->solves += stats.solves;
+  total->unusable_solves += stats.unusable_solves;
+}
+
 // --- BatchSmoother ------------------------------------------------------------------
 
 BatchSmoother::BatchSmoother(const SmootherOptions& options,
@@ -146,6 +176,20 @@ std::vector<NodeEstimate> BatchSmoother::Estimate() {
 }
 
 const SmootherStats& BatchSmoother::stats() const { return core_->stats(); }
+
+factors::TagMount TagMountOf(const RecordingMeta& meta) {
+  factors::TagMount mount;
+  mount.tag_height_m = meta.tag_height_m.value_or(0.0);
+  mount.p_b_tag = meta.p_b_tag;
+  return mount;
+}
+
+std::map<std::string, factors::TagMount> TagMounts(const RecordingMeta& meta,
+                                                   const std::vector<std::string>& agents) {
+  std::map<std::string, factors::TagMount> mounts;
+  for (const std::string& agent : agents) mounts[agent] = TagMountOf(meta);
+  return mounts;
+}
 
 Trajectories ToTrajectories(const std::vector<NodeEstimate>& estimates,
                             const std::map<std::string, factors::TagMount>& mounts) {

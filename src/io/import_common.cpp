@@ -96,6 +96,18 @@ double MeanRate(const std::vector<T>& items, bool per_anchor) {
 
 }  // namespace
 
+ImportReport* BeginImport(const ImportOptions& options,
+                          const std::string& kind,
+                          ImportReport* report,
+                          ImportReport* local) {
+  std::string error;
+  if (!options.IsValid(&error)) throw DataError("ImportOptions: " + error);
+  ImportReport* rep = report ? report : local;
+  *rep = ImportReport{};
+  rep->kind = kind;
+  return rep;
+}
+
 void FinishRecording(const std::vector<std::string>& agents,
                      int64_t origin_ns,
                      Recording* recording,

@@ -100,6 +100,14 @@ class Earliest {
   int64_t t_ns_ = 0;
 };
 
+// The start of every importer: validates the options (DataError "ImportOptions: ..."),
+// and returns the report to fill: `report`, or `local` when it is null, reset, with its
+// kind set.
+ImportReport* BeginImport(const ImportOptions& options,
+                          const std::string& kind,
+                          ImportReport* report,
+                          ImportReport* local);
+
 // Shifts every uwb, gt and vo time by -origin_ns (which must be <= all of them), fills
 // meta.agents (in the given order), uwb_rate_hz (ranges per agent and anchor per
 // second of that agent's UWB span, mean over agents), gt_rate_hz (samples per second

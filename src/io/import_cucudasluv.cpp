@@ -223,12 +223,8 @@ return trajectory;
 Recording ImportCucudasluv(const std::string& src_dir,
                            const ImportOptions& options,
                            ImportReport* report) {
-  std::string error;
-  if (!options.IsValid(&error)) throw DataError("ImportOptions: " + error);
   ImportReport local;
-  ImportReport* rep = report ? report : &local;
-  *rep = ImportReport{};
-  rep->kind = "cucudasluv";
+  ImportReport* rep = import::BeginImport(options, "cucudasluv", report, &local);
   const Run run = ResolveRun(src_dir, options.run);
 
   Recording rec;

@@ -164,12 +164,8 @@ return ranges;
 Recording ImportLias(const std::string& src_dir,
                      const ImportOptions& options,
                      ImportReport* report) {
-  std::string error;
-  if (!options.IsValid(&error)) throw DataError("ImportOptions: " + error);
   ImportReport local;
-  ImportReport* rep = report ? report : &local;
-  *rep = ImportReport{};
-  rep->kind = "lias";
+  ImportReport* rep = import::BeginImport(options, "lias", report, &local);
 
   const std::string& run = options.run;
   if (run != "fast" && run != "mid" && run != "slow") {

@@ -216,12 +216,8 @@ std::vector<VoSample> Integrate(const std::vector<Odometry>& odometry) {
 Recording ImportLibrsf(const std::string& src_dir,
                        const ImportOptions& options,
                        ImportReport* report) {
-  std::string error;
-  if (!options.IsValid(&error)) throw DataError("ImportOptions: " + error);
   ImportReport local;
-  ImportReport* rep = report ? report : &local;
-  *rep = ImportReport{};
-  rep->kind = "librsf";
+  ImportReport* rep = import::BeginImport(options, "librsf", report, &local);
   if (!options.run.empty()) {
     throw DataError("librsf: the dataset has one run; leave ImportOptions::run empty (got '" +
                     options.run + "')");

@@ -397,12 +397,8 @@ double Percentile(std::vector<double> v, double f) {
 Recording ImportNtuviral(const std::string& src_dir,
                          const ImportOptions& options,
                          ImportReport* report) {
-  std::string error;
-  if (!options.IsValid(&error)) throw DataError("ImportOptions: " + error);
   ImportReport local;
-  ImportReport* rep = report ? report : &local;
-  *rep = ImportReport{};
-  rep->kind = "ntuviral";
+  ImportReport* rep = import::BeginImport(options, "ntuviral", report, &local);
   const Run run = ResolveRun(src_dir, options.run);
   const std::string gt_root =
       options.ntuviral_gt_dir.empty()

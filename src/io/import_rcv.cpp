@@ -196,12 +196,8 @@ return Values(&rows);
 Recording ImportRcv(const std::string& src_dir,
                     const ImportOptions& options,
                     ImportReport* report) {
-  std::string error;
-  if (!options.IsValid(&error)) throw DataError("ImportOptions: " + error);
   ImportReport local;
-  ImportReport* rep = report ? report : &local;
-  *rep = ImportReport{};
-  rep->kind = "rcv";
+  ImportReport* rep = import::BeginImport(options, "rcv", report, &local);
 
   const std::string dir = options.run.empty() ? src_dir : import::JoinPath(src_dir, options.run);
   import::RequireDir(dir, "an RCV sequence folder (anchor.yaml, anchor_K.csv, gt.csv)");

@@ -273,6 +273,15 @@ void SortBy(std::vector<T>* items, Key key) {
 
 }  // namespace
 
+std::vector<Anchor> ReadAnchorsCsv(const std::string& path) {
+  CsvFile csv = io::OpenCsv(path);
+  ReadReport report;
+  FileReader reader(ReadOptions{}, &report, "anchors.csv");
+  std::vector<Anchor> anchors = ReadAnchors(&csv, &reader);
+  if (anchors.empty()) throw DataError(path, 0, 0, "", "no anchors");
+  return anchors;
+}
+
 Recording ReadRecording(const std::string& dir, const ReadOptions& options, ReadReport* report) {
   if (!(options.max_range_m > 0.0) || options.max_messages < 0) {
     throw DataError("ReadOptions: max_range_m must be > 0 and max_messages >= 0");

@@ -5,13 +5,14 @@
 namespace rovar {
 
 EkfTracker::EkfTracker(const TrackerConfig& config) {
-  CheckTrackerConfig("ekf", config, {"config", "selector", "map"});
+  CheckTrackerConfig("ekf", config, {"config", "selector", "map", "epoch_span_s"});
   const auto it = config.find("config");
   if (it != config.end() && !it->second.empty()) {
     options_ = baselines::LoadEkfOptions(it->second);
     LOG(INFO) << "ekf: settings from " << it->second;
   }
   selection_.Load("ekf", config);
+  ApplyEpochSpan("ekf", config, &options_.epochs);
 }
 
 Trajectories EkfTracker::Track(const Recording& recording) {

@@ -3,6 +3,9 @@
 #include <glog/logging.h>
 
 #include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
 
 #include "rovar/error.hpp"
 #include "rovar/sim/environment.hpp"
@@ -22,6 +25,23 @@ void CheckTrackerConfig(const std::string& tracker,
                       "' (known: " + (list.empty() ? "none" : list) + ")");
     }
   }
+}
+
+void ApplyEpochSpan(const std::string& tracker,
+                    const TrackerConfig& config,
+                    rf::EpochOptions* epochs) {
+  const auto it = config.find("epoch_span_s");
+  if (it == config.end()) return;
+  const std::string& text = it->second;
+  char* end = nullptr;
+  errno = 0;
+  const double span = std::strtod(text.c_str(), &end);
+  if (text.empty() || *end != '\0' || errno != 0 || !std::isfinite(span) || !(span > 0.0) ||
+      span > 10.0) {
+    throw DataError("tracker " + tracker +
+                    ": epoch_span_s must be a number of seconds in (0, 10], got '" + text + "'");
+  }
+  epochs->max_span_s = span;
 }
 
 TrackerAnchorSelection::TrackerAnchorSelection() = default;
@@ -55,14 +75,16 @@ rf::AnchorSelectionFn TrackerAnchorSelection::Select() const {
 }
 
 RfTracker::RfTracker(const TrackerConfig& config) {
-  CheckTrackerConfig("rf", config, {"selector", "map"});
+  CheckTrackerConfig("rf", config, {"selector", "map", "epoch_span_s"});
   selection_.Load("rf", config);
+  ApplyEpochSpan("rf", config, &epochs_);
 }
 
 RfTracker::~RfTracker() = default;
 
 Trajectories RfTracker::Track(const Recording& recording) {
   baselines::RfOnlyOptions options;
+  options.epochs = epochs_;
   options.select = selection_.Select();
   options.wall_map = selection_.map();
   baselines::RfOnlyReport report;

@@ -41,6 +41,10 @@ TEST(Cli, SimulateInspectTrackEval) {
   r = RunRovar("track --method vo --data " + rec + " --out " + tmp.File("est"));
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_TRUE(std::filesystem::exists(tmp.File("est/a0.tum")));
+  // --recording is the same flag as --data (the factor-graph issue's spelling).
+  r = RunRovar("track --method vo --recording " + rec + " --out " + tmp.File("est2"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(std::filesystem::exists(tmp.File("est2/a0.tum")));
 
   r = RunRovar("eval --gt " + rec + " --est " + tmp.File("est") + " --csv " + tmp.File("ate.csv"));
   ASSERT_EQ(r.status, 0) << r.output;

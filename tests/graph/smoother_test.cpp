@@ -38,11 +38,7 @@ Recording Office(const std::string& conditions = "favorable", uint64_t seed = 1)
 }
 
 std::map<std::string, factors::TagMount> Mounts(const Recording& rec) {
-  std::map<std::string, factors::TagMount> mounts;
-  for (const std::string& agent : rec.Agents()) {
-    mounts[agent].tag_height_m = rec.meta.tag_height_m.value_or(0.0);
-  }
-  return mounts;
+  return TagMounts(rec.meta, rec.Agents());
 }
 
 // Position errors of estimates against GT (no alignment: the world frame is absolute).

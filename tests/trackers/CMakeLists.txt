@@ -1,2 +1,2 @@
 rovar_add_test(trackers_registry_test registry_test.cpp)
-target_link_libraries(trackers_registry_test PRIVATE rovar_trackers)
+target_link_libraries(trackers_registry_test PRIVATE rovar_trackers rovar_testing)

@@ -3,7 +3,10 @@
 #include <algorithm>
 
 #include "rovar/error.hpp"
+#include "rovar/eval/metrics.hpp"
+#include "rovar/io/importers.hpp"
 #include "rovar/trackers/tracker.hpp"
+#include "testing/temp_dir.hpp"
 
 namespace rovar {
 namespace {
@@ -40,6 +43,34 @@ TEST(TrackerRegistry, UnknownSettingsAreRejected) {
                DataError)
       << "the map serves the anchor selector";
   EXPECT_EQ(TrackerRegistry::Instance().Create("rf")->Name(), "rf");
+  for (const char* bad : {"0", "-1", "nan", "11", "0.5s", ""}) {
+    for (const char* tracker : {"rf", "ekf", "rovar-graph"}) {
+      EXPECT_THROW(TrackerRegistry::Instance().Create(tracker, {{"epoch_span_s", bad}}), DataError)
+          << tracker << " " << bad;
+    }
+  }
+  EXPECT_THROW(TrackerRegistry::Instance().Create("vo", {{"epoch_span_s", "0.5"}}), DataError);
+}
+
+TEST(TrackerRegistry, EpochSpanLetsRfAndEkfFixTheLibrsfRobot) {
+  // libRSF ranges its 4 anchors one at a time, 7.8 ranges a second: the default 0.1 s
+  // epoch holds one range (no fix); 0.6 s holds about four.
+  const std::string relative = "TUC-ProAut+libRSF/datasets/Indoor_UWB";
+  if (!testing::SharedDataAvailable(relative)) GTEST_SKIP() << relative << " absent";
+  const Recording rec = io::ImportLibrsf(testing::SharedDataPath(relative), io::ImportOptions{});
+  RegisterBuiltinTrackers();
+  for (const char* tracker : {"rf", "ekf"}) {
+    const Trajectories none = TrackerRegistry::Instance().Create(tracker)->Track(rec);
+    EXPECT_EQ(eval::ComputeStats(eval::PooledAteErrors(none, rec)).count, 0) << tracker;
+    const Trajectories fixed =
+        TrackerRegistry::Instance().Create(tracker, {{"epoch_span_s", "0.6"}})->Track(rec);
+    ASSERT_FALSE(fixed.empty()) << tracker;
+    const eval::ErrorStats ate = eval::ComputeStats(eval::PooledAteErrors(fixed, rec));
+    std::printf("%s on libRSF, 0.6 s epochs: %d points, median %.3f m, p90 %.3f m\n", tracker,
+                ate.count, ate.median, ate.p90);
+    EXPECT_GT(ate.count, 30) << tracker;
+    EXPECT_LT(ate.median, 0.3) << tracker;
+  }
 }
 
 }  // namespace

@@ -25,6 +25,7 @@
 #include "factors/factor_builder.hpp"
 #include "rovar/graph/node_input.hpp"
 #include "rovar/graph/state_key.hpp"
+#include "rovar/recording.hpp"
 #include "rovar/trajectory.hpp"
 
 namespace rovar::graph {
@@ -107,6 +108,29 @@ class WindowSmoother {
   std::unique_ptr<GraphCore> core_;
 };
 
+// The online windows of several agents: one for all of them (joint: they range each
+// other, so the inter-agent factors link them) or one per agent (as each device runs its
+// own). Update routes each input to its window, created on first use.
+class AgentWindows {
+ public:
+  AgentWindows(const SmootherOptions& options,
+               const FactorConfig& factors,
+               std::map<std::string, factors::TagMount> mounts,
+               bool joint);
+  std::optional<NodeEstimate> Update(const NodeInput& input);
+  SmootherStats stats() const;  // summed over the windows
+
+ private:
+  SmootherOptions options_;
+  FactorConfig factors_;
+  std::map<std::string, factors::TagMount> mounts_;
+  bool joint_;
+  std::map<std::string, std::unique_ptr<WindowSmoother>> windows_;  // "" when joint
+};
+
+// Adds `stats`' counts to *total (several smoothers' stats as one).
+void Accumulate(const SmootherStats& stats, SmootherStats* total);
+
 // Whole-recording smoother: every node stays; one sparse solve (SPARSE_NORMAL_CHOLESKY,
 // SuiteSparse) at Estimate().
 class BatchSmoother {
@@ -127,6 +151,12 @@ class BatchSmoother {
   std::unique_ptr<GraphCore> core_;
   double last_solve_s_ = 0.0;
 };
+
+// The tag mount a recording's meta.yaml gives (tag height, 0 when unknown; lever arm),
+// the same for every agent, and that mount for each of `agents`.
+factors::TagMount TagMountOf(const RecordingMeta& meta);
+std::map<std::string, factors::TagMount> TagMounts(const RecordingMeta& meta,
+                                                   const std::vector<std::string>& agents);
 
 // Estimates as trajectories (one per agent, z = tag height), with the (x, y) covariance.
 Trajectories ToTrajectories(const std::vector<NodeEstimate>& estimates,

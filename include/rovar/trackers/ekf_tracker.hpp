@@ -17,7 +17,8 @@ class EkfTracker : public Tracker {
   // built-in baselines::EkfOptions{} defaults. The library never looks for a file by
   // itself: `rovar track` / `rovar compare` pass the shipped config/trackers/ekf.yaml,
   // the values `rovar tune-ekf` found, unless --ekf-config names another), "selector" and
-  // "map" (TrackerAnchorSelection, as for rf).
+  // "map" (TrackerAnchorSelection, as for rf), "epoch_span_s" (ApplyEpochSpan, after the
+  // YAML).
   explicit EkfTracker(const TrackerConfig& config = {});
   std::string Name() const override { return "ekf"; }
   Trajectories Track(const Recording& recording) override;

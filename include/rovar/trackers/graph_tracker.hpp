@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "rovar/graph/graph_config.hpp"
+#include "rovar/graph/smoother.hpp"
 #include "rovar/trackers/rf_tracker.hpp"
 #include "rovar/trackers/tracker.hpp"
 
@@ -19,9 +20,7 @@ namespace rovar {
 
 struct GraphTrackReport {
   std::string mode;
-  int nodes = 0;
-  std::map<std::string, int> factors, rejected;
-  int rejected_inputs = 0;
+  graph::SmootherStats stats;     // summed over the windows / batch problems
   std::vector<double> update_ms;  // online: per update (solve + marginalisation)
   double batch_solve_s = 0.0;     // batch: the solves, summed over the problems
 };
@@ -29,7 +28,8 @@ struct GraphTrackReport {
 class GraphTracker : public Tracker {
  public:
   // Config keys: "config" (config/tracker.yaml; absent: GraphConfig{}), "mode" (batch |
-  // online: overrides the file's), "selector" and "map" (TrackerAnchorSelection).
+  // online: overrides the file's), "selector" and "map" (TrackerAnchorSelection),
+  // "epoch_span_s" (ApplyEpochSpan).
   explicit GraphTracker(const TrackerConfig& config = {});
   std::string Name() const override { return "rovar-graph"; }
   Trajectories Track(const Recording& recording) override;
@@ -39,6 +39,7 @@ class GraphTracker : public Tracker {
  private:
   graph::GraphConfig config_;
   TrackerAnchorSelection selection_;
+  rf::EpochOptions epochs_;
   GraphTrackReport report_;
 };
 

@@ -9,6 +9,7 @@
 
 #include "rovar/baselines/rf_only.hpp"
 #include "rovar/rf/anchor_selector.hpp"
+#include "rovar/rf/epochs.hpp"
 #include "rovar/trackers/tracker.hpp"
 
 namespace rovar {
@@ -37,9 +38,20 @@ class TrackerAnchorSelection {
   std::unique_ptr<sim::WallMap> map_;
 };
 
+// The "epoch_span_s" key of `config` (rf, ekf, rovar-graph) into epochs->max_span_s:
+// ranges within that many seconds of an epoch's first range form one fix. The default
+// 0.1 s fits anchors ranged within one 15 Hz cycle; a round-robin over the anchors at a
+// low total rate (libRSF: 4 anchors, 7.8 ranges/s) needs ~0.6 s to see three anchors.
+// Absent: left as it is. Throws DataError naming `tracker` unless it is a number in
+// (0, 10].
+void ApplyEpochSpan(const std::string& tracker,
+                    const TrackerConfig& config,
+                    rf::EpochOptions* epochs);
+
 class RfTracker : public Tracker {
  public:
-  // Config keys: "selector" and "map" (TrackerAnchorSelection).
+  // Config keys: "selector" and "map" (TrackerAnchorSelection), "epoch_span_s"
+  // (ApplyEpochSpan).
   explicit RfTracker(const TrackerConfig& config = {});
   ~RfTracker() override;
   std::string Name() const override { return "rf"; }
@@ -47,6 +59,7 @@ class RfTracker : public Tracker {
 
  private:
   TrackerAnchorSelection selection_;
+  rf::EpochOptions epochs_;
 };
 
 // Throws DataError naming the first key of `config` not in `known`.
