@@ -33,7 +33,8 @@ factors:
   # gate. anchor_bias: true halves the practical errors (0.038 / 0.034 m: the NLoS
   # anchors' excess is nearly constant) but triples the favorable one (0.112 m), so it
   # is off by default.
-  uwb_range: {sigma_m: 0.1, loss: huber, loss_scale: 1, gate_chi2: 16, anchor_bias: false,
+  uwb_range: {sigma_m: 0.1, loss: huber, loss_scale: 1, gate_chi2: 16, gate_reset_s: 2,
+              anchor_bias: false,
               bias_prior_sigma_m: 0.1}
   vo_motion: {sigma_xy_min_m: 0.003, sigma_xy_per_m: 0.015, sigma_yaw_min_rad: 0.001,
               sigma_yaw_per_rad: 0.01, sigma_yaw_per_m: 0.003}

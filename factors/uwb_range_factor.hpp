@@ -21,7 +21,10 @@
 
 #include <Eigen/Core>
 #include <cmath>
+#include <cstdint>
+#include <map>
 #include <string>
+#include <utility>
 
 #include "factors/factor_builder.hpp"
 #include "factors/pose2.hpp"
@@ -119,9 +122,14 @@ class UwbRangeFactor {
 // motion offset between the range time and the node time (|p_tag + o - a| =
 // |p_tag - (a - o)|), weight a_rf (per anchor where known; 0: no factor), a robust loss,
 // and a chi-square gate against the predicted pose when the smoother has a prediction.
+// The gate can lock an estimate out: once it has drifted off (a drone far from the tag
+// height the planar state assumes, a long NLoS stretch), every range is gated and
+// nothing brings it back (while the other anchors' ranges may still pass). So when
+// every range of one anchor has failed the gate for gate_reset_s, that anchor's ranges
+// go in ungated (under the robust loss) until one passes again: the window re-acquires.
 // Params (config/tracker.yaml factors.uwb_range): sigma_m (0.1), loss (huber | cauchy |
-// none, huber), loss_scale (in sigmas, 2), gate_chi2 (0: off, 25), anchor_bias (false:
-// a per-anchor constant bias state), bias_prior_sigma_m (0.5).
+// none, huber), loss_scale (in sigmas, 2), gate_chi2 (0: off, 25), gate_reset_s (0: never,
+// 2), anchor_bias (false: a per-anchor constant bias state), bias_prior_sigma_m (0.5).
 class UwbRangeBuilder : public FactorBuilder {
  public:
   explicit UwbRangeBuilder(const FactorParams& params)
@@ -129,6 +137,8 @@ class UwbRangeBuilder : public FactorBuilder {
         loss_(params.Choice("loss", "huber", {"none", "huber", "cauchy"})),
         loss_scale_(params.Positive("loss_scale", 2.0)),
         gate_chi2_(params.Positive("gate_chi2", 25.0, true)),
+        gate_reset_ns_(
+            static_cast<int64_t>(std::llround(1e9 * params.Positive("gate_reset_s", 2.0, true)))),
         anchor_bias_(params.Flag("anchor_bias", false)),
         bias_prior_sigma_m_(params.Positive("bias_prior_sigma_m", 0.5)) {}
 
@@ -145,8 +155,20 @@ class UwbRangeBuilder : public FactorBuilder {
       z.sigma_m = r.sigma_m > 0.0 ? r.sigma_m : sigma_m_;
       z.weight = input.weights.RangeWeight(r.anchor);
       if (!(z.weight > 0.0) || !UwbRangeFactor::IsValid(z, nullptr)) continue;
-      if (gate_chi2_ > 0.0 && predicted && !Passes(z, mount, x, *predicted)) {
+      // Lockout: this anchor's ranges all gated for gate_reset_s; then none gated until
+      // one passes.
+      GateState& gate = gate_[{input.agent, r.anchor}];
+      if (gate_reset_ns_ > 0 && gate.gated_since_ns >= 0 &&
+          input.t_ns - gate.gated_since_ns >= gate_reset_ns_) {
+        gate.reacquiring = true;
+      }
+      const bool passes = gate_chi2_ <= 0.0 || !predicted || Passes(z, mount, x, *predicted);
+      if (passes) {
+        gate.gated_since_ns = -1;
+        gate.reacquiring = false;
+      } else if (!gate.reacquiring) {
         context.CountRejected("uwb_range");
+        if (gate.gated_since_ns < 0) gate.gated_since_ns = input.t_ns;
         continue;
       }
       if (anchor_bias_) {
@@ -180,9 +202,16 @@ class UwbRangeBuilder : public FactorBuilder {
   // The outlier gate on the whitened residual (weight / sigma scales it).
   double Gate(const UwbRangeMeasurement& z) const { return gate_chi2_ * z.weight * z.weight; }
 
+  struct GateState {
+    int64_t gated_since_ns = -1;  // first gated range since the last passing one; -1: none
+    bool reacquiring = false;     // locked out: ranges go in ungated until one passes
+  };
+
   double sigma_m_;
   std::string loss_;
   double loss_scale_, gate_chi2_;
+  int64_t gate_reset_ns_;
+  std::map<std::pair<std::string, std::string>, GateState> gate_;  // per (agent, anchor)
   bool anchor_bias_;
   double bias_prior_sigma_m_;
 };

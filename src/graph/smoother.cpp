@@ -21,6 +21,7 @@ FactorConfig FactorConfig::Default() {
                                                                 {"loss", "huber"},
                                                                 {"loss_scale", "1"},
                                                                 {"gate_chi2", "16"},
+                                                                {"gate_reset_s", "2"},
                                                                 {"anchor_bias", "false"},
                                                                 {"bias_prior_sigma_m", "0.1"}}));
   config.factors.emplace_back("vo_motion", params("vo_motion", {{"sigma_xy_min_m", "0.003"},

@@ -8,6 +8,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -205,6 +207,55 @@ TEST(Smoothers, NlosOutlierBurstIsGatedOrDownweighted) {
               biased, burst, clean_burst, stats.rejected["uwb_range"]);
   EXPECT_GT(stats.rejected["uwb_range"], biased / 2);
   EXPECT_LT(burst, clean_burst + 0.15);
+}
+
+TEST(Smoothers, ReacquiresAfterTheGateLockedItOut) {
+  // For the first 8 s every range reads as if the tag were 3 m further along +x (a
+  // consistent, wrong start: the window settles there, confident). From 8 s on the ranges
+  // are true, 3 m from the prediction: every one fails the chi-square gate and, with no
+  // reset, nothing brings the window back (VO agrees with it). After gate_reset_s (2 s)
+  // of an anchor's ranges all gated they go in ungated and the window re-acquires.
+  Recording rec = Office();
+  const int64_t t0 = rec.uwb.front().t_ns;
+  const std::vector<GtSample> gt = eval::GtOfAgent(rec, rec.Agents().front());
+  std::map<std::string, Eigen::Vector3d> anchors;
+  for (const Anchor& a : rec.anchors) anchors[a.id] = a.p_w_anchor;
+  const double tag_z = rec.meta.tag_height_m.value_or(0.0);
+  int shifted = 0;
+  for (UwbRange& r : rec.uwb) {
+    if (r.t_ns >= t0 + 8 * kNsPerSecond) continue;
+    Eigen::Vector2d p;
+    std::optional<double> z;
+    ASSERT_TRUE(eval::InterpolateGt(gt, r.t_ns, 0.1, &p, &z));
+    const Eigen::Vector3d tag(p.x(), p.y(), z.value_or(tag_z));
+    const Eigen::Vector3d& a = anchors.at(r.anchor);
+    const double noise = r.range_m - (tag - a).norm();
+    r.range_m = (tag + Eigen::Vector3d(3.0, 0.0, 0.0) - a).norm() + noise;
+    ++shifted;
+  }
+  ASSERT_GT(shifted, 100);
+  FactorConfig no_reset = FactorConfig::Default();
+  for (auto& [name, params] : no_reset.factors) {
+    if (name != "uwb_range") continue;
+    params = factors::FactorParams("test", "uwb_range",
+                                   {{"sigma_m", "0.1"},
+                                    {"loss", "huber"},
+                                    {"loss_scale", "1"},
+                                    {"gate_chi2", "16"},
+                                    {"gate_reset_s", "0"}});
+  }
+  const std::vector<NodeInput> inputs = BuildNodeInputs(rec);
+  SmootherStats stats, stats_no_reset;
+  const std::vector<NodeEstimate> reset = RunWindow(inputs, rec, FactorConfig::Default(), &stats);
+  const std::vector<NodeEstimate> locked = RunWindow(inputs, rec, no_reset, &stats_no_reset);
+  const double after = MedianAfter(reset, rec, 14.0, 1e9);
+  const double after_locked = MedianAfter(locked, rec, 14.0, 1e9);
+  std::printf(
+      "ranges 3 m off until 8 s: median error after 14 s %.3f m with the gate reset (%d gated), "
+      "%.3f m without (%d gated)\n",
+      after, stats.rejected["uwb_range"], after_locked, stats_no_reset.rejected["uwb_range"]);
+  EXPECT_LT(after, 0.3);
+  EXPECT_GT(after_locked, 1.0) << "the scenario no longer locks the gate out";
 }
 
 TEST(Smoothers, LateDuplicatedAndNonFiniteInputsAreRejected) {
