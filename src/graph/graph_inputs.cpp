@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <utility>
 
@@ -44,6 +45,8 @@ NodeInput MakeEpochNode(const Recording& anchors,
   for (size_t i = 0; i < readings.size(); ++i) {
     if (selected[i]) {
       node.ranges.push_back(readings[i].range);
+      node.ranges_rx_power_dbm.push_back(
+          readings[i].rx_power_dbm.value_or(std::numeric_limits<double>::quiet_NaN()));
     } else {
       ++node.ranges_unselected;
     }
@@ -51,6 +54,7 @@ NodeInput MakeEpochNode(const Recording& anchors,
   if (features.ok()) {
     node.fix_xy = Eigen::Vector2d(features.x_u, features.y_u);
     node.fix_cov = features.cov_xy;
+    node.fix_residual_rms_m = features.residual_rms_m;
     propagator->AddFix(epoch.t_ns, Eigen::Vector3d(features.x_u, features.y_u, features.z_u));
   }
   report->ranges_selected += static_cast<int>(node.ranges.size());

@@ -1,2 +1,6 @@
 rovar_add_test(learned_runtime_test runtime_test.cpp)
 target_link_libraries(learned_runtime_test PRIVATE rovar_learned)
+rovar_add_test(learned_dataset_test dataset_test.cpp)
+target_link_libraries(learned_dataset_test PRIVATE rovar_learned rovar_testing)
+rovar_add_test(learned_fusion_net_test fusion_net_test.cpp)
+target_link_libraries(learned_fusion_net_test PRIVATE rovar_learned rovar_testing)

@@ -52,12 +52,16 @@ struct NodeInput {
   // each with its anchor position and the tag's offset between the range time and t_ns
   // (rf::RangeObs::offset_w). Empty for a fixed-rate node.
   std::vector<rf::RangeObs> ranges;
+  // The received power of each of `ranges` (same order; dBm, NaN when the reading had
+  // none): the paper's P_i, read by the learned fusion, never by a factor.
+  std::vector<double> ranges_rx_power_dbm;
   // Ranges heard but not selected (kept for reports; never a factor).
   int ranges_unselected = 0;
   // The epoch's multilateration fix with the selected anchors, when it succeeded: the
   // initial guess of a first node, and the EKF-style fallback when VO is missing.
   std::optional<Eigen::Vector2d> fix_xy;
   std::optional<Eigen::Matrix2d> fix_cov;
+  double fix_residual_rms_m = 0.0;  // the fix's range residual rms (0 without a fix)
   // VO from the agent's previous node to this one (vo::ComputeVoFeatures); unset for the
   // agent's first node or without VO. A reset interval never becomes a factor.
   std::optional<vo::VoFeatures> vo;

@@ -1,0 +1,120 @@
+#pragma once
+// FusionNet, the RoVaR cross-attention network (the paper's Sec. 4.3, Eq. 2), behind a
+// torch-free interface (libtorch stays inside learned/). Per node:
+//
+//   e_r = CNN_r(F_r), e_v = CNN_v(F_v)        1-D convolution over the feature vector,
+//                                              then a linear layer to `embed` values
+//   m_v = sigmoid((W'_rv e_r) o (W''_rv e_v))  the mask on VO, computed with RF
+//   m_r = sigmoid((W'_vr e_v) o (W''_vr e_r))  the mask on RF, computed with VO
+//   A   = [m_v o e_v] (+) [m_r o e_r]          (o: element-wise, (+): concatenation)
+//   h   = LSTM(A)                              2 layers, lstm_hidden units, state kept
+//   (mu, L) = FC(FC(h))                        absolute (x, y) and a Cholesky factor of
+//                                              its 2x2 covariance (log-diagonal)
+//
+// a_rf = mean(m_r) and a_vo = mean(m_v) are the epoch's factor weights (the paper's
+// attention, Fig. 8). Without cross-attention (the ablation) A = e_v (+) e_r and both
+// weights are 1. Inputs are normalised by the training set's statistics, which the model
+// file keeps; so are the outputs.
+//
+// In a build without libtorch every function here throws DataError saying so.
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "rovar/learned/dataset.hpp"
+
+namespace rovar::learned {
+
+struct FusionNetConfig {
+  int anchor_slots = 4;  // K of F_r (FeatureOptions::anchor_slots)
+  int conv_channels = 8;
+  int embed = 64;        // e_r, e_v
+  int lstm_hidden = 64;  // the paper: 64
+  int lstm_layers = 2;   // the paper: 2
+  bool cross_attention = true;
+  bool IsValid(std::string* error) const;
+};
+
+struct FusionOutput {
+  Eigen::Vector2d xy = Eigen::Vector2d::Zero();       // world (anchor) frame, m
+  Eigen::Matrix2d cov = Eigen::Matrix2d::Identity();  // m^2, the network's own
+  double a_rf = 1.0, a_vo = 1.0;                      // attention weights in (0, 1)
+};
+
+struct TrainOptions {
+  int max_epochs = 60;
+  int sequence_length = 64;  // nodes per training chunk (truncated back-propagation)
+  int batch_size = 16;
+  double learning_rate = 2e-3;
+  int l2_warmup_epochs = 5;  // L2 on the mean first, then the Gaussian NLL
+  int patience = 8;          // early stopping: epochs without a better validation ATE
+  uint64_t seed = 42;
+  bool IsValid(std::string* error) const;
+};
+
+struct TrainEpoch {
+  int epoch = 0;
+  double train_loss = 0.0;
+  double validation_median_m = 0.0;  // ATE of the whole validation sequences, streamed
+  double seconds = 0.0;              // since training started
+};
+
+struct TrainReport {
+  std::vector<TrainEpoch> epochs;
+  int best_epoch = 0;
+  double best_validation_median_m = 0.0;
+  int64_t parameters = 0;
+};
+
+class FusionModel;
+// Trains a FusionNet on the labelled nodes of `train` (normalised by their statistics),
+// keeping the epoch with the best validation median ATE (early stopping). `progress`,
+// when set, is called after every epoch. Throws DataError on invalid options or no
+// labelled nodes.
+FusionModel TrainFusion(const std::vector<Sequence>& train,
+                        const std::vector<Sequence>& validation,
+                        const FusionNetConfig& config,
+                        const TrainOptions& options,
+                        TrainReport* report = nullptr,
+                        const std::function<void(const TrainEpoch&)>& progress = {});
+
+class FusionModel {
+ public:
+  FusionModel();  // untrained, default config, identity normalisation
+  explicit FusionModel(const FusionNetConfig& config, uint64_t seed = 42);
+  ~FusionModel();
+  FusionModel(FusionModel&&) noexcept;
+  FusionModel& operator=(FusionModel&&) noexcept;
+
+  // Throws DataError naming the file when it cannot be read or is not a FusionNet.
+  static FusionModel Load(const std::string& path);
+  void Save(const std::string& path) const;
+
+  // Streaming: one node at a time, the LSTM state kept between calls (no recomputation
+  // over a window). Reset starts a new sequence.
+  void Reset();
+  FusionOutput Step(const std::vector<float>& rf, const std::vector<float>& vo);
+  // A whole sequence from a fresh state (the same numbers as Reset + Step per node).
+  std::vector<FusionOutput> Run(const Sequence& sequence) const;
+
+  const FusionNetConfig& config() const;
+  const Normalization& normalization() const;
+  void set_normalization(const Normalization& normalization);
+  int64_t parameter_count() const;
+
+ private:
+  friend FusionModel TrainFusion(const std::vector<Sequence>&,
+                                 const std::vector<Sequence>&,
+                                 const FusionNetConfig&,
+                                 const TrainOptions&,
+                                 TrainReport*,
+                                 const std::function<void(const TrainEpoch&)>&);
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace rovar::learned

@@ -1,0 +1,192 @@
+#include "rovar/learned/dataset.hpp"
+
+#include <glog/logging.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <numeric>
+#include <random>
+#include <set>
+
+#include "rovar/error.hpp"
+#include "rovar/eval/metrics.hpp"
+
+namespace rovar::learned {
+
+bool FeatureOptions::IsValid(std::string* error) const {
+  if (anchor_slots >= 3 && anchor_slots <= 16) return true;
+  if (error) *error = "FeatureOptions.anchor_slots must be in [3, 16]";
+  return false;
+}
+
+bool DatasetOptions::IsValid(std::string* error) const {
+  if (!features.IsValid(error) || !inputs.IsValid(error)) return false;
+  if (std::isfinite(max_gt_gap_s) && max_gt_gap_s > 0.0) return true;
+  if (error) *error = "DatasetOptions.max_gt_gap_s must be finite and > 0";
+  return false;
+}
+
+std::vector<float> EncodeRf(const graph::NodeInput& node, const FeatureOptions& options) {
+  std::vector<float> f(RfFeatureSize(options.anchor_slots), 0.0f);
+  if (node.fix_xy) {
+    f[0] = 1.0f;
+    f[1] = static_cast<float>(node.fix_xy->x());
+    f[2] = static_cast<float>(node.fix_xy->y());
+    f[3] = static_cast<float>(node.fix_residual_rms_m);
+  }
+  std::vector<int> order(node.ranges.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(),
+                   [&](int a, int b) { return node.ranges[a].range_m < node.ranges[b].range_m; });
+  const int n = std::min<int>(options.anchor_slots, static_cast<int>(order.size()));
+  for (int k = 0; k < n; ++k) {
+    const int i = order[k];
+    float* slot = f.data() + 4 + 3 * k;
+    slot[0] = 1.0f;
+    slot[1] = static_cast<float>(node.ranges[i].range_m);
+    const double power = i < static_cast<int>(node.ranges_rx_power_dbm.size())
+                             ? node.ranges_rx_power_dbm[i]
+                             : std::numeric_limits<double>::quiet_NaN();
+    slot[2] = std::isfinite(power) ? static_cast<float>(power / 100.0) : 0.0f;
+  }
+  return f;
+}
+
+std::vector<float> EncodeVo(const graph::NodeInput& node) {
+  std::vector<float> f(kVoFeatureSize, 0.0f);
+  if (!node.vo || !node.vo->valid) return f;
+  const vo::VoFeatures& v = *node.vo;
+  f[0] = 1.0f;
+  f[1] = v.reset ? 1.0f : 0.0f;
+  if (!v.reset) {
+    f[2] = static_cast<float>(v.r_m);
+    f[3] = static_cast<float>(v.r_m > 0.0 ? std::cos(v.direction_rad) : 0.0);
+    f[4] = static_cast<float>(v.r_m > 0.0 ? std::sin(v.direction_rad) : 0.0);
+    f[5] = static_cast<float>(v.dyaw);
+  }
+  f[6] = static_cast<float>(v.keypoints_min / 1000.0);
+  return f;
+}
+
+std::vector<Sequence> BuildSequences(const Recording& recording,
+                                     const std::string& name,
+                                     const DatasetOptions& options) {
+  std::string error;
+  if (!options.IsValid(&error)) throw DataError(error);
+  const std::vector<graph::NodeInput> inputs = graph::BuildNodeInputs(recording, options.inputs);
+  std::map<std::string, Sequence> by_agent;
+  for (const graph::NodeInput& node : inputs) {
+    Sequence& s = by_agent[node.agent];
+    s.t_ns.push_back(node.t_ns);
+    s.rf.push_back(EncodeRf(node, options.features));
+    s.vo.push_back(EncodeVo(node));
+    s.nodes.push_back(node);
+  }
+  std::vector<Sequence> out;
+  for (auto& [agent, s] : by_agent) {
+    s.recording = name;
+    s.agent = agent;
+    const std::vector<GtSample> gt = eval::GtOfAgent(recording, agent);
+    for (int64_t t : s.t_ns) {
+      Eigen::Vector2d p = Eigen::Vector2d::Zero();
+      std::optional<double> z;
+      const bool ok = !gt.empty() && eval::InterpolateGt(gt, t, options.max_gt_gap_s, &p, &z);
+      s.label.push_back(ok ? p : Eigen::Vector2d::Zero());
+      s.has_label.push_back(ok);
+    }
+    out.push_back(std::move(s));
+  }
+  return out;
+}
+
+namespace {
+
+void MeanStd(const std::vector<std::vector<float>>& rows,
+             std::vector<float>* mean,
+             std::vector<float>* stddev) {
+  const size_t n = rows.empty() ? 0 : rows.front().size();
+  std::vector<double> sum(n, 0.0), sum_sq(n, 0.0);
+  for (const std::vector<float>& row : rows) {
+    for (size_t i = 0; i < n; ++i) {
+      sum[i] += row[i];
+      sum_sq[i] += static_cast<double>(row[i]) * row[i];
+    }
+  }
+  mean->assign(n, 0.0f);
+  stddev->assign(n, 1.0f);
+  if (rows.empty()) return;
+  const double count = static_cast<double>(rows.size());
+  for (size_t i = 0; i < n; ++i) {
+    const double m = sum[i] / count;
+    const double var = std::max(sum_sq[i] / count - m * m, 0.0);
+    (*mean)[i] = static_cast<float>(m);
+    (*stddev)[i] = var > 1e-12 ? static_cast<float>(std::sqrt(var)) : 1.0f;
+  }
+}
+
+}  // namespace
+
+Normalization ComputeNormalization(const std::vector<Sequence>& sequences) {
+  std::vector<std::vector<float>> rf, vo;
+  Eigen::Vector2d sum = Eigen::Vector2d::Zero(), sum_sq = Eigen::Vector2d::Zero();
+  int labels = 0;
+  for (const Sequence& s : sequences) {
+    for (int i = 0; i < s.size(); ++i) {
+      if (!s.has_label[i]) continue;
+      rf.push_back(s.rf[i]);
+      vo.push_back(s.vo[i]);
+      sum += s.label[i];
+      sum_sq += s.label[i].cwiseProduct(s.label[i]);
+      ++labels;
+    }
+  }
+  if (labels == 0) throw DataError("learned: no labelled nodes to normalise by (no gt.csv?)");
+  Normalization n;
+  MeanStd(rf, &n.rf_mean, &n.rf_std);
+  MeanStd(vo, &n.vo_mean, &n.vo_std);
+  n.label_mean = sum / labels;
+  const Eigen::Vector2d var = (sum_sq / labels - n.label_mean.cwiseProduct(n.label_mean));
+  for (int i = 0; i < 2; ++i) n.label_std[i] = var[i] > 1e-12 ? std::sqrt(var[i]) : 1.0;
+  return n;
+}
+
+Split SplitByTrajectory(const std::vector<Sequence>& sequences,
+                        uint64_t seed,
+                        double train_fraction,
+                        double validation_fraction) {
+  if (!(train_fraction > 0.0) || !(validation_fraction >= 0.0) ||
+      train_fraction + validation_fraction > 1.0) {
+    throw DataError("learned: split fractions must be > 0, >= 0 and sum to at most 1");
+  }
+  // Groups: one recording (its agents walk the same path at the same time).
+  std::vector<std::string> groups;
+  for (const Sequence& s : sequences) {
+    if (std::find(groups.begin(), groups.end(), s.recording) == groups.end()) {
+      groups.push_back(s.recording);
+    }
+  }
+  std::mt19937_64 rng(seed);
+  std::shuffle(groups.begin(), groups.end(), rng);
+  const int g = static_cast<int>(groups.size());
+  int n_train = static_cast<int>(std::lround(train_fraction * g));
+  int n_val = static_cast<int>(std::lround(validation_fraction * g));
+  if (g >= 2) {
+    n_val = std::max(n_val, 1);
+    n_train = std::clamp(n_train, 1, g - n_val);
+  } else {
+    n_train = g;
+    n_val = 0;
+  }
+  std::map<std::string, int> part;  // 0 train, 1 validation, 2 test
+  for (int i = 0; i < g; ++i) part[groups[i]] = i < n_train ? 0 : (i < n_train + n_val ? 1 : 2);
+  Split split;
+  for (int i = 0; i < static_cast<int>(sequences.size()); ++i) {
+    const int p = part.at(sequences[i].recording);
+    (p == 0 ? split.train : p == 1 ? split.validation : split.test).push_back(i);
+  }
+  return split;
+}
+
+}  // namespace rovar::learned

@@ -1,0 +1,131 @@
+// The learned fusion's dataset (torch-free: runs in every build).
+#include "rovar/learned/dataset.hpp"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "rovar/error.hpp"
+#include "rovar/sim/environment.hpp"
+#include "rovar/sim/simulator.hpp"
+#include "testing/temp_dir.hpp"
+
+namespace rovar::learned {
+namespace {
+
+using testing::SourcePath;
+
+Recording Simulated(const std::string& env, uint64_t seed, int agents = 1) {
+  const sim::Environment e = sim::LoadEnvironment(SourcePath("config/environments/" + env));
+  sim::SimOptions options;
+  options.conditions = "practical";
+  options.seed = seed;
+  options.agents = agents;
+  return sim::Simulate(e, sim::LoadUwbModelParams(SourcePath("config/sim/uwb_model.yaml")),
+                       sim::LoadVoModelParams(SourcePath("config/sim/vo_model.yaml")), options);
+}
+
+TEST(LearnedDataset, FeaturesFollowTheLayoutAndLabelsAreTheGroundTruth) {
+  const Recording rec = Simulated("office-1.yaml", 5, 2);
+  const std::vector<Sequence> sequences = BuildSequences(rec, "office-1/5");
+  ASSERT_EQ(sequences.size(), 2u);
+  const FeatureOptions features;
+  for (const Sequence& s : sequences) {
+    ASSERT_GT(s.size(), 100);
+    EXPECT_EQ(s.recording, "office-1/5");
+    int fixes = 0, labelled = 0;
+    for (int i = 0; i < s.size(); ++i) {
+      const graph::NodeInput& node = s.nodes[i];
+      ASSERT_EQ(static_cast<int>(s.rf[i].size()), RfFeatureSize(features.anchor_slots));
+      ASSERT_EQ(static_cast<int>(s.vo[i].size()), kVoFeatureSize);
+      EXPECT_EQ(s.rf[i][0] == 1.0f, node.fix_xy.has_value());
+      if (node.fix_xy) {
+        ++fixes;
+        EXPECT_FLOAT_EQ(s.rf[i][1], static_cast<float>(node.fix_xy->x()));
+        EXPECT_FLOAT_EQ(s.rf[i][2], static_cast<float>(node.fix_xy->y()));
+      }
+      // Anchor slots: nearest first, present flags then zeros.
+      const int present = std::min<int>(features.anchor_slots, node.ranges.size());
+      for (int k = 0; k < features.anchor_slots; ++k) {
+        EXPECT_EQ(s.rf[i][4 + 3 * k], k < present ? 1.0f : 0.0f);
+        if (k > 0 && k < present) {
+          EXPECT_LE(s.rf[i][4 + 3 * (k - 1) + 1], s.rf[i][4 + 3 * k + 1]);
+        }
+      }
+      if (s.has_label[i]) ++labelled;
+    }
+    EXPECT_GT(fixes, s.size() / 2);
+    EXPECT_GT(labelled, s.size() * 9 / 10);
+  }
+}
+
+TEST(LearnedDataset, VoFeaturesDoNotDependOnTheVoFrame) {
+  // The same run with the VO frame moved and turned: F_v must not change.
+  const Recording rec = Simulated("home.yaml", 2);
+  Recording moved = rec;
+  const Eigen::Rotation2Dd R(2.0);
+  for (VoSample& v : moved.vo) {
+    const Eigen::Vector2d p = R * Eigen::Vector2d(v.x, v.y) + Eigen::Vector2d(40.0, -7.0);
+    v.x = p.x();
+    v.y = p.y();
+    v.yaw = std::remainder(v.yaw + 2.0, 2.0 * M_PI);
+  }
+  const std::vector<Sequence> a = BuildSequences(rec, "a"), b = BuildSequences(moved, "b");
+  ASSERT_EQ(a.size(), 1u);
+  ASSERT_EQ(a[0].size(), b[0].size());
+  for (int i = 0; i < a[0].size(); ++i) {
+    for (int k = 0; k < kVoFeatureSize; ++k) {
+      EXPECT_NEAR(a[0].vo[i][k], b[0].vo[i][k], 1e-4) << "node " << i << " feature " << k;
+    }
+  }
+}
+
+TEST(LearnedDataset, NormalisationAndTheSplitByTrajectory) {
+  std::vector<Sequence> all;
+  for (uint64_t seed = 1; seed <= 5; ++seed) {
+    for (Sequence& s : BuildSequences(Simulated("office-1.yaml", seed, seed == 3 ? 2 : 1),
+                                      "rec" + std::to_string(seed))) {
+      all.push_back(std::move(s));
+    }
+  }
+  ASSERT_EQ(all.size(), 6u);
+  const Normalization n = ComputeNormalization(all);
+  EXPECT_EQ(n.rf_mean.size(), static_cast<size_t>(RfFeatureSize(4)));
+  for (float s : n.rf_std) EXPECT_GT(s, 0.0f);
+  EXPECT_GT(n.label_std.minCoeff(), 0.5);
+
+  const Split split = SplitByTrajectory(all, 11);
+  EXPECT_EQ(split.train.size() + split.validation.size() + split.test.size(), all.size());
+  EXPECT_FALSE(split.train.empty());
+  EXPECT_FALSE(split.validation.empty());
+  // Never one recording in two parts (rec3 has two agents).
+  std::set<std::string> train, other;
+  for (int i : split.train) train.insert(all[i].recording);
+  for (int i : split.validation) other.insert(all[i].recording);
+  for (int i : split.test) other.insert(all[i].recording);
+  for (const std::string& r : train) EXPECT_EQ(other.count(r), 0u) << r;
+  const Split again = SplitByTrajectory(all, 11);
+  EXPECT_EQ(again.train, split.train);
+  EXPECT_EQ(again.test, split.test);
+  EXPECT_THROW(SplitByTrajectory(all, 1, 0.9, 0.2), DataError);
+}
+
+TEST(LearnedDataset, BadOptionsAndNoLabelsAreErrors) {
+  const Recording rec = Simulated("home.yaml", 2);
+  DatasetOptions options;
+  options.features.anchor_slots = 2;
+  EXPECT_THROW(BuildSequences(rec, "x", options), DataError);
+  Recording no_gt = rec;
+  no_gt.gt.clear();
+  const std::vector<Sequence> unlabelled = BuildSequences(no_gt, "x");
+  ASSERT_EQ(unlabelled.size(), 1u);
+  for (bool has : unlabelled[0].has_label) EXPECT_FALSE(has);
+  EXPECT_THROW(ComputeNormalization(unlabelled), DataError);
+}
+
+}  // namespace
+}  // namespace rovar::learned

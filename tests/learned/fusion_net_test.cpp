@@ -1,0 +1,137 @@
+// FusionNet: size, streaming, a tiny training run, save and reload.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "rovar/error.hpp"
+#include "rovar/learned/fusion_model.hpp"
+#include "rovar/sim/environment.hpp"
+#include "rovar/sim/simulator.hpp"
+#include "testing/temp_dir.hpp"
+
+namespace rovar::learned {
+namespace {
+
+using testing::SourcePath;
+
+std::vector<Sequence> Simulated(const std::string& env, uint64_t seed) {
+  const sim::Environment e = sim::LoadEnvironment(SourcePath("config/environments/" + env));
+  sim::SimOptions options;
+  options.conditions = "practical";
+  options.seed = seed;
+  const Recording rec =
+      sim::Simulate(e, sim::LoadUwbModelParams(SourcePath("config/sim/uwb_model.yaml")),
+                    sim::LoadVoModelParams(SourcePath("config/sim/vo_model.yaml")), options);
+  return BuildSequences(rec, env + "/" + std::to_string(seed));
+}
+
+#if ROVAR_WITH_TORCH
+
+TEST(FusionNet, DefaultSizeIsWithinThePapersBudget) {
+  const FusionModel model;
+  std::printf("FusionNet default: %lld parameters\n",
+              static_cast<long long>(model.parameter_count()));
+  EXPECT_GT(model.parameter_count(), 10000);
+  EXPECT_LE(model.parameter_count(), 1200000);  // the paper's 1.2 M
+  FusionNetConfig bad;
+  bad.lstm_layers = 0;
+  EXPECT_THROW(FusionModel{bad}, DataError);
+}
+
+TEST(FusionNet, StreamingStepsEqualTheWholeSequence) {
+  const std::vector<Sequence> seqs = Simulated("home.yaml", 3);
+  ASSERT_EQ(seqs.size(), 1u);
+  FusionModel model;
+  model.set_normalization(ComputeNormalization(seqs));
+  const std::vector<FusionOutput> whole = model.Run(seqs[0]);
+  model.Reset();
+  for (int i = 0; i < 50; ++i) {
+    const FusionOutput step = model.Step(seqs[0].rf[i], seqs[0].vo[i]);
+    EXPECT_NEAR(step.xy.x(), whole[i].xy.x(), 1e-4) << i;
+    EXPECT_NEAR(step.xy.y(), whole[i].xy.y(), 1e-4) << i;
+    EXPECT_NEAR(step.a_rf, whole[i].a_rf, 1e-5) << i;
+    EXPECT_GT(step.a_vo, 0.0);
+    EXPECT_LT(step.a_vo, 1.0);
+    EXPECT_GT(step.cov.determinant(), 0.0);
+  }
+}
+
+TEST(FusionNet, TinyTrainingLowersTheLossAndTheSavedModelReloadsExactly) {
+  std::vector<Sequence> train = Simulated("office-1.yaml", 21);
+  const std::vector<Sequence> validation = Simulated("office-1.yaml", 22);
+  FusionNetConfig config;
+  config.embed = 16;
+  config.lstm_hidden = 16;
+  TrainOptions options;
+  options.max_epochs = 6;
+  options.l2_warmup_epochs = 3;
+  options.sequence_length = 32;
+  options.batch_size = 8;
+  options.learning_rate = 5e-3;
+  options.patience = 10;
+  TrainReport report;
+  const auto start = std::chrono::steady_clock::now();
+  FusionModel model = TrainFusion(train, validation, config, options, &report);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  ASSERT_EQ(report.epochs.size(), 6u);
+  for (const TrainEpoch& e : report.epochs) {
+    std::printf("epoch %d: loss %.4f, validation median %.3f m\n", e.epoch, e.train_loss,
+                e.validation_median_m);
+  }
+  std::printf("tiny FusionNet (%lld parameters): %.1f s\n",
+              static_cast<long long>(report.parameters), seconds);
+  // L2 epochs: the loss falls; the kept model is the best validation epoch.
+  EXPECT_LT(report.epochs[2].train_loss, report.epochs[0].train_loss);
+  EXPECT_LT(report.best_validation_median_m, report.epochs[0].validation_median_m + 1e-9);
+
+  testing::TempDir tmp;
+  const std::string path = tmp.File("fusion.pt");
+  model.Save(path);
+  FusionModel loaded = FusionModel::Load(path);
+  EXPECT_EQ(loaded.config().embed, 16);
+  EXPECT_EQ(loaded.parameter_count(), model.parameter_count());
+  const std::vector<FusionOutput> a = model.Run(validation[0]), b = loaded.Run(validation[0]);
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t i = 0; i < a.size(); ++i) {
+    ASSERT_EQ(a[i].xy, b[i].xy) << i;
+    ASSERT_EQ(a[i].cov, b[i].cov) << i;
+    ASSERT_EQ(a[i].a_rf, b[i].a_rf) << i;
+  }
+  // The same seed trains the same model.
+  const FusionModel again = TrainFusion(train, validation, config, options);
+  EXPECT_EQ(again.Run(validation[0]).back().xy, a.back().xy);
+}
+
+TEST(FusionNet, UnreadableModelFilesNameTheFile) {
+  testing::TempDir tmp;
+  const std::string path = tmp.File("junk.pt");
+  std::ofstream(path) << "not a model";
+  try {
+    FusionModel::Load(path);
+    FAIL() << "expected DataError";
+  } catch (const DataError& e) {
+    EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(FusionModel::Load(tmp.File("missing.pt")), DataError);
+}
+
+#else
+
+TEST(FusionNet, SaysItIsNotBuiltIn) {
+  try {
+    FusionModel model;
+    FAIL() << "expected DataError";
+  } catch (const DataError& e) {
+    EXPECT_NE(std::string(e.what()).find("ROVAR_WITH_TORCH"), std::string::npos) << e.what();
+  }
+}
+
+#endif
+
+}  // namespace
+}  // namespace rovar::learned
