@@ -39,3 +39,10 @@ factors:
   vo_motion: {sigma_xy_min_m: 0.003, sigma_xy_per_m: 0.015, sigma_yaw_min_rad: 0.001,
               sigma_yaw_per_rad: 0.01, sigma_yaw_per_m: 0.003}
   inter_agent_range: {sigma_m: 0.1, max_dt_s: 0.1}
+  # rovar only (rovar-graph has no learned inputs): FusionNet's (x, y) with its covariance
+  # (calibrated per node on the validation split at training) times cov_scale, Huber at 2
+  # sigma. The network's errors are correlated from node to node, which the graph's
+  # independent priors do not model: cov_scale 4 (rovar online median on seeds 101 / 102,
+  # trained: 1 -> 0.091 / 0.082 m, 4 -> 0.067 / 0.058, 16 -> 0.072 / 0.057, 64 -> 0.076 /
+  # 0.058).
+  learned_prior: {cov_scale: 4, loss: huber, loss_scale: 2}

@@ -9,6 +9,7 @@
 #include <numeric>
 #include <random>
 #include <set>
+#include <utility>
 
 #include "rovar/error.hpp"
 #include "rovar/eval/metrics.hpp"
@@ -28,46 +29,103 @@ bool DatasetOptions::IsValid(std::string* error) const {
   return false;
 }
 
-std::vector<float> EncodeRf(const graph::NodeInput& node, const FeatureOptions& options) {
-  std::vector<float> f(RfFeatureSize(options.anchor_slots), 0.0f);
+FeatureEncoder::FeatureEncoder(const FeatureOptions& options, std::vector<std::string> anchors)
+    : options_(options), anchors_(std::move(anchors)) {
+  std::string error;
+  if (!options_.IsValid(&error)) throw DataError(error);
+  if (options_.raw && static_cast<int>(anchors_.size()) > kRawAnchorSlots) {
+    throw DataError("learned: the black box takes at most " + std::to_string(kRawAnchorSlots) +
+                    " anchors; the recording has " + std::to_string(anchors_.size()));
+  }
+}
+
+NodeFeatures FeatureEncoder::EncodeRaw(const graph::NodeInput& node) const {
+  NodeFeatures out;
+  out.has_reference = true;  // absolute: reference 0
+  out.rf.assign(kRawRfFeatureSize, 0.0f);
+  for (size_t i = 0; i < node.ranges.size(); ++i) {
+    const auto it = std::find(anchors_.begin(), anchors_.end(), node.ranges[i].anchor);
+    if (it == anchors_.end()) continue;
+    float* slot = out.rf.data() + 3 * (it - anchors_.begin());
+    slot[0] = 1.0f;
+    slot[1] = static_cast<float>(node.ranges[i].range_m);
+    const double power =
+        i < node.ranges_rx_power_dbm.size() ? node.ranges_rx_power_dbm[i] : std::nan("");
+    slot[2] = std::isfinite(power) ? static_cast<float>(power / 100.0) : 0.0f;
+  }
+  out.vo.assign(kRawVoFeatureSize, 0.0f);
+  if (node.vo && node.vo->valid) {
+    const vo::VoFeatures& o = *node.vo;
+    out.vo[0] = 1.0f;
+    out.vo[1] = o.reset ? 1.0f : 0.0f;
+    out.vo[2] = static_cast<float>(o.dx);
+    out.vo[3] = static_cast<float>(o.dy);
+    out.vo[4] = static_cast<float>(o.dyaw);
+    out.vo[5] = static_cast<float>(o.keypoints_min / 1000.0);
+  }
+  return out;
+}
+
+NodeFeatures FeatureEncoder::Encode(const graph::NodeInput& node) {
+  if (options_.raw) return EncodeRaw(node);
+  NodeFeatures out;
+  const Eigen::Vector2d previous = reference_;
+  const bool had_reference = has_reference_;
+  if (node.fix_xy) {
+    reference_ = *node.fix_xy;
+    reference_t_ns_ = node.t_ns;
+    has_reference_ = true;
+  }
+  out.reference = reference_;
+  out.has_reference = has_reference_;
+
+  std::vector<float>& f = out.rf;
+  f.assign(RfFeatureSize(options_.anchor_slots), 0.0f);
   if (node.fix_xy) {
     f[0] = 1.0f;
-    f[1] = static_cast<float>(node.fix_xy->x());
-    f[2] = static_cast<float>(node.fix_xy->y());
-    f[3] = static_cast<float>(node.fix_residual_rms_m);
+    f[1] = static_cast<float>(node.fix_residual_rms_m);
+  }
+  f[2] = has_reference_ ? static_cast<float>(std::min(5.0, 1e-9 * (node.t_ns - reference_t_ns_)))
+                        : 5.0f;
+  if (had_reference) {
+    f[3] = static_cast<float>(reference_.x() - previous.x());
+    f[4] = static_cast<float>(reference_.y() - previous.y());
   }
   std::vector<int> order(node.ranges.size());
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(),
                    [&](int a, int b) { return node.ranges[a].range_m < node.ranges[b].range_m; });
-  const int n = std::min<int>(options.anchor_slots, static_cast<int>(order.size()));
+  const int n = std::min<int>(options_.anchor_slots, static_cast<int>(order.size()));
   for (int k = 0; k < n; ++k) {
     const int i = order[k];
-    float* slot = f.data() + 4 + 3 * k;
+    float* slot = f.data() + 5 + 5 * k;
     slot[0] = 1.0f;
     slot[1] = static_cast<float>(node.ranges[i].range_m);
     const double power = i < static_cast<int>(node.ranges_rx_power_dbm.size())
                              ? node.ranges_rx_power_dbm[i]
                              : std::numeric_limits<double>::quiet_NaN();
     slot[2] = std::isfinite(power) ? static_cast<float>(power / 100.0) : 0.0f;
+    if (has_reference_) {
+      slot[3] = static_cast<float>(node.ranges[i].p_w_anchor.x() - reference_.x());
+      slot[4] = static_cast<float>(node.ranges[i].p_w_anchor.y() - reference_.y());
+    }
   }
-  return f;
-}
 
-std::vector<float> EncodeVo(const graph::NodeInput& node) {
-  std::vector<float> f(kVoFeatureSize, 0.0f);
-  if (!node.vo || !node.vo->valid) return f;
-  const vo::VoFeatures& v = *node.vo;
-  f[0] = 1.0f;
-  f[1] = v.reset ? 1.0f : 0.0f;
-  if (!v.reset) {
-    f[2] = static_cast<float>(v.r_m);
-    f[3] = static_cast<float>(v.r_m > 0.0 ? std::cos(v.direction_rad) : 0.0);
-    f[4] = static_cast<float>(v.r_m > 0.0 ? std::sin(v.direction_rad) : 0.0);
-    f[5] = static_cast<float>(v.dyaw);
+  std::vector<float>& v = out.vo;
+  v.assign(kVoFeatureSize, 0.0f);
+  if (node.vo && node.vo->valid) {
+    const vo::VoFeatures& o = *node.vo;
+    v[0] = 1.0f;
+    v[1] = o.reset ? 1.0f : 0.0f;
+    if (!o.reset) {
+      v[2] = static_cast<float>(o.r_m);
+      v[3] = static_cast<float>(o.r_m > 0.0 ? std::cos(o.direction_rad) : 0.0);
+      v[4] = static_cast<float>(o.r_m > 0.0 ? std::sin(o.direction_rad) : 0.0);
+      v[5] = static_cast<float>(o.dyaw);
+    }
+    v[6] = static_cast<float>(o.keypoints_min / 1000.0);
   }
-  f[6] = static_cast<float>(v.keypoints_min / 1000.0);
-  return f;
+  return out;
 }
 
 std::vector<Sequence> BuildSequences(const Recording& recording,
@@ -77,11 +135,19 @@ std::vector<Sequence> BuildSequences(const Recording& recording,
   if (!options.IsValid(&error)) throw DataError(error);
   const std::vector<graph::NodeInput> inputs = graph::BuildNodeInputs(recording, options.inputs);
   std::map<std::string, Sequence> by_agent;
+  std::map<std::string, FeatureEncoder> encoders;
+  std::vector<std::string> anchors;
+  for (const Anchor& a : recording.anchors) anchors.push_back(a.id);
   for (const graph::NodeInput& node : inputs) {
     Sequence& s = by_agent[node.agent];
+    FeatureEncoder& encoder =
+        encoders.try_emplace(node.agent, options.features, anchors).first->second;
+    NodeFeatures features = encoder.Encode(node);
     s.t_ns.push_back(node.t_ns);
-    s.rf.push_back(EncodeRf(node, options.features));
-    s.vo.push_back(EncodeVo(node));
+    s.rf.push_back(std::move(features.rf));
+    s.vo.push_back(std::move(features.vo));
+    s.reference.push_back(features.reference);
+    s.has_reference.push_back(features.has_reference);
     s.nodes.push_back(node);
   }
   std::vector<Sequence> out;
@@ -92,7 +158,8 @@ std::vector<Sequence> BuildSequences(const Recording& recording,
     for (int64_t t : s.t_ns) {
       Eigen::Vector2d p = Eigen::Vector2d::Zero();
       std::optional<double> z;
-      const bool ok = !gt.empty() && eval::InterpolateGt(gt, t, options.max_gt_gap_s, &p, &z);
+      const bool ok = s.has_reference[s.label.size()] && !gt.empty() &&
+                      eval::InterpolateGt(gt, t, options.max_gt_gap_s, &p, &z);
       s.label.push_back(ok ? p : Eigen::Vector2d::Zero());
       s.has_label.push_back(ok);
     }
@@ -137,8 +204,9 @@ Normalization ComputeNormalization(const std::vector<Sequence>& sequences) {
       if (!s.has_label[i]) continue;
       rf.push_back(s.rf[i]);
       vo.push_back(s.vo[i]);
-      sum += s.label[i];
-      sum_sq += s.label[i].cwiseProduct(s.label[i]);
+      const Eigen::Vector2d d = s.label[i] - s.reference[i];
+      sum += d;
+      sum_sq += d.cwiseProduct(d);
       ++labels;
     }
   }

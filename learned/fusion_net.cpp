@@ -2,6 +2,7 @@
 #include <glog/logging.h>
 #include <torch/torch.h>
 
+#include <Eigen/LU>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -34,12 +35,46 @@ struct EncoderImpl : torch::nn::Module {
 };
 TORCH_MODULE(Encoder);
 
+// The black box's RF extractor: three 1-D convolutions over the anchor slots (channels:
+// heard, range, power), then a linear layer.
+struct RawRfEncoderImpl : torch::nn::Module {
+  explicit RawRfEncoderImpl(int embed)
+      : c1(register_module("c1", torch::nn::Conv1d(torch::nn::Conv1dOptions(3, 32, 3).padding(1)))),
+        c2(register_module("c2",
+                           torch::nn::Conv1d(torch::nn::Conv1dOptions(32, 64, 3).padding(1)))),
+        c3(register_module("c3",
+                           torch::nn::Conv1d(torch::nn::Conv1dOptions(64, 64, 3).padding(1)))),
+        fc(register_module("fc", torch::nn::Linear(64 * kRawAnchorSlots, embed))) {}
+  // x: (N, 3 * slots), slot-major -> (N, embed)
+  torch::Tensor forward(const torch::Tensor& x) {
+    torch::Tensor h = x.reshape({x.size(0), kRawAnchorSlots, 3}).transpose(1, 2);
+    h = torch::relu(c3->forward(torch::relu(c2->forward(torch::relu(c1->forward(h))))));
+    return torch::relu(fc->forward(h.flatten(1)));
+  }
+  torch::nn::Conv1d c1, c2, c3;
+  torch::nn::Linear fc;
+};
+TORCH_MODULE(RawRfEncoder);
+
+// The black box's VO extractor: three layers.
+struct RawVoEncoderImpl : torch::nn::Module {
+  explicit RawVoEncoderImpl(int embed)
+      : l1(register_module("l1", torch::nn::Linear(kRawVoFeatureSize, 64))),
+        l2(register_module("l2", torch::nn::Linear(64, 128))),
+        l3(register_module("l3", torch::nn::Linear(128, embed))) {}
+  torch::Tensor forward(const torch::Tensor& x) {
+    return torch::relu(l3->forward(torch::relu(l2->forward(torch::relu(l1->forward(x))))));
+  }
+  torch::nn::Linear l1, l2, l3;
+};
+TORCH_MODULE(RawVoEncoder);
+
+// FusionNet (kind "rovar") or BlackBoxNet (kind "bb"): the same cross-attention, LSTM and
+// output head; BlackBoxNet has deeper extractors on the raw inputs and a self-attention
+// gate per modality before the cross-attention (milliEgo's layout).
 struct NetImpl : torch::nn::Module {
   explicit NetImpl(const FusionNetConfig& c)
       : config(c),
-        enc_r(register_module("enc_r",
-                              Encoder(RfFeatureSize(c.anchor_slots), c.conv_channels, c.embed))),
-        enc_v(register_module("enc_v", Encoder(kVoFeatureSize, c.conv_channels, c.embed))),
         w1_rv(register_module("w1_rv", torch::nn::Linear(c.embed, c.embed))),
         w2_rv(register_module("w2_rv", torch::nn::Linear(c.embed, c.embed))),
         w1_vr(register_module("w1_vr", torch::nn::Linear(c.embed, c.embed))),
@@ -49,7 +84,18 @@ struct NetImpl : torch::nn::Module {
                                                  .num_layers(c.lstm_layers)
                                                  .batch_first(true)))),
         fc1(register_module("fc1", torch::nn::Linear(c.lstm_hidden, c.lstm_hidden))),
-        fc2(register_module("fc2", torch::nn::Linear(c.lstm_hidden, 5))) {}
+        fc2(register_module("fc2", torch::nn::Linear(c.lstm_hidden, 5))) {
+    if (c.kind == "bb") {
+      raw_r = register_module("raw_r", RawRfEncoder(c.embed));
+      raw_v = register_module("raw_v", RawVoEncoder(c.embed));
+      self_r = register_module("self_r", torch::nn::Linear(c.embed, c.embed));
+      self_v = register_module("self_v", torch::nn::Linear(c.embed, c.embed));
+    } else {
+      enc_r = register_module("enc_r",
+                              Encoder(RfFeatureSize(c.anchor_slots), c.conv_channels, c.embed));
+      enc_v = register_module("enc_v", Encoder(kVoFeatureSize, c.conv_channels, c.embed));
+    }
+  }
 
   struct Out {
     torch::Tensor mean;        // (B, T, 2), normalised label units
@@ -63,8 +109,16 @@ struct NetImpl : torch::nn::Module {
               const torch::Tensor& vo,
               std::tuple<torch::Tensor, torch::Tensor>* state) {
     const int64_t B = rf.size(0), T = rf.size(1);
-    const torch::Tensor e_r = enc_r->forward(rf.reshape({B * T, rf.size(2)}));
-    const torch::Tensor e_v = enc_v->forward(vo.reshape({B * T, vo.size(2)}));
+    torch::Tensor e_r, e_v;
+    if (config.kind == "bb") {
+      e_r = raw_r->forward(rf.reshape({B * T, rf.size(2)}));
+      e_v = raw_v->forward(vo.reshape({B * T, vo.size(2)}));
+      e_r = torch::sigmoid(self_r->forward(e_r)) * e_r;  // self-attention gates
+      e_v = torch::sigmoid(self_v->forward(e_v)) * e_v;
+    } else {
+      e_r = enc_r->forward(rf.reshape({B * T, rf.size(2)}));
+      e_v = enc_v->forward(vo.reshape({B * T, vo.size(2)}));
+    }
     Out out;
     torch::Tensor fused;
     if (config.cross_attention) {
@@ -93,7 +147,10 @@ struct NetImpl : torch::nn::Module {
   }
 
   FusionNetConfig config;
-  Encoder enc_r, enc_v;
+  Encoder enc_r{nullptr}, enc_v{nullptr};
+  RawRfEncoder raw_r{nullptr};
+  RawVoEncoder raw_v{nullptr};
+  torch::nn::Linear self_r{nullptr}, self_v{nullptr};
   torch::nn::Linear w1_rv, w2_rv, w1_vr, w2_vr;
   torch::nn::LSTM lstm;
   torch::nn::Linear fc1, fc2;
@@ -116,10 +173,11 @@ std::vector<float> ToVector(const torch::Tensor& t) {
 struct FusionModel::Impl {
   explicit Impl(const FusionNetConfig& c) : net(c) {
     Normalization n;
-    n.rf_mean.assign(RfFeatureSize(c.anchor_slots), 0.0f);
-    n.rf_std.assign(RfFeatureSize(c.anchor_slots), 1.0f);
-    n.vo_mean.assign(kVoFeatureSize, 0.0f);
-    n.vo_std.assign(kVoFeatureSize, 1.0f);
+    const FeatureOptions f = c.Features();
+    n.rf_mean.assign(f.RfSize(), 0.0f);
+    n.rf_std.assign(f.RfSize(), 1.0f);
+    n.vo_mean.assign(f.VoSize(), 0.0f);
+    n.vo_std.assign(f.VoSize(), 1.0f);
     SetNormalization(n);
     state = net->ZeroState(1);
   }
@@ -141,24 +199,24 @@ struct FusionModel::Impl {
                                                  const std::vector<std::vector<float>>& vo,
                                                  int from,
                                                  int count) const {
-    const int dr = RfFeatureSize(net->config.anchor_slots);
+    const int dr = net->config.Features().RfSize(), dv = net->config.Features().VoSize();
     std::vector<float> r, v;
     r.reserve(static_cast<size_t>(count) * dr);
-    v.reserve(static_cast<size_t>(count) * kVoFeatureSize);
+    v.reserve(static_cast<size_t>(count) * dv);
     for (int i = from; i < from + count; ++i) {
       CHECK_EQ(static_cast<int>(rf[i].size()), dr) << "FusionModel: F_r size";
-      CHECK_EQ(static_cast<int>(vo[i].size()), kVoFeatureSize) << "FusionModel: F_v size";
+      CHECK_EQ(static_cast<int>(vo[i].size()), dv) << "FusionModel: F_v size";
       r.insert(r.end(), rf[i].begin(), rf[i].end());
       v.insert(v.end(), vo[i].begin(), vo[i].end());
     }
     torch::Tensor tr = torch::from_blob(r.data(), {1, count, dr}, torch::kFloat32).clone();
-    torch::Tensor tv =
-        torch::from_blob(v.data(), {1, count, kVoFeatureSize}, torch::kFloat32).clone();
+    torch::Tensor tv = torch::from_blob(v.data(), {1, count, dv}, torch::kFloat32).clone();
     return {(tr - rf_mean) / rf_std, (tv - vo_mean) / vo_std};
   }
 
-  // Outputs (B = 1) as FusionOutputs in metres.
-  std::vector<FusionOutput> Outputs(const NetImpl::Out& out) const {
+  // Outputs (B = 1) as FusionOutputs in metres, each relative to its reference.
+  std::vector<FusionOutput> Outputs(const NetImpl::Out& out,
+                                    const std::vector<Eigen::Vector2d>& references) const {
     const torch::Tensor mean = out.mean[0] * label_std + label_mean;  // (T, 2)
     const torch::Tensor d = torch::exp(out.log_diag[0]);              // (T, 2)
     const std::vector<float> m = ToVector(mean), dd = ToVector(d), off = ToVector(out.off[0]);
@@ -167,11 +225,11 @@ struct FusionModel::Impl {
     const Eigen::Vector2d s = norm.label_std;
     for (size_t t = 0; t < result.size(); ++t) {
       FusionOutput& o = result[t];
-      o.xy = Eigen::Vector2d(m[2 * t], m[2 * t + 1]);
+      o.xy = references.at(t) + Eigen::Vector2d(m[2 * t], m[2 * t + 1]);
       Eigen::Matrix2d L;
       L << dd[2 * t], 0.0, off[t], dd[2 * t + 1];
       const Eigen::Matrix2d S = s.asDiagonal();
-      o.cov = S * L * L.transpose() * S;
+      o.cov = covariance_scale * S * L * L.transpose() * S;
       o.a_rf = a_rf[t];
       o.a_vo = a_vo[t];
     }
@@ -182,6 +240,8 @@ struct FusionModel::Impl {
   Normalization norm;
   torch::Tensor rf_mean, rf_std, vo_mean, vo_std, label_mean, label_std;
   std::tuple<torch::Tensor, torch::Tensor> state;
+  double covariance_scale = 1.0;
+  Eigen::Vector2d attention_mean = Eigen::Vector2d::Ones();
 };
 
 FusionModel::FusionModel() : FusionModel(FusionNetConfig{}) {}
@@ -200,9 +260,9 @@ FusionModel& FusionModel::operator=(FusionModel&&) noexcept = default;
 const FusionNetConfig& FusionModel::config() const { return impl_->net->config; }
 const Normalization& FusionModel::normalization() const { return impl_->norm; }
 void FusionModel::set_normalization(const Normalization& n) {
-  const size_t dr = RfFeatureSize(config().anchor_slots);
-  if (n.rf_mean.size() != dr || n.rf_std.size() != dr || n.vo_mean.size() != kVoFeatureSize ||
-      n.vo_std.size() != kVoFeatureSize) {
+  const size_t dr = config().Features().RfSize(), dv = config().Features().VoSize();
+  if (n.rf_mean.size() != dr || n.rf_std.size() != dr || n.vo_mean.size() != dv ||
+      n.vo_std.size() != dv) {
     throw DataError("FusionModel: normalisation sizes do not match the network's features");
   }
   impl_->SetNormalization(n);
@@ -214,13 +274,29 @@ int64_t FusionModel::parameter_count() const {
   return n;
 }
 
+double FusionModel::covariance_scale() const { return impl_->covariance_scale; }
+void FusionModel::set_covariance_scale(double scale) {
+  if (!(scale > 0.0) || !std::isfinite(scale)) {
+    throw DataError("FusionModel: covariance_scale must be finite and > 0");
+  }
+  impl_->covariance_scale = scale;
+}
+
+Eigen::Vector2d FusionModel::attention_mean() const { return impl_->attention_mean; }
+void FusionModel::set_attention_mean(const Eigen::Vector2d& mean) {
+  if (!(mean.minCoeff() > 0.0) || !mean.allFinite()) {
+    throw DataError("FusionModel: attention means must be finite and > 0");
+  }
+  impl_->attention_mean = mean;
+}
+
 void FusionModel::Reset() { impl_->state = impl_->net->ZeroState(1); }
 
-FusionOutput FusionModel::Step(const std::vector<float>& rf, const std::vector<float>& vo) {
+FusionOutput FusionModel::Step(const NodeFeatures& features) {
   torch::NoGradGuard no_grad;
   impl_->net->eval();
-  const auto [r, v] = impl_->Inputs({rf}, {vo}, 0, 1);
-  return impl_->Outputs(impl_->net->forward(r, v, &impl_->state)).front();
+  const auto [r, v] = impl_->Inputs({features.rf}, {features.vo}, 0, 1);
+  return impl_->Outputs(impl_->net->forward(r, v, &impl_->state), {features.reference}).front();
 }
 
 std::vector<FusionOutput> FusionModel::Run(const Sequence& sequence) const {
@@ -229,7 +305,7 @@ std::vector<FusionOutput> FusionModel::Run(const Sequence& sequence) const {
   impl_->net->eval();
   const auto [r, v] = impl_->Inputs(sequence.rf, sequence.vo, 0, sequence.size());
   std::tuple<torch::Tensor, torch::Tensor> state = impl_->net->ZeroState(1);
-  return impl_->Outputs(impl_->net->forward(r, v, &state));
+  return impl_->Outputs(impl_->net->forward(r, v, &state), sequence.reference);
 }
 
 void FusionModel::Save(const std::string& path) const {
@@ -242,7 +318,9 @@ void FusionModel::Save(const std::string& path) const {
       torch::tensor({static_cast<int64_t>(c.anchor_slots), static_cast<int64_t>(c.conv_channels),
                      static_cast<int64_t>(c.embed), static_cast<int64_t>(c.lstm_hidden),
                      static_cast<int64_t>(c.lstm_layers),
-                     static_cast<int64_t>(c.cross_attention ? 1 : 0)}));
+                     static_cast<int64_t>(c.cross_attention ? 1 : 0),
+                     static_cast<int64_t>(c.anchor_selection ? 1 : 0),
+                     static_cast<int64_t>(c.kind == "bb" ? 1 : 0)}));
   archive.write("norm_rf_mean", impl_->rf_mean);
   archive.write("norm_rf_std", impl_->rf_std);
   archive.write("norm_vo_mean", impl_->vo_mean);
@@ -250,6 +328,10 @@ void FusionModel::Save(const std::string& path) const {
   archive.write("norm_label", torch::tensor({impl_->norm.label_mean.x(), impl_->norm.label_mean.y(),
                                              impl_->norm.label_std.x(), impl_->norm.label_std.y()},
                                             torch::kFloat64));
+  archive.write("covariance_scale", torch::tensor({impl_->covariance_scale}, torch::kFloat64));
+  archive.write(
+      "attention_mean",
+      torch::tensor({impl_->attention_mean.x(), impl_->attention_mean.y()}, torch::kFloat64));
   try {
     archive.save_to(path);
   } catch (const c10::Error& e) {
@@ -263,14 +345,15 @@ FusionModel FusionModel::Load(const std::string& path) {
   try {
     archive.load_from(path);
   } catch (const c10::Error& e) {
-    throw DataError(
-        path, 0, 0, "",
-        std::string("not a readable FusionNet model file: ") + e.what_without_backtrace());
+    throw DataError(path, 0, 0, "",
+                    std::string("not a readable rovar learned-fusion model file: ") +
+                        e.what_without_backtrace());
   }
-  torch::Tensor format, cfg, rf_mean, rf_std, vo_mean, vo_std, label;
+  torch::Tensor format, cfg, rf_mean, rf_std, vo_mean, vo_std, label, scale, attention;
   if (!archive.try_read("rovar_format", format) || !archive.try_read("rovar_config", cfg) ||
-      format.numel() != 1 || cfg.numel() != 6) {
-    throw DataError(path, 0, 0, "rovar_config", "not a FusionNet model file (no rovar_config)");
+      format.numel() != 1 || cfg.numel() != 8) {
+    throw DataError(path, 0, 0, "rovar_config",
+                    "not a rovar learned-fusion model file (no rovar_config)");
   }
   if (format.item<int64_t>() != kFormatVersion) {
     throw DataError(path, 0, 0, "rovar_format",
@@ -284,6 +367,8 @@ FusionModel FusionModel::Load(const std::string& path) {
   c.lstm_hidden = static_cast<int>(cfg[3].item<int64_t>());
   c.lstm_layers = static_cast<int>(cfg[4].item<int64_t>());
   c.cross_attention = cfg[5].item<int64_t>() != 0;
+  c.anchor_selection = cfg[6].item<int64_t>() != 0;
+  c.kind = cfg[7].item<int64_t>() != 0 ? "bb" : "rovar";
   std::string error;
   if (!c.IsValid(&error)) throw DataError(path, 0, 0, "rovar_config", error);
   FusionModel model(c);
@@ -294,6 +379,8 @@ FusionModel FusionModel::Load(const std::string& path) {
     archive.read("norm_vo_mean", vo_mean);
     archive.read("norm_vo_std", vo_std);
     archive.read("norm_label", label);
+    archive.read("covariance_scale", scale);
+    archive.read("attention_mean", attention);
   } catch (const c10::Error& e) {
     throw DataError(
         path, 0, 0, "",
@@ -309,6 +396,9 @@ FusionModel FusionModel::Load(const std::string& path) {
   n.label_mean = Eigen::Vector2d(lp[0], lp[1]);
   n.label_std = Eigen::Vector2d(lp[2], lp[3]);
   model.set_normalization(n);
+  model.set_covariance_scale(scale.to(torch::kFloat64).item<double>());
+  const torch::Tensor a = attention.to(torch::kFloat64).contiguous();
+  model.set_attention_mean(Eigen::Vector2d(a.data_ptr<double>()[0], a.data_ptr<double>()[1]));
   return model;
 }
 
@@ -387,10 +477,9 @@ FusionModel TrainFusion(const std::vector<Sequence>& train,
         std::vector<float> y(2 * T, 0.0f), m(T, 0.0f);
         for (int i = 0; i < c.count; ++i) {
           if (!s.has_label[c.from + i]) continue;
-          y[2 * i] = static_cast<float>((s.label[c.from + i].x() - norm.label_mean.x()) /
-                                        norm.label_std.x());
-          y[2 * i + 1] = static_cast<float>((s.label[c.from + i].y() - norm.label_mean.y()) /
-                                            norm.label_std.y());
+          const Eigen::Vector2d d = s.label[c.from + i] - s.reference[c.from + i];
+          y[2 * i] = static_cast<float>((d.x() - norm.label_mean.x()) / norm.label_std.x());
+          y[2 * i + 1] = static_cast<float>((d.y() - norm.label_mean.y()) / norm.label_std.y());
           m[i] = 1.0f;
         }
         // Pad a short chunk to T (masked out).
@@ -451,6 +540,33 @@ FusionModel TrainFusion(const std::vector<Sequence>& train,
   archive.load_from(best_weights);
   impl.net->load(archive);
   model.Reset();
+
+  // Covariance calibration on the validation split: mean NEES -> 2.
+  double nees = 0.0;
+  int count = 0;
+  for (const Sequence& s : validation.empty() ? train : validation) {
+    const std::vector<FusionOutput> out = model.Run(s);
+    for (int i = 0; i < s.size(); ++i) {
+      if (!s.has_label[i]) continue;
+      const Eigen::Vector2d e = out[i].xy - s.label[i];
+      const double q = e.dot(out[i].cov.inverse() * e);
+      if (!std::isfinite(q)) continue;
+      nees += q;
+      ++count;
+    }
+  }
+  Eigen::Vector2d attention = Eigen::Vector2d::Zero();
+  int nodes = 0;
+  for (const Sequence& s : train) {
+    for (const FusionOutput& o : model.Run(s)) {
+      attention += Eigen::Vector2d(o.a_rf, o.a_vo);
+      ++nodes;
+    }
+  }
+  if (nodes > 0) model.set_attention_mean(attention / nodes);
+  rep.raw_validation_nees = count > 0 ? nees / count : 2.0;
+  rep.covariance_scale = std::clamp(rep.raw_validation_nees / 2.0, 1e-3, 1e3);
+  model.set_covariance_scale(rep.covariance_scale);
   return model;
 }
 

@@ -7,7 +7,11 @@ namespace rovar::learned {
 
 bool FusionNetConfig::IsValid(std::string* error) const {
   const char* why = nullptr;
-  if (anchor_slots < 3 || anchor_slots > 16) {
+  if (kind != "rovar" && kind != "bb") {
+    why = "kind must be rovar or bb";
+  } else if (kind == "bb" && anchor_selection) {
+    why = "the black box (bb) takes every anchor: anchor_selection must be false";
+  } else if (anchor_slots < 3 || anchor_slots > 16) {
     why = "anchor_slots must be in [3, 16]";
   } else if (conv_channels < 1 || embed < 4 || lstm_hidden < 4 || lstm_layers < 1) {
     why = "conv_channels >= 1, embed >= 4, lstm_hidden >= 4 and lstm_layers >= 1";

@@ -21,14 +21,16 @@ FusionModel& FusionModel::operator=(FusionModel&&) noexcept = default;
 FusionModel FusionModel::Load(const std::string&) { NotBuiltIn(); }
 void FusionModel::Save(const std::string&) const { NotBuiltIn(); }
 void FusionModel::Reset() { NotBuiltIn(); }
-FusionOutput FusionModel::Step(const std::vector<float>&, const std::vector<float>&) {
-  NotBuiltIn();
-}
+FusionOutput FusionModel::Step(const NodeFeatures&) { NotBuiltIn(); }
 std::vector<FusionOutput> FusionModel::Run(const Sequence&) const { NotBuiltIn(); }
 const FusionNetConfig& FusionModel::config() const { NotBuiltIn(); }
 const Normalization& FusionModel::normalization() const { NotBuiltIn(); }
 void FusionModel::set_normalization(const Normalization&) { NotBuiltIn(); }
 int64_t FusionModel::parameter_count() const { NotBuiltIn(); }
+double FusionModel::covariance_scale() const { NotBuiltIn(); }
+void FusionModel::set_covariance_scale(double) { NotBuiltIn(); }
+Eigen::Vector2d FusionModel::attention_mean() const { NotBuiltIn(); }
+void FusionModel::set_attention_mean(const Eigen::Vector2d&) { NotBuiltIn(); }
 
 FusionModel TrainFusion(const std::vector<Sequence>&,
                         const std::vector<Sequence>&,

@@ -9,6 +9,7 @@ add_executable(rovar
   cmd_vo.cpp
   cmd_ekf.cpp
   cmd_stream.cpp
+  cmd_learned.cpp
 )
 rovar_target_defaults(rovar)
 # stream parses its input lines with the recording readers' field parsers (src/io/csv.hpp).

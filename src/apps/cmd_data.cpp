@@ -11,6 +11,7 @@
 #include "rovar/error.hpp"
 #include "rovar/eval/report.hpp"
 #include "rovar/io/inspect.hpp"
+#include "rovar/learned/runtime.hpp"
 #include "rovar/recording.hpp"
 #include "rovar/trackers/tracker.hpp"
 #include "rovar/trajectory.hpp"
@@ -31,6 +32,10 @@ std::vector<std::string> SplitComma(const std::string& text) {
     if (!item.empty()) out.push_back(item);
   }
   return out;
+}
+
+bool IsLearned(const std::string& method) {
+  return method == "rovar" || method == "rovar-net" || method == "bb";
 }
 
 // The settings each tracker gets from the flags: the anchor-selector model and the
@@ -55,9 +60,32 @@ TrackerConfig ConfigFor(const std::string& method,
     if (flags.Has("online")) config["mode"] = "online";
     if (flags.Has("batch")) config["mode"] = "batch";
   }
-  if (method != "rf" && method != "ekf" && method != "rovar-graph") return config;
+  if (method == "bb") {
+    config["model"] = ResolvePath(flags.Get("bb-net"));  // every anchor: no selector
+    if (flags.Has("epoch-span")) config["epoch_span_s"] = flags.Get("epoch-span");
+    return config;
+  }
+  const bool learned = method == "rovar" || method == "rovar-net";
+  if (learned) {
+    config["model"] = ResolvePath(flags.Get("net"));
+    if (method == "rovar") {
+      if (flags.Has("no-learned-prior")) config["learned_prior"] = "false";
+      if (flags.Has("no-learned-weights")) config["learned_weights"] = "false";
+      config["config"] = ResolvePath(flags.Get("graph-config"));
+      if (flags.Has("online") && flags.Has("batch")) {
+        throw DataError("give --online or --batch, not both");
+      }
+      if (flags.Has("batch")) config["mode"] = "batch";
+    }
+  }
+  if (method != "rf" && method != "ekf" && method != "rovar-graph" && !learned) return config;
   if (flags.Has("epoch-span")) config["epoch_span_s"] = flags.Get("epoch-span");
-  if (flags.Has("selector")) config["selector"] = ResolvePath(flags.Get("selector"));
+  // The learned trackers select anchors with the shipped selector (as they were trained)
+  // unless told otherwise; --selector none: all anchors.
+  const std::string selector =
+      flags.Has("selector") ? flags.Get("selector")
+                            : (learned ? std::string(kShippedAnchorSelector) : std::string());
+  if (!selector.empty() && selector != "none") config["selector"] = ResolvePath(selector);
   if (flags.Has("map")) {
     config["map"] = EnvironmentMapPath(flags.Get("map"), recording, recording_dir);
   }
@@ -149,6 +177,11 @@ int RunCompare(const Flags& flags) {
       flags.Has("methods") ? SplitComma(flags.Get("methods")) : registry.Names();
   std::map<std::string, Trajectories> estimates;
   for (const std::string& method : methods) {
+    if (!flags.Has("methods") && IsLearned(method) && !learned::Runtime().available) {
+      std::cerr << "compare: " << method << " skipped: " << learned::NotBuiltInMessage(method)
+                << "\n";
+      continue;
+    }
     const auto start = std::chrono::steady_clock::now();
     std::unique_ptr<Tracker> tracker =
         registry.Create(method, ConfigFor(method, flags, recording, data));

@@ -21,9 +21,17 @@ const FlagSpec kEpochSpanFlag = {
     ""};
 const FlagSpec kSelectorFlag = {
     "selector", "FILE",
-    "anchor-selector model of the trackers that select anchors (rf, ekf, rovar-graph), e.g. "
-    "data/models/anchor_selector.yml (default: all anchors)",
+    "anchor-selector model of the trackers that select anchors, e.g. "
+    "data/models/anchor_selector.yml, or none (default: none for rf, ekf, rovar-graph; the "
+    "shipped one for rovar and rovar-net, as they were trained)",
     ""};
+const FlagSpec kNetFlag = {"net", "FILE", "FusionNet model of rovar and rovar-net",
+                           kShippedFusionNet};
+const FlagSpec kBbNetFlag = {"bb-net", "FILE", "BlackBoxNet model of bb", kShippedBlackBoxNet};
+const FlagSpec kNoLearnedPriorFlag = {
+    "no-learned-prior", "", "rovar ablation: the network's weights only, no (x, y) prior", ""};
+const FlagSpec kNoLearnedWeightsFlag = {
+    "no-learned-weights", "", "rovar ablation: the network's prior only, factor weights 1", ""};
 const FlagSpec kMapFlag = {
     "map", "ENV",
     "environment YAML whose walls the selector's ray casts use (auto: the recording's)", ""};
@@ -86,6 +94,10 @@ const std::vector<Command>& Commands() {
         kEkfConfigFlag,
         kGraphConfigFlag,
         kEpochSpanFlag,
+        kNetFlag,
+        kBbNetFlag,
+        kNoLearnedPriorFlag,
+        kNoLearnedWeightsFlag,
         kOnlineFlag,
         kBatchFlag},
        RunTrack},
@@ -109,6 +121,10 @@ const std::vector<Command>& Commands() {
         kEkfConfigFlag,
         kGraphConfigFlag,
         kEpochSpanFlag,
+        kNetFlag,
+        kBbNetFlag,
+        kNoLearnedPriorFlag,
+        kNoLearnedWeightsFlag,
         kOnlineFlag,
         kBatchFlag},
        RunCompare},
@@ -209,6 +225,24 @@ const std::vector<Command>& Commands() {
          "config/sim/camera_render.yaml"},
         {"fit-out", "FILE", "write the VO model with the fitted keypoint curve here", ""}},
        RunVoReport},
+      {"train",
+       "train the learned fusion (FusionNet) on recordings with GT and write the model file",
+       "",
+       {{"model", "M", "rovar (FusionNet) | bb (BlackBoxNet: raw inputs, every anchor)", "rovar"},
+        {"data", "DIR...",
+         "training recordings with gt.csv (default: simulated in the trained environments)", ""},
+        {"out", "FILE", "model file to write (e.g. data/models/fusion_net.pt)", ""},
+        {"selector", "FILE", "rovar: anchor selector for F_r's anchors; none: all anchors",
+         kShippedAnchorSelector},
+        {"anchor-slots", "K", "anchors in F_r", "4"},
+        {"no-cross-attention", "", "ablation: concatenate the encodings, no masks", ""},
+        {"epochs", "N", "most training epochs (early stopping on validation ATE)", "60"},
+        {"patience", "N", "epochs without a better validation ATE before stopping", "8"},
+        {"sequence-length", "N", "nodes per training chunk", "64"},
+        {"rounds", "N", "simulated set: rounds of every case (seeds)", "2"},
+        {"seed", "S", "simulation, split and training seed", "1"},
+        {"quick", "", "a small set and 5 epochs (a smoke test)", ""}},
+       RunTrain},
       {"tune-ekf",
        "tune the EKF baseline's process and measurement noise on training recordings",
        "",

@@ -10,6 +10,12 @@
 
 namespace rovar::app {
 
+// The default models rovar ships (data/models/; scripts/train_default.sh and
+// scripts/train_selector.sh reproduce them).
+inline constexpr const char* kShippedAnchorSelector = "data/models/anchor_selector.yml";
+inline constexpr const char* kShippedFusionNet = "data/models/fusion_net.pt";
+inline constexpr const char* kShippedBlackBoxNet = "data/models/bb_net.pt";
+
 struct Command {
   std::string name;
   std::string summary;
@@ -48,6 +54,7 @@ int RunRfReport(const Flags& flags);
 int RunImportVo(const Flags& flags);
 int RunVoDrift(const Flags& flags);
 int RunTuneEkf(const Flags& flags);
+int RunTrain(const Flags& flags);
 int RunStream(const Flags& flags);
 
 }  // namespace rovar::app

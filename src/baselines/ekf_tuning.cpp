@@ -11,6 +11,7 @@
 #include "rovar/eval/metrics.hpp"
 #include "rovar/sim/environment.hpp"
 #include "rovar/sim/simulator.hpp"
+#include "rovar/sim/training_set.hpp"
 
 namespace rovar::baselines {
 namespace {
@@ -180,57 +181,15 @@ std::vector<Recording> SimulateEkfTrainingRecordings(const std::string& config_d
                                                      bool quick,
                                                      std::vector<std::string>* names,
                                                      const EkfTuningProgress& progress) {
-  const fs::path config(config_dir);
-  const fs::path env_dir = config / "environments";
-  if (!fs::is_directory(env_dir)) {
-    throw DataError(env_dir.string(), 0, 0, "", "no environments folder to simulate in");
+  sim::TrainingSetOptions options;
+  options.seed = seed;
+  if (quick) {
+    options.conditions = {"practical"};
+    options.rounds = 1;
+    options.max_environments = 1;
+    options.max_paths = 1;
   }
-  std::vector<std::string> files;
-  for (const fs::directory_entry& entry : fs::directory_iterator(env_dir)) {
-    if (entry.path().extension() == ".yaml") files.push_back(entry.path().string());
-  }
-  std::sort(files.begin(), files.end());
-  std::vector<sim::Environment> trained;
-  for (const std::string& file : files) {
-    sim::Environment environment = sim::LoadEnvironment(file);
-    if (environment.set == "trained") trained.push_back(std::move(environment));
-  }
-  if (trained.empty()) {
-    throw DataError(env_dir.string(), 0, 0, "", "no environment of the trained set");
-  }
-  if (quick) trained.resize(1);
-  const sim::UwbModelParams uwb =
-      sim::LoadUwbModelParams((config / "sim" / "uwb_model.yaml").string());
-  const sim::VoModelParams vo = sim::LoadVoModelParams((config / "sim" / "vo_model.yaml").string());
-  const std::vector<std::string> conditions =
-      quick ? std::vector<std::string>{"practical"}
-            : std::vector<std::string>{"favorable", "practical"};
-  const size_t max_paths = quick ? 1 : std::numeric_limits<size_t>::max();
-  const int seeds = quick ? 1 : 2;
-  std::vector<Recording> out;
-  if (names) names->clear();
-  uint64_t next_seed = seed;
-  for (int s = 0; s < seeds; ++s) {
-    for (const sim::Environment& environment : trained) {
-      for (const std::string& condition : conditions) {
-        for (size_t p = 0; p < std::min(max_paths, environment.paths.size()); ++p) {
-          sim::SimOptions options;
-          options.conditions = condition;
-          options.motion = "walk";
-          options.agents = 1;
-          options.seed = next_seed++;
-          options.path = environment.paths[p].name;
-          options.laps = 1;
-          const std::string name = environment.name + "/" + condition + "/" + options.path +
-                                   "/seed " + std::to_string(options.seed);
-          if (progress) progress("simulate " + name);
-          out.push_back(sim::Simulate(environment, uwb, vo, options));
-          if (names) names->push_back(name);
-        }
-      }
-    }
-  }
-  return out;
+  return sim::SimulateTrainingSet(config_dir, options, names, progress);
 }
 
 std::string FormatEkfTuning(const EkfTuningResult& result, const std::vector<std::string>& names) {

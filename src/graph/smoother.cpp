@@ -31,6 +31,9 @@ FactorConfig FactorConfig::Default() {
                                                                 {"sigma_yaw_per_m", "0.003"}}));
   config.factors.emplace_back(
       "inter_agent_range", params("inter_agent_range", {{"sigma_m", "0.1"}, {"max_dt_s", "0.1"}}));
+  config.factors.emplace_back(
+      "learned_prior",
+      params("learned_prior", {{"cov_scale", "4"}, {"loss", "huber"}, {"loss_scale", "2"}}));
   return config;
 }
 

@@ -12,6 +12,7 @@ target_sources(rovar_core PRIVATE
   vo_report.cpp
   simulator.cpp
   sim_report.cpp
+  training_set.cpp
 )
 # Rendered camera frames (the VO issue): the 2.5-D stereo renderer and its textures.
 target_sources(rovar_core PRIVATE

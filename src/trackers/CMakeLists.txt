@@ -5,6 +5,7 @@ add_library(rovar_trackers STATIC
   rf_tracker.cpp
   ekf_tracker.cpp
   graph_tracker.cpp
+  learned_trackers.cpp
 )
 add_library(rovar::trackers ALIAS rovar_trackers)
 rovar_target_defaults(rovar_trackers)

@@ -2,6 +2,7 @@
 
 #include "rovar/trackers/ekf_tracker.hpp"
 #include "rovar/trackers/graph_tracker.hpp"
+#include "rovar/trackers/learned_trackers.hpp"
 #include "rovar/trackers/rf_tracker.hpp"
 #include "rovar/trackers/tracker.hpp"
 #include "rovar/trackers/vo_tracker.hpp"
@@ -26,6 +27,18 @@ void RegisterBuiltinTrackers() {
     registry.Register(
         "rovar-graph", "UWB ranges + VO in the factor graph (window or batch), no learning",
         [](const TrackerConfig& config) { return std::make_unique<GraphTracker>(config); });
+    registry.Register(
+        "rovar-net", "the learned fusion alone: FusionNet's (x, y) (the paper's system)",
+        [](const TrackerConfig& config) { return std::make_unique<RovarNetTracker>(config); });
+    registry.Register("bb",
+                      "the paper's black box: BlackBoxNet on raw ranges, powers and VO deltas",
+                      [](const TrackerConfig& config) {
+                        return std::make_unique<RovarNetTracker>(config, "bb");
+                      });
+    registry.Register(
+        "rovar",
+        "FusionNet + the window smoother: its attention weights the factors, its LSTM adds priors",
+        [](const TrackerConfig& config) { return std::make_unique<GraphTracker>(config, true); });
     return true;
   }();
   (void)registered;

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <thread>
 
 #include "rovar/error.hpp"
@@ -14,21 +15,70 @@
 
 namespace rovar {
 
-GraphTracker::GraphTracker(const TrackerConfig& config) {
-  CheckTrackerConfig("rovar-graph", config, {"config", "mode", "selector", "map", "epoch_span_s"});
+namespace {
+
+bool BoolSetting(const std::string& tracker,
+                 const TrackerConfig& config,
+                 const std::string& key,
+                 bool fallback) {
+  const auto it = config.find(key);
+  if (it == config.end()) return fallback;
+  if (it->second == "true") return true;
+  if (it->second == "false") return false;
+  throw DataError("tracker " + tracker + ": " + key + " must be true or false, got '" + it->second +
+                  "'");
+}
+
+}  // namespace
+
+GraphTracker::GraphTracker(const TrackerConfig& config, bool learned) {
+  const std::string name = learned ? "rovar" : "rovar-graph";
+  std::vector<std::string> known = {"config", "mode", "selector", "map", "epoch_span_s"};
+  if (learned) {
+    known.insert(known.end(), {"model", "learned_weights", "learned_prior", "graph_all_anchors",
+                               "unselected_weight"});
+  }
+  CheckTrackerConfig(name, config, known);
   const auto file = config.find("config");
   if (file != config.end() && !file->second.empty()) config_ = graph::LoadGraphConfig(file->second);
+  if (learned) config_.mode = "online";
   const auto mode = config.find("mode");
   if (mode != config.end()) {
     if (mode->second != "batch" && mode->second != "online") {
-      throw DataError("tracker rovar-graph: mode must be batch or online, got '" + mode->second +
+      throw DataError("tracker " + name + ": mode must be batch or online, got '" + mode->second +
                       "'");
     }
     config_.mode = mode->second;
   }
-  selection_.Load("rovar-graph", config);
-  ApplyEpochSpan("rovar-graph", config, &epochs_);
+  selection_.Load(name, config);
+  ApplyEpochSpan(name, config, &epochs_);
+  if (learned) {
+    const auto model = config.find("model");
+    if (model == config.end() || model->second.empty()) {
+      throw DataError("tracker rovar: give the FusionNet model file ('model')");
+    }
+    fusion_ = std::make_unique<LearnedFusion>(model->second);
+    if (fusion_->config().kind != "rovar") {
+      throw DataError("tracker rovar: " + model->second + " is not a FusionNet model");
+    }
+    fusion_->CheckSelection(name, selection_.has_selector());
+    learned_.weights = BoolSetting(name, config, "learned_weights", true);
+    learned_.prior = BoolSetting(name, config, "learned_prior", true);
+    learned_.graph_all_anchors = BoolSetting(name, config, "graph_all_anchors", true);
+    const auto weight = config.find("unselected_weight");
+    if (weight != config.end()) {
+      char* end = nullptr;
+      learned_.unselected_weight = std::strtod(weight->second.c_str(), &end);
+      if (weight->second.empty() || *end != '\0' || !(learned_.unselected_weight >= 0.0) ||
+          learned_.unselected_weight > 1.0) {
+        throw DataError("tracker rovar: unselected_weight must be a number in [0, 1], got '" +
+                        weight->second + "'");
+      }
+    }
+  }
 }
+
+GraphTracker::~GraphTracker() = default;
 
 Trajectories GraphTracker::Track(const Recording& recording) {
   graph::GraphInputOptions input_options;
@@ -37,8 +87,33 @@ Trajectories GraphTracker::Track(const Recording& recording) {
   input_options.wall_map = selection_.map();
   input_options.fill_rate_hz = config_.fill_rate_hz;
   graph::GraphInputReport input_report;
-  const std::vector<graph::NodeInput> inputs =
+  std::vector<graph::NodeInput> inputs =
       graph::BuildNodeInputs(recording, input_options, &input_report);
+  if (fusion_) {
+    std::vector<std::string> anchors;
+    for (const Anchor& a : recording.anchors) anchors.push_back(a.id);
+    const std::vector<std::optional<learned::FusionOutput>> outputs = fusion_->Run(inputs, anchors);
+    if (learned_.graph_all_anchors && input_options.select) {
+      // The network reads the selected anchors; the graph takes every range (gated and
+      // robust): the same nodes, as the epochs do not depend on the selection.
+      graph::GraphInputOptions all = input_options;
+      all.select = {};
+      all.wall_map = nullptr;
+      std::vector<graph::NodeInput> every = graph::BuildNodeInputs(recording, all, &input_report);
+      CHECK_EQ(every.size(), inputs.size()) << "rovar: node inputs differ by selection";
+      for (size_t i = 0; i < every.size(); ++i) {
+        CHECK_EQ(every[i].t_ns, inputs[i].t_ns) << "rovar: node inputs differ by selection";
+        for (const rf::RangeObs& r : every[i].ranges) {
+          const bool selected =
+              std::any_of(inputs[i].ranges.begin(), inputs[i].ranges.end(),
+                          [&](const rf::RangeObs& s) { return s.anchor == r.anchor; });
+          if (!selected) every[i].weights.a_rf_anchor[r.anchor] = learned_.unselected_weight;
+        }
+      }
+      inputs = std::move(every);
+    }
+    ApplyLearnedOutputs(outputs, fusion_->model().attention_mean(), learned_, &inputs);
+  }
   const std::map<std::string, factors::TagMount> mounts =
       graph::TagMounts(recording.meta, recording.Agents());
 
@@ -95,7 +170,7 @@ Trajectories GraphTracker::Track(const Recording& recording) {
       report_.batch_solve_s += solve_s[g];
     }
   }
-  LOG(INFO) << "rovar-graph (" << config_.mode << "): " << report_.stats.nodes << " nodes";
+  LOG(INFO) << Name() << " (" << config_.mode << "): " << report_.stats.nodes << " nodes";
   return graph::ToTrajectories(estimates, mounts);
 }
 
@@ -105,7 +180,7 @@ std::vector<std::string> GraphTracker::ReportLines() const {
   for (const auto& [type, n] : report_.stats.factors) {
     factors += (factors.empty() ? "" : ", ") + type + " " + std::to_string(n);
   }
-  lines.push_back("rovar-graph " + report_.mode + ": " + std::to_string(report_.stats.nodes) +
+  lines.push_back(Name() + " " + report_.mode + ": " + std::to_string(report_.stats.nodes) +
                   " nodes; factors: " + factors);
   if (!report_.stats.rejected.empty() || report_.stats.rejected_inputs > 0) {
     std::string rejected;

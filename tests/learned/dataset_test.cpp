@@ -45,21 +45,49 @@ TEST(LearnedDataset, FeaturesFollowTheLayoutAndLabelsAreTheGroundTruth) {
       EXPECT_EQ(s.rf[i][0] == 1.0f, node.fix_xy.has_value());
       if (node.fix_xy) {
         ++fixes;
-        EXPECT_FLOAT_EQ(s.rf[i][1], static_cast<float>(node.fix_xy->x()));
-        EXPECT_FLOAT_EQ(s.rf[i][2], static_cast<float>(node.fix_xy->y()));
+        EXPECT_EQ(s.reference[i], *node.fix_xy);  // the reference is the latest fix
+        EXPECT_EQ(s.rf[i][2], 0.0f);              // of age 0
+      } else if (i > 0) {
+        EXPECT_EQ(s.reference[i], s.reference[i - 1]);  // held
       }
-      // Anchor slots: nearest first, present flags then zeros.
+      // Anchor slots: nearest first, present flags then zeros; anchors relative to the
+      // reference.
       const int present = std::min<int>(features.anchor_slots, node.ranges.size());
       for (int k = 0; k < features.anchor_slots; ++k) {
-        EXPECT_EQ(s.rf[i][4 + 3 * k], k < present ? 1.0f : 0.0f);
+        const float* slot = s.rf[i].data() + 5 + 5 * k;
+        EXPECT_EQ(slot[0], k < present ? 1.0f : 0.0f);
         if (k > 0 && k < present) {
-          EXPECT_LE(s.rf[i][4 + 3 * (k - 1) + 1], s.rf[i][4 + 3 * k + 1]);
+          EXPECT_LE(slot[1 - 5], slot[1]);
         }
+      }
+      if (s.has_reference[i] && present > 0) {
+        const float* slot = s.rf[i].data() + 5;
+        const double range_xy = std::hypot(slot[3], slot[4]);
+        EXPECT_LT(range_xy, slot[1] + 3.0) << "anchor - reference within ~ the range";
       }
       if (s.has_label[i]) ++labelled;
     }
     EXPECT_GT(fixes, s.size() / 2);
     EXPECT_GT(labelled, s.size() * 9 / 10);
+  }
+}
+
+TEST(LearnedDataset, FeaturesDoNotDependOnTheWorldOrTheVoFrame) {
+  // The same run with the world (anchors, GT) shifted: F_r and F_v stay the same.
+  const Recording rec = Simulated("home.yaml", 2);
+  Recording shifted = rec;
+  const Eigen::Vector3d shift(25.0, -12.0, 0.0);
+  for (Anchor& a : shifted.anchors) a.p_w_anchor += shift;
+  for (GtSample& g : shifted.gt) {
+    g.x += shift.x();
+    g.y += shift.y();
+  }
+  const std::vector<Sequence> a = BuildSequences(rec, "a"), b = BuildSequences(shifted, "b");
+  ASSERT_EQ(a[0].size(), b[0].size());
+  for (int i = 0; i < a[0].size(); ++i) {
+    for (size_t k = 0; k < a[0].rf[i].size(); ++k) {
+      ASSERT_NEAR(a[0].rf[i][k], b[0].rf[i][k], 2e-3) << "node " << i << " feature " << k;
+    }
   }
 }
 
@@ -96,7 +124,9 @@ TEST(LearnedDataset, NormalisationAndTheSplitByTrajectory) {
   const Normalization n = ComputeNormalization(all);
   EXPECT_EQ(n.rf_mean.size(), static_cast<size_t>(RfFeatureSize(4)));
   for (float s : n.rf_std) EXPECT_GT(s, 0.0f);
-  EXPECT_GT(n.label_std.minCoeff(), 0.5);
+  // Labels relative to the reference fix: decimetres, not the floor's metres.
+  EXPECT_GT(n.label_std.minCoeff(), 0.02);
+  EXPECT_LT(n.label_std.maxCoeff(), 2.0);
 
   const Split split = SplitByTrajectory(all, 11);
   EXPECT_EQ(split.train.size() + split.validation.size() + split.test.size(), all.size());
@@ -112,6 +142,30 @@ TEST(LearnedDataset, NormalisationAndTheSplitByTrajectory) {
   EXPECT_EQ(again.train, split.train);
   EXPECT_EQ(again.test, split.test);
   EXPECT_THROW(SplitByTrajectory(all, 1, 0.9, 0.2), DataError);
+}
+
+TEST(LearnedDataset, RawFeaturesAreTheAnchorsInFileOrder) {
+  const Recording rec = Simulated("office-1.yaml", 5);
+  DatasetOptions options;
+  options.features.raw = true;
+  const std::vector<Sequence> seqs = BuildSequences(rec, "raw", options);
+  ASSERT_EQ(seqs.size(), 1u);
+  const Sequence& s = seqs[0];
+  for (int i = 0; i < s.size(); ++i) {
+    ASSERT_EQ(static_cast<int>(s.rf[i].size()), kRawRfFeatureSize);
+    ASSERT_EQ(static_cast<int>(s.vo[i].size()), kRawVoFeatureSize);
+    EXPECT_EQ(s.reference[i], Eigen::Vector2d::Zero());  // absolute
+    for (const rf::RangeObs& r : s.nodes[i].ranges) {
+      int slot = 0;
+      while (rec.anchors[slot].id != r.anchor) ++slot;
+      EXPECT_EQ(s.rf[i][3 * slot], 1.0f);
+      EXPECT_FLOAT_EQ(s.rf[i][3 * slot + 1], static_cast<float>(r.range_m));
+    }
+  }
+  Recording many = rec;
+  for (int k = 0; k < kRawAnchorSlots; ++k)
+    many.anchors.push_back({"extra" + std::to_string(k), {}});
+  EXPECT_THROW(BuildSequences(many, "raw", options), DataError);
 }
 
 TEST(LearnedDataset, BadOptionsAndNoLabelsAreErrors) {

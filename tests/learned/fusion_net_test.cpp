@@ -49,8 +49,9 @@ TEST(FusionNet, StreamingStepsEqualTheWholeSequence) {
   model.set_normalization(ComputeNormalization(seqs));
   const std::vector<FusionOutput> whole = model.Run(seqs[0]);
   model.Reset();
+  FeatureEncoder encoder;
   for (int i = 0; i < 50; ++i) {
-    const FusionOutput step = model.Step(seqs[0].rf[i], seqs[0].vo[i]);
+    const FusionOutput step = model.Step(encoder.Encode(seqs[0].nodes[i]));
     EXPECT_NEAR(step.xy.x(), whole[i].xy.x(), 1e-4) << i;
     EXPECT_NEAR(step.xy.y(), whole[i].xy.y(), 1e-4) << i;
     EXPECT_NEAR(step.a_rf, whole[i].a_rf, 1e-5) << i;
@@ -62,14 +63,15 @@ TEST(FusionNet, StreamingStepsEqualTheWholeSequence) {
 
 TEST(FusionNet, TinyTrainingLowersTheLossAndTheSavedModelReloadsExactly) {
   std::vector<Sequence> train = Simulated("office-1.yaml", 21);
+  for (Sequence& s : Simulated("office-1.yaml", 23)) train.push_back(std::move(s));
   const std::vector<Sequence> validation = Simulated("office-1.yaml", 22);
   FusionNetConfig config;
   config.embed = 16;
   config.lstm_hidden = 16;
   TrainOptions options;
-  options.max_epochs = 6;
-  options.l2_warmup_epochs = 3;
-  options.sequence_length = 32;
+  options.max_epochs = 8;
+  options.l2_warmup_epochs = 6;
+  options.sequence_length = 16;
   options.batch_size = 8;
   options.learning_rate = 5e-3;
   options.patience = 10;
@@ -78,15 +80,15 @@ TEST(FusionNet, TinyTrainingLowersTheLossAndTheSavedModelReloadsExactly) {
   FusionModel model = TrainFusion(train, validation, config, options, &report);
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  ASSERT_EQ(report.epochs.size(), 6u);
+  ASSERT_EQ(report.epochs.size(), 8u);
   for (const TrainEpoch& e : report.epochs) {
     std::printf("epoch %d: loss %.4f, validation median %.3f m\n", e.epoch, e.train_loss,
                 e.validation_median_m);
   }
   std::printf("tiny FusionNet (%lld parameters): %.1f s\n",
               static_cast<long long>(report.parameters), seconds);
-  // L2 epochs: the loss falls; the kept model is the best validation epoch.
-  EXPECT_LT(report.epochs[2].train_loss, report.epochs[0].train_loss);
+  // L2 epochs (1-6): the loss falls; the kept model is the best validation epoch.
+  EXPECT_LT(report.epochs[5].train_loss, 0.8 * report.epochs[0].train_loss);
   EXPECT_LT(report.best_validation_median_m, report.epochs[0].validation_median_m + 1e-9);
 
   testing::TempDir tmp;
@@ -105,6 +107,36 @@ TEST(FusionNet, TinyTrainingLowersTheLossAndTheSavedModelReloadsExactly) {
   // The same seed trains the same model.
   const FusionModel again = TrainFusion(train, validation, config, options);
   EXPECT_EQ(again.Run(validation[0]).back().xy, a.back().xy);
+}
+
+TEST(FusionNet, TheBlackBoxIsLargerAndRoundTrips) {
+  FusionNetConfig bb;
+  bb.kind = "bb";
+  bb.anchor_selection = false;
+  bb.embed = bb.lstm_hidden = 128;
+  FusionModel model(bb);
+  const FusionModel rovar;
+  std::printf("BlackBoxNet: %lld parameters, FusionNet %lld\n",
+              static_cast<long long>(model.parameter_count()),
+              static_cast<long long>(rovar.parameter_count()));
+  EXPECT_GT(model.parameter_count(), 3 * rovar.parameter_count());
+  DatasetOptions raw;
+  raw.features = bb.Features();
+  const sim::Environment e = sim::LoadEnvironment(SourcePath("config/environments/home.yaml"));
+  sim::SimOptions options;
+  options.seed = 4;
+  const Recording rec =
+      sim::Simulate(e, sim::LoadUwbModelParams(SourcePath("config/sim/uwb_model.yaml")),
+                    sim::LoadVoModelParams(SourcePath("config/sim/vo_model.yaml")), options);
+  const std::vector<Sequence> seqs = BuildSequences(rec, "home/4", raw);
+  model.set_normalization(ComputeNormalization(seqs));
+  testing::TempDir tmp;
+  model.Save(tmp.File("bb.pt"));
+  const FusionModel loaded = FusionModel::Load(tmp.File("bb.pt"));
+  EXPECT_EQ(loaded.config().kind, "bb");
+  EXPECT_EQ(loaded.Run(seqs[0]).back().xy, model.Run(seqs[0]).back().xy);
+  bb.anchor_selection = true;
+  EXPECT_THROW(FusionModel{bb}, DataError) << "the black box takes every anchor";
 }
 
 TEST(FusionNet, UnreadableModelFilesNameTheFile) {

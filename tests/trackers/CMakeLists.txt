@@ -1,2 +1,4 @@
 rovar_add_test(trackers_registry_test registry_test.cpp)
 target_link_libraries(trackers_registry_test PRIVATE rovar_trackers rovar_testing)
+rovar_add_test(trackers_learned_test learned_trackers_test.cpp)
+target_link_libraries(trackers_learned_test PRIVATE rovar_trackers rovar_testing)

@@ -78,7 +78,7 @@ EkfTuningResult TuneEkf(const std::vector<Recording>& recordings,
 // practical} x every path of the environment, seeds seed, seed + 1, ... in that order
 // (office-1 and office-2: 24 recordings, ~1 km). `quick`: one recording, the first
 // trained environment's first path, practical, seed `seed`. `names` (optional) receives
-// "ENV/CONDITIONS/PATH/seed S" per recording.
+// "ENV/CONDITIONS/PATH/walk/seed S" per recording (sim::SimulateTrainingSet).
 std::vector<Recording> SimulateEkfTrainingRecordings(const std::string& config_dir,
                                                      uint64_t seed,
                                                      bool quick,

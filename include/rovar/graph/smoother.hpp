@@ -33,7 +33,8 @@ namespace rovar::graph {
 // The factor types and their settings, in the order they are built per node.
 struct FactorConfig {
   std::vector<std::pair<std::string, factors::FactorParams>> factors;
-  // uwb_range, vo_motion, inter_agent_range with their defaults (no learning).
+  // uwb_range, vo_motion, inter_agent_range and learned_prior (which adds nothing without
+  // a learned prior on the inputs) with their defaults.
   static FactorConfig Default();
 };
 

@@ -3,17 +3,29 @@
 // a fixed-rate node while UWB is silent; graph::BuildNodeInputs, so the network and the
 // graph see the same measurements), the RF feature vector F_r and the VO feature vector
 // F_v (the paper's Sec. 4.3), and the ground truth as the label. FusionNet reads these;
-// the same encoding runs online on graph::OnlineInputs' nodes.
+// the same encoding runs online on graph::OnlineInputs' nodes (FeatureEncoder).
 //
-//   F_r (EncodeRf, RfFeatureSize(K) = 4 + 3 K values):
-//     fix_valid, x_u, y_u, residual_rms_m                  the multilateration fix
-//     per selected anchor k < K, nearest first:            (zeros when fewer)
-//       present, R_k [m], P_k [dBm / 100; 0 when absent]   the range and received power
-//   F_v (EncodeVo, kVoFeatureSize = 7 values), frame-invariant (no VO-frame heading or
-//   position, which would not carry over to a new start pose):
+// Frame invariance: every position is taken relative to the node's reference, the
+// agent's latest multilateration fix (held while epochs fail). The network predicts the
+// agent's position as reference + its output, so it never regresses absolute
+// coordinates, and it sees nothing that would not carry over to a new environment or
+// start pose (no absolute position, no VO-frame heading).
+//
+//   F_r (RfFeatureSize(K) = 5 + 5 K values):
+//     fix_valid, residual_rms_m, fix_age_s (since the reference fix, at most 5),
+//     ref_dx, ref_dy (the reference's move since the previous node, m)
+//     per selected anchor k < K, nearest first (zeros when fewer):
+//       present, R_k [m], P_k [dBm / 100; 0 when absent], anchor - reference (x, y) [m]
+//   F_v (kVoFeatureSize = 7 values):
 //     valid, reset, r [m], cos(direction), sin(direction), dyaw [rad], M / 1000
-// Coordinates are the recording's anchor (world) frame, metres. Labels are the GT (x, y)
-// at the node time, interpolated; nodes without GT within max_gt_gap_s carry no label.
+//
+// The black box's raw inputs (FeatureOptions::raw, BlackBoxNet): no multilateration, no
+// selection, no reference (it regresses absolute positions, as the paper's BB does):
+//   F_r (kRawRfFeatureSize = 3 x kRawAnchorSlots): per anchor of the recording in
+//     anchors.csv order: heard, R [m], P [dBm / 100]
+//   F_v (kRawVoFeatureSize = 6): valid, reset, dx, dy [m], dyaw [rad], M / 1000
+// Labels are the GT (x, y) at the node time, interpolated (world frame, m); nodes
+// without GT within max_gt_gap_s, or before the agent's first fix, carry no label.
 
 #include <Eigen/Core>
 #include <cstdint>
@@ -27,23 +39,54 @@
 namespace rovar::learned {
 
 inline constexpr int kVoFeatureSize = 7;
-inline int RfFeatureSize(int anchor_slots) { return 4 + 3 * anchor_slots; }
+inline int RfFeatureSize(int anchor_slots) { return 5 + 5 * anchor_slots; }
+inline constexpr int kRawAnchorSlots = 8;
+inline constexpr int kRawRfFeatureSize = 3 * kRawAnchorSlots;
+inline constexpr int kRawVoFeatureSize = 6;
 
 struct FeatureOptions {
   int anchor_slots = 4;  // K: selected anchors per epoch in F_r (the nearest K)
+  bool raw = false;      // the black box's raw inputs
+  int RfSize() const { return raw ? kRawRfFeatureSize : RfFeatureSize(anchor_slots); }
+  int VoSize() const { return raw ? kRawVoFeatureSize : kVoFeatureSize; }
   bool IsValid(std::string* error) const;
 };
 
-std::vector<float> EncodeRf(const graph::NodeInput& node, const FeatureOptions& options);
-std::vector<float> EncodeVo(const graph::NodeInput& node);
+// One node's encoding.
+struct NodeFeatures {
+  std::vector<float> rf, vo;
+  Eigen::Vector2d reference = Eigen::Vector2d::Zero();  // world frame, m
+  bool has_reference = false;                           // false until the agent's first fix
+};
+
+// Encodes one agent's nodes in time order (it holds the reference fix between them).
+class FeatureEncoder {
+ public:
+  // `anchors`: the recording's anchor ids in anchors.csv order (the raw slots; more than
+  // kRawAnchorSlots is a DataError for raw features).
+  explicit FeatureEncoder(const FeatureOptions& options = {},
+                          std::vector<std::string> anchors = {});
+  NodeFeatures Encode(const graph::NodeInput& node);
+
+ private:
+  NodeFeatures EncodeRaw(const graph::NodeInput& node) const;
+
+  FeatureOptions options_;
+  std::vector<std::string> anchors_;
+  bool has_reference_ = false;
+  Eigen::Vector2d reference_ = Eigen::Vector2d::Zero();
+  int64_t reference_t_ns_ = 0;
+};
 
 // One agent's run through a recording: its nodes in time order with their features.
 struct Sequence {
   std::string recording;  // source folder or name (for the split and reports)
   std::string agent;
   std::vector<int64_t> t_ns;
-  std::vector<std::vector<float>> rf;  // F_r per node
-  std::vector<std::vector<float>> vo;  // F_v per node
+  std::vector<std::vector<float>> rf;      // F_r per node
+  std::vector<std::vector<float>> vo;      // F_v per node
+  std::vector<Eigen::Vector2d> reference;  // per node (NodeFeatures::reference)
+  std::vector<bool> has_reference;
   std::vector<Eigen::Vector2d> label;  // GT (x, y) per node (valid where has_label)
   std::vector<bool> has_label;
   std::vector<graph::NodeInput> nodes;  // the graph's inputs, for the learned factors
@@ -64,7 +107,8 @@ std::vector<Sequence> BuildSequences(const Recording& recording,
                                      const DatasetOptions& options = {});
 
 // Per-feature mean and std over the labelled nodes of `sequences` (the normalisation
-// saved with a model; a constant feature gets std 1), and of the labels.
+// saved with a model; a constant feature gets std 1), and of label - reference (what the
+// network outputs).
 struct Normalization {
   std::vector<float> rf_mean, rf_std, vo_mean, vo_std;
   Eigen::Vector2d label_mean = Eigen::Vector2d::Zero();

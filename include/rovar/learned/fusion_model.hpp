@@ -8,8 +8,8 @@
 //   m_r = sigmoid((W'_vr e_v) o (W''_vr e_r))  the mask on RF, computed with VO
 //   A   = [m_v o e_v] (+) [m_r o e_r]          (o: element-wise, (+): concatenation)
 //   h   = LSTM(A)                              2 layers, lstm_hidden units, state kept
-//   (mu, L) = FC(FC(h))                        absolute (x, y) and a Cholesky factor of
-//                                              its 2x2 covariance (log-diagonal)
+//   (d, L) = FC(FC(h))                         (x, y) = reference + d (dataset.hpp), and
+//                                              a Cholesky factor of its 2x2 covariance
 //
 // a_rf = mean(m_r) and a_vo = mean(m_v) are the epoch's factor weights (the paper's
 // attention, Fig. 8). Without cross-attention (the ablation) A = e_v (+) e_r and both
@@ -30,18 +30,32 @@
 namespace rovar::learned {
 
 struct FusionNetConfig {
-  int anchor_slots = 4;  // K of F_r (FeatureOptions::anchor_slots)
+  // "rovar": FusionNet on the engineered features; "bb": BlackBoxNet, the paper's pure
+  // learned counterpart, on the raw features (dataset.hpp): deeper extractors (three
+  // convolutions over the anchor slots, three VO layers), a self-attention gate per
+  // modality, sigmoid(W e) o e, then the same cross-attention, LSTM and head.
+  std::string kind = "rovar";
+  int anchor_slots = 4;  // K of F_r (FeatureOptions::anchor_slots; FusionNet)
   int conv_channels = 8;
   int embed = 64;        // e_r, e_v
   int lstm_hidden = 64;  // the paper: 64
   int lstm_layers = 2;   // the paper: 2
   bool cross_attention = true;
+  // The features were made with the anchor selector (false: all anchors heard, the
+  // ablation); the trackers check that they run the model the way it was trained.
+  bool anchor_selection = true;
+  FeatureOptions Features() const {
+    FeatureOptions f;
+    f.anchor_slots = anchor_slots;
+    f.raw = kind == "bb";
+    return f;
+  }
   bool IsValid(std::string* error) const;
 };
 
 struct FusionOutput {
   Eigen::Vector2d xy = Eigen::Vector2d::Zero();       // world (anchor) frame, m
-  Eigen::Matrix2d cov = Eigen::Matrix2d::Identity();  // m^2, the network's own
+  Eigen::Matrix2d cov = Eigen::Matrix2d::Identity();  // m^2, calibrated (covariance_scale)
   double a_rf = 1.0, a_vo = 1.0;                      // attention weights in (0, 1)
 };
 
@@ -67,6 +81,8 @@ struct TrainReport {
   std::vector<TrainEpoch> epochs;
   int best_epoch = 0;
   double best_validation_median_m = 0.0;
+  double raw_validation_nees = 0.0;  // mean (x, y) NEES before the covariance scale
+  double covariance_scale = 1.0;
   int64_t parameters = 0;
 };
 
@@ -97,7 +113,7 @@ class FusionModel {
   // Streaming: one node at a time, the LSTM state kept between calls (no recomputation
   // over a window). Reset starts a new sequence.
   void Reset();
-  FusionOutput Step(const std::vector<float>& rf, const std::vector<float>& vo);
+  FusionOutput Step(const NodeFeatures& features);
   // A whole sequence from a fresh state (the same numbers as Reset + Step per node).
   std::vector<FusionOutput> Run(const Sequence& sequence) const;
 
@@ -105,6 +121,14 @@ class FusionModel {
   const Normalization& normalization() const;
   void set_normalization(const Normalization& normalization);
   int64_t parameter_count() const;
+  // The factor the network's covariances are multiplied by before they are returned:
+  // TrainFusion sets it on the validation split so that the mean (x, y) NEES is 2.
+  double covariance_scale() const;
+  void set_covariance_scale(double scale);
+  // The attention weights' means over the training set (TrainFusion; 1 before): the
+  // learned factors use a / mean, so that an average epoch keeps the graph's own weights.
+  Eigen::Vector2d attention_mean() const;  // (a_rf, a_vo)
+  void set_attention_mean(const Eigen::Vector2d& mean);
 
  private:
   friend FusionModel TrainFusion(const std::vector<Sequence>&,

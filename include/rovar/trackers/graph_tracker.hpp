@@ -8,11 +8,13 @@
 // measured.
 
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "rovar/graph/graph_config.hpp"
 #include "rovar/graph/smoother.hpp"
+#include "rovar/trackers/learned_trackers.hpp"
 #include "rovar/trackers/rf_tracker.hpp"
 #include "rovar/trackers/tracker.hpp"
 
@@ -30,14 +32,21 @@ class GraphTracker : public Tracker {
   // Config keys: "config" (config/tracker.yaml; absent: GraphConfig{}), "mode" (batch |
   // online: overrides the file's), "selector" and "map" (TrackerAnchorSelection),
   // "epoch_span_s" (ApplyEpochSpan).
-  explicit GraphTracker(const TrackerConfig& config = {});
-  std::string Name() const override { return "rovar-graph"; }
+  // `rovar` (learned = true) adds "model" (a FusionNet file, required; its outputs go
+  // into the graph, learned_trackers.hpp), "learned_weights" and "learned_prior" (true |
+  // false: the ablations; default true), "graph_all_anchors" (true | false) and
+  // "unselected_weight" ([0, 1]; LearnedFactorOptions); its mode defaults to online.
+  explicit GraphTracker(const TrackerConfig& config = {}, bool learned = false);
+  ~GraphTracker() override;
+  std::string Name() const override { return fusion_ ? "rovar" : "rovar-graph"; }
   Trajectories Track(const Recording& recording) override;
   std::vector<std::string> ReportLines() const override;
   const GraphTrackReport& report() const { return report_; }
 
  private:
   graph::GraphConfig config_;
+  std::unique_ptr<LearnedFusion> fusion_;  // `rovar`
+  LearnedFactorOptions learned_;
   TrackerAnchorSelection selection_;
   rf::EpochOptions epochs_;
   GraphTrackReport report_;

@@ -1,0 +1,112 @@
+#include "rovar/trackers/learned_trackers.hpp"
+
+#include <glog/logging.h>
+
+#include <algorithm>
+#include <map>
+
+#include "rovar/error.hpp"
+#include "rovar/graph/graph_inputs.hpp"
+#include "rovar/learned/dataset.hpp"
+
+namespace rovar {
+
+LearnedFusion::LearnedFusion(const std::string& model_path)
+    : path_(model_path), model_(learned::FusionModel::Load(model_path)) {}
+
+std::vector<std::optional<learned::FusionOutput>> LearnedFusion::Run(
+    const std::vector<graph::NodeInput>& inputs, const std::vector<std::string>& anchors) const {
+  // One encoder and one LSTM state per agent: the model is loaded once per agent.
+  const learned::FeatureOptions features = model_.config().Features();
+  std::map<std::string, learned::FeatureEncoder> encoders;
+  std::map<std::string, learned::FusionModel> models;
+  std::vector<std::optional<learned::FusionOutput>> out(inputs.size());
+  for (size_t i = 0; i < inputs.size(); ++i) {
+    const graph::NodeInput& input = inputs[i];
+    learned::FeatureEncoder& encoder =
+        encoders.try_emplace(input.agent, features, anchors).first->second;
+    auto model = models.find(input.agent);
+    if (model == models.end()) {
+      model = models.emplace(input.agent, learned::FusionModel::Load(path_)).first;
+    }
+    const learned::NodeFeatures f = encoder.Encode(input);
+    const learned::FusionOutput o = model->second.Step(f);
+    if (f.has_reference) out[i] = o;
+  }
+  return out;
+}
+
+void LearnedFusion::CheckSelection(const std::string& tracker, bool with_selector) const {
+  if (model_.config().anchor_selection == with_selector) return;
+  throw DataError(
+      "tracker " + tracker + ": the model " + path_ + " was trained " +
+      (model_.config().anchor_selection ? "with" : "without") + " the anchor selector; run it " +
+      (model_.config().anchor_selection ? "with --selector FILE" : "with --selector none"));
+}
+
+void ApplyLearnedOutputs(const std::vector<std::optional<learned::FusionOutput>>& outputs,
+                         const Eigen::Vector2d& attention_mean,
+                         const LearnedFactorOptions& options,
+                         std::vector<graph::NodeInput>* inputs) {
+  CHECK_EQ(outputs.size(), inputs->size());
+  for (size_t i = 0; i < outputs.size(); ++i) {
+    if (!outputs[i]) continue;
+    graph::NodeInput& input = (*inputs)[i];
+    if (options.weights) {
+      input.weights.a_rf = std::min(1.0, outputs[i]->a_rf / attention_mean.x());
+      input.weights.a_vo = std::min(1.0, outputs[i]->a_vo / attention_mean.y());
+    }
+    if (options.prior) {
+      graph::PositionPriorInput prior;
+      prior.mean = outputs[i]->xy;
+      prior.cov = outputs[i]->cov;
+      input.prior = prior;
+    }
+  }
+}
+
+RovarNetTracker::RovarNetTracker(const TrackerConfig& config, const std::string& name)
+    : name_(name) {
+  CheckTrackerConfig(name_, config, {"model", "selector", "map", "epoch_span_s"});
+  const auto model = config.find("model");
+  if (model == config.end() || model->second.empty()) {
+    throw DataError("tracker " + name_ + ": give the model file ('model')");
+  }
+  fusion_ = std::make_unique<LearnedFusion>(model->second);
+  const std::string kind = name_ == "bb" ? "bb" : "rovar";
+  if (fusion_->config().kind != kind) {
+    throw DataError("tracker " + name_ + ": " + model->second + " is a " +
+                    (fusion_->config().kind == "bb" ? "BlackBoxNet" : "FusionNet") +
+                    " model; give a " + (kind == "bb" ? "BlackBoxNet" : "FusionNet") + " one");
+  }
+  selection_.Load(name_, config);
+  fusion_->CheckSelection(name_, selection_.has_selector());
+  ApplyEpochSpan(name_, config, &epochs_);
+}
+
+Trajectories RovarNetTracker::Track(const Recording& recording) {
+  graph::GraphInputOptions options;
+  options.epochs = epochs_;
+  options.select = selection_.Select();
+  options.wall_map = selection_.map();
+  const std::vector<graph::NodeInput> inputs = graph::BuildNodeInputs(recording, options);
+  std::vector<std::string> anchors;
+  for (const Anchor& a : recording.anchors) anchors.push_back(a.id);
+  const std::vector<std::optional<learned::FusionOutput>> outputs = fusion_->Run(inputs, anchors);
+  const double z = recording.meta.tag_height_m.value_or(0.0);
+  Trajectories out;
+  for (size_t i = 0; i < inputs.size(); ++i) {
+    if (!outputs[i]) continue;
+    Trajectory& trajectory = out[inputs[i].agent];
+    trajectory.agent = inputs[i].agent;
+    if (!trajectory.points.empty() && inputs[i].t_ns <= trajectory.points.back().t_ns) continue;
+    TrajectoryPoint p;  // no heading: the network outputs (x, y)
+    p.t_ns = inputs[i].t_ns;
+    p.p_w_b = Eigen::Vector3d(outputs[i]->xy.x(), outputs[i]->xy.y(), z);
+    p.cov_xy = outputs[i]->cov;
+    trajectory.points.push_back(p);
+  }
+  return out;
+}
+
+}  // namespace rovar
