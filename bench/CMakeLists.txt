@@ -13,3 +13,4 @@ rovar_add_bench(bench_rf rf_bench.cpp)
 rovar_add_bench(bench_vo vo_bench.cpp)
 target_include_directories(bench_vo PRIVATE ${PROJECT_SOURCE_DIR}/tests)  # vo/synthetic_stereo.hpp
 rovar_add_bench(bench_graph graph_bench.cpp)
+rovar_add_bench(bench_learned learned_bench.cpp)

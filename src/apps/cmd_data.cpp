@@ -71,6 +71,7 @@ TrackerConfig ConfigFor(const std::string& method,
     if (method == "rovar") {
       if (flags.Has("no-learned-prior")) config["learned_prior"] = "false";
       if (flags.Has("no-learned-weights")) config["learned_weights"] = "false";
+      config["unselected_weight"] = flags.Get("unselected-weight");
       config["config"] = ResolvePath(flags.Get("graph-config"));
       if (flags.Has("online") && flags.Has("batch")) {
         throw DataError("give --online or --batch, not both");

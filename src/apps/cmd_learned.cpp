@@ -2,7 +2,9 @@
 #include <glog/logging.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <fstream>
 #include <iostream>
 #include <memory>
 #include <string>
@@ -17,6 +19,7 @@
 #include "rovar/recording.hpp"
 #include "rovar/rf/anchor_selector.hpp"
 #include "rovar/sim/training_set.hpp"
+#include "rovar/trackers/learned_trackers.hpp"
 #include "rovar/trackers/rf_tracker.hpp"
 
 namespace rovar::app {
@@ -39,6 +42,10 @@ int RunTrain(const Flags& flags) {
   const bool bb = model_kind == "bb";
   if (!learned::Runtime().available) throw DataError(learned::NotBuiltInMessage("rovar train"));
   const std::string out = flags.Get("out");
+  const double fraction = flags.GetDouble("fraction");
+  if (!(fraction > 0.0) || fraction > 1.0) {
+    throw DataError("train: --fraction must be in (0, 1], got " + flags.Get("fraction"));
+  }
   const bool quick = flags.Has("quick");
   const uint64_t seed = flags.GetUint64("seed");
   auto progress = [](const std::string& line) { std::cerr << "train: " << line << "\n"; };
@@ -102,7 +109,24 @@ int RunTrain(const Flags& flags) {
   }
   const learned::Split split = learned::SplitByTrajectory(sequences, seed);
   std::vector<learned::Sequence> train, validation, test;
-  for (int i : split.train) train.push_back(sequences[i]);
+  // --fraction: the first part of the training recordings (in the split's shuffled
+  // order; validation and test unchanged), for the training-data-size curve.
+  std::vector<std::string> train_recordings;
+  for (int i : split.train) {
+    if (std::find(train_recordings.begin(), train_recordings.end(), sequences[i].recording) ==
+        train_recordings.end()) {
+      train_recordings.push_back(sequences[i].recording);
+    }
+  }
+  train_recordings.resize(std::max<size_t>(
+      1,
+      static_cast<size_t>(std::lround(fraction * static_cast<double>(train_recordings.size())))));
+  for (int i : split.train) {
+    if (std::find(train_recordings.begin(), train_recordings.end(), sequences[i].recording) !=
+        train_recordings.end()) {
+      train.push_back(sequences[i]);
+    }
+  }
   for (int i : split.validation) validation.push_back(sequences[i]);
   for (int i : split.test) test.push_back(sequences[i]);
   int train_nodes = 0;
@@ -156,6 +180,63 @@ int RunTrain(const Flags& flags) {
                 test.size(), stats.count, stats.median, stats.p90);
   }
   std::printf("wrote %s\n", out.c_str());
+  return 0;
+}
+
+int RunAttention(const Flags& flags) {
+  const std::string data = flags.Get("data");
+  const Recording recording = ReadRecording(data);
+  if (recording.uwb_truth.empty() || recording.meta.lighting_zones.empty()) {
+    std::cerr << "attention: " << data
+              << " has no uwb_truth.csv or no lighting zones: the segments stay unmarked\n";
+  }
+  const LearnedFusion fusion(ResolvePath(flags.Get("net")));
+  TrackerAnchorSelection selection;
+  TrackerConfig config;
+  const std::string selector = flags.Get("selector");
+  if (selector != "none") config["selector"] = ResolvePath(selector);
+  selection.Load("attention", config);
+  fusion.CheckSelection("attention", selection.has_selector());
+  FLAGS_minloglevel = std::max(FLAGS_minloglevel, static_cast<int>(google::GLOG_WARNING));
+  const std::vector<AttentionPoint> points =
+      AttentionOverTime(recording, fusion, selection.Select());
+  // Segments: dim (GT in a dim zone), NLoS (bright, at least 40 % of the recent ranges
+  // NLoS: three of seven anchors), and the rest (bright, mostly LoS).
+  struct Mean {
+    double rf = 0.0, vo = 0.0;
+    int n = 0;
+  };
+  Mean dim, nlos, clear;
+  for (const AttentionPoint& p : points) {
+    Mean& m = p.dim ? dim : (p.nlos_share >= 0.4 ? nlos : clear);
+    m.rf += p.a_rf;
+    m.vo += p.a_vo;
+    ++m.n;
+  }
+  std::printf("attention of %s on %s (means; 1 = full weight)\n", flags.Get("net").c_str(),
+              data.c_str());
+  std::printf("segment                    nodes   a_rf   a_vo\n");
+  for (const auto& [name, m] :
+       std::vector<std::pair<std::string, Mean>>{{"bright, mostly LoS", clear},
+                                                 {"dim (VO weak)", dim},
+                                                 {"NLoS >= 40% (RF weak)", nlos}}) {
+    if (m.n == 0) {
+      std::printf("%-25s %6d      -      -\n", name.c_str(), 0);
+    } else {
+      std::printf("%-25s %6d  %.3f  %.3f\n", name.c_str(), m.n, m.rf / m.n, m.vo / m.n);
+    }
+  }
+  if (flags.Has("csv")) {
+    std::string csv = "t,agent,a_rf,a_vo,dim,nlos_share\n";
+    char line[160];
+    for (const AttentionPoint& p : points) {
+      std::snprintf(line, sizeof(line), "%.9f,%s,%.6f,%.6f,%d,%.3f\n", p.t_ns * 1e-9,
+                    p.agent.c_str(), p.a_rf, p.a_vo, p.dim ? 1 : 0, p.nlos_share);
+      csv += line;
+    }
+    std::ofstream(flags.Get("csv")) << csv;
+    std::printf("wrote %s\n", flags.Get("csv").c_str());
+  }
   return 0;
 }
 

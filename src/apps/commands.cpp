@@ -28,6 +28,9 @@ const FlagSpec kSelectorFlag = {
 const FlagSpec kNetFlag = {"net", "FILE", "FusionNet model of rovar and rovar-net",
                            kShippedFusionNet};
 const FlagSpec kBbNetFlag = {"bb-net", "FILE", "BlackBoxNet model of bb", kShippedBlackBoxNet};
+const FlagSpec kUnselectedWeightFlag = {
+    "unselected-weight", "W",
+    "rovar: weight of the ranges of anchors the selector left out (0: the hard gate)", "0.5"};
 const FlagSpec kNoLearnedPriorFlag = {
     "no-learned-prior", "", "rovar ablation: the network's weights only, no (x, y) prior", ""};
 const FlagSpec kNoLearnedWeightsFlag = {
@@ -96,6 +99,7 @@ const std::vector<Command>& Commands() {
         kEpochSpanFlag,
         kNetFlag,
         kBbNetFlag,
+        kUnselectedWeightFlag,
         kNoLearnedPriorFlag,
         kNoLearnedWeightsFlag,
         kOnlineFlag,
@@ -123,6 +127,7 @@ const std::vector<Command>& Commands() {
         kEpochSpanFlag,
         kNetFlag,
         kBbNetFlag,
+        kUnselectedWeightFlag,
         kNoLearnedPriorFlag,
         kNoLearnedWeightsFlag,
         kOnlineFlag,
@@ -240,9 +245,21 @@ const std::vector<Command>& Commands() {
         {"patience", "N", "epochs without a better validation ATE before stopping", "8"},
         {"sequence-length", "N", "nodes per training chunk", "64"},
         {"rounds", "N", "simulated set: rounds of every case (seeds)", "2"},
+        {"fraction", "F", "train on this share of the training recordings (0, 1]", "1"},
         {"seed", "S", "simulation, split and training seed", "1"},
         {"quick", "", "a small set and 5 epochs (a smoke test)", ""}},
        RunTrain},
+      {"attention",
+       "FusionNet's attention weights a_rf, a_vo over a recording: bright, dim and NLoS "
+       "segments (the paper's Fig. 8)",
+       "",
+       {{"data", "DIR", "recording (simulated: uwb_truth.csv and lighting zones mark the segments)",
+         ""},
+        kNetFlag,
+        {"selector", "FILE", "anchor selector, as the model was trained; none: all anchors",
+         kShippedAnchorSelector},
+        {"csv", "FILE", "also write t,agent,a_rf,a_vo,dim,nlos_share per node", ""}},
+       RunAttention},
       {"tune-ekf",
        "tune the EKF baseline's process and measurement noise on training recordings",
        "",

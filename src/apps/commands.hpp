@@ -55,6 +55,7 @@ int RunImportVo(const Flags& flags);
 int RunVoDrift(const Flags& flags);
 int RunTuneEkf(const Flags& flags);
 int RunTrain(const Flags& flags);
+int RunAttention(const Flags& flags);
 int RunStream(const Flags& flags);
 
 }  // namespace rovar::app

@@ -95,21 +95,13 @@ Trajectories GraphTracker::Track(const Recording& recording) {
     const std::vector<std::optional<learned::FusionOutput>> outputs = fusion_->Run(inputs, anchors);
     if (learned_.graph_all_anchors && input_options.select) {
       // The network reads the selected anchors; the graph takes every range (gated and
-      // robust): the same nodes, as the epochs do not depend on the selection.
+      // robust, the unselected ones weighted down): the same nodes, as the epochs do not
+      // depend on the selection.
       graph::GraphInputOptions all = input_options;
       all.select = {};
       all.wall_map = nullptr;
       std::vector<graph::NodeInput> every = graph::BuildNodeInputs(recording, all, &input_report);
-      CHECK_EQ(every.size(), inputs.size()) << "rovar: node inputs differ by selection";
-      for (size_t i = 0; i < every.size(); ++i) {
-        CHECK_EQ(every[i].t_ns, inputs[i].t_ns) << "rovar: node inputs differ by selection";
-        for (const rf::RangeObs& r : every[i].ranges) {
-          const bool selected =
-              std::any_of(inputs[i].ranges.begin(), inputs[i].ranges.end(),
-                          [&](const rf::RangeObs& s) { return s.anchor == r.anchor; });
-          if (!selected) every[i].weights.a_rf_anchor[r.anchor] = learned_.unselected_weight;
-        }
-      }
+      WeightUnselected(inputs, learned_.unselected_weight, &every);
       inputs = std::move(every);
     }
     ApplyLearnedOutputs(outputs, fusion_->model().attention_mean(), learned_, &inputs);

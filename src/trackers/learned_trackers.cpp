@@ -6,6 +6,7 @@
 #include <map>
 
 #include "rovar/error.hpp"
+#include "rovar/eval/metrics.hpp"
 #include "rovar/graph/graph_inputs.hpp"
 #include "rovar/learned/dataset.hpp"
 
@@ -63,6 +64,67 @@ void ApplyLearnedOutputs(const std::vector<std::optional<learned::FusionOutput>>
       input.prior = prior;
     }
   }
+}
+
+void WeightUnselected(const std::vector<graph::NodeInput>& selected,
+                      double weight,
+                      std::vector<graph::NodeInput>* all) {
+  CHECK_EQ(all->size(), selected.size()) << "node inputs differ by selection";
+  for (size_t i = 0; i < all->size(); ++i) {
+    graph::NodeInput& node = (*all)[i];
+    CHECK_EQ(node.t_ns, selected[i].t_ns) << "node inputs differ by selection";
+    for (const rf::RangeObs& r : node.ranges) {
+      const bool kept = std::any_of(selected[i].ranges.begin(), selected[i].ranges.end(),
+                                    [&](const rf::RangeObs& s) { return s.anchor == r.anchor; });
+      if (!kept) node.weights.a_rf_anchor[r.anchor] = weight;
+    }
+  }
+}
+
+std::vector<AttentionPoint> AttentionOverTime(const Recording& recording,
+                                              const LearnedFusion& fusion,
+                                              const rf::AnchorSelectionFn& select) {
+  graph::GraphInputOptions options;
+  options.select = select;
+  const std::vector<graph::NodeInput> inputs = graph::BuildNodeInputs(recording, options);
+  std::vector<std::string> anchors;
+  for (const Anchor& a : recording.anchors) anchors.push_back(a.id);
+  const std::vector<std::optional<learned::FusionOutput>> outputs = fusion.Run(inputs, anchors);
+  std::map<std::string, std::vector<GtSample>> gt;
+  std::map<std::string, std::vector<const UwbRangeTruth*>> truth;
+  for (const std::string& agent : recording.Agents()) gt[agent] = eval::GtOfAgent(recording, agent);
+  for (const UwbRangeTruth& t : recording.uwb_truth) truth[t.agent].push_back(&t);
+  const int64_t window_ns = 100'000'000;
+  std::vector<AttentionPoint> out;
+  for (size_t i = 0; i < inputs.size(); ++i) {
+    if (!outputs[i]) continue;
+    AttentionPoint p;
+    p.t_ns = inputs[i].t_ns;
+    p.agent = inputs[i].agent;
+    p.a_rf = outputs[i]->a_rf;
+    p.a_vo = outputs[i]->a_vo;
+    Eigen::Vector2d xy;
+    std::optional<double> z;
+    if (eval::InterpolateGt(gt[p.agent], p.t_ns, 0.1, &xy, &z)) {
+      for (const LightingZone& zone : recording.meta.lighting_zones) {
+        const bool inside =
+            (xy.array() >= zone.min_xy.array()).all() && (xy.array() <= zone.max_xy.array()).all();
+        if (inside && zone.lighting < 0.5) p.dim = true;
+      }
+    }
+    const std::vector<const UwbRangeTruth*>& mine = truth[p.agent];
+    const auto end =
+        std::upper_bound(mine.begin(), mine.end(), p.t_ns,
+                         [](int64_t t, const UwbRangeTruth* r) { return t < r->t_ns; });
+    int n = 0, nlos = 0;
+    for (auto it = end; it != mine.begin() && (*std::prev(it))->t_ns > p.t_ns - window_ns; --it) {
+      ++n;
+      nlos += (*std::prev(it))->nlos ? 1 : 0;
+    }
+    if (n > 0) p.nlos_share = static_cast<double>(nlos) / n;
+    out.push_back(p);
+  }
+  return out;
 }
 
 RovarNetTracker::RovarNetTracker(const TrackerConfig& config, const std::string& name)

@@ -88,6 +88,21 @@ TEST(LearnedTrackers, RovarNetBbAndRovarTrackARecording) {
   EXPECT_LT(Median(fused, rec), Median(graph, rec) + 0.1);
   EXPECT_NE(rovar->ReportLines().front().find("learned_prior"), std::string::npos)
       << rovar->ReportLines().front();
+
+  // Attention over time: practical office-1 has a dim corridor and NLoS anchors.
+  const std::vector<AttentionPoint> attention =
+      AttentionOverTime(rec, LearnedFusion(rovar_model), {});
+  ASSERT_GT(attention.size(), 200u);
+  int dim = 0, nlos = 0;
+  for (const AttentionPoint& p : attention) {
+    dim += p.dim ? 1 : 0;
+    nlos += p.nlos_share > 0.0 ? 1 : 0;
+    ASSERT_GT(p.a_rf, 0.0);
+    ASSERT_LT(p.a_rf, 1.0);
+    ASSERT_LE(p.nlos_share, 1.0);
+  }
+  EXPECT_GT(dim, 20);
+  EXPECT_GT(nlos, 20);
 }
 
 TEST(LearnedTrackers, MismatchedModelsAndSettingsAreErrors) {

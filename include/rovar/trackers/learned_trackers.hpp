@@ -65,6 +65,28 @@ void ApplyLearnedOutputs(const std::vector<std::optional<learned::FusionOutput>>
 
 // A network's output alone as the trajectory: `rovar-net` (FusionNet, kind "rovar") and
 // `bb` (BlackBoxNet, kind "bb"; it takes every anchor, no selector).
+// `all`: the node inputs with every anchor; `selected`: the same nodes (same order and
+// times) with the selector's anchors. Each range of `all` whose anchor the selector left
+// out gets the per-anchor weight `weight`. CHECKs that the nodes match.
+void WeightUnselected(const std::vector<graph::NodeInput>& selected,
+                      double weight,
+                      std::vector<graph::NodeInput>* all);
+
+// The network's attention over a recording (the paper's Fig. 8): per node with an
+// output, a_rf and a_vo, whether the GT position lies in a dim lighting zone of meta.yaml
+// (lighting < 0.5), and the NLoS share of the agent's ranges in the 0.1 s before the node
+// (uwb_truth.csv; -1 without it).
+struct AttentionPoint {
+  int64_t t_ns = 0;
+  std::string agent;
+  double a_rf = 1.0, a_vo = 1.0;
+  bool dim = false;
+  double nlos_share = -1.0;
+};
+std::vector<AttentionPoint> AttentionOverTime(const Recording& recording,
+                                              const LearnedFusion& fusion,
+                                              const rf::AnchorSelectionFn& select);
+
 class RovarNetTracker : public Tracker {
  public:
   // Config keys: "model" (a model file of the tracker's kind, required), "selector" and
