@@ -73,6 +73,7 @@ add_subdirectory(learned)
 
 # --- rovar_trackers: the Tracker interface, the registry and the trackers ---------
 add_subdirectory(src/trackers)
+add_subdirectory(src/experiments)
 
 # --- the rovar command-line tool -------------------------------------------------
 add_subdirectory(src/apps)

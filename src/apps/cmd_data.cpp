@@ -38,6 +38,8 @@ bool IsLearned(const std::string& method) {
   return method == "rovar" || method == "rovar-net" || method == "bb";
 }
 
+}  // namespace
+
 // The settings each tracker gets from the flags: the anchor-selector model and the
 // environment map go to the trackers that select anchors.
 TrackerConfig ConfigFor(const std::string& method,
@@ -92,8 +94,6 @@ TrackerConfig ConfigFor(const std::string& method,
   }
   return config;
 }
-
-}  // namespace
 
 std::string EnvironmentMapPath(const std::string& map_flag,
                                const Recording& recording,

@@ -13,6 +13,7 @@
 #include "commands.hpp"
 #include "rovar/error.hpp"
 #include "rovar/eval/metrics.hpp"
+#include "rovar/experiments/suite.hpp"
 #include "rovar/learned/dataset.hpp"
 #include "rovar/learned/fusion_model.hpp"
 #include "rovar/learned/runtime.hpp"
@@ -23,16 +24,6 @@
 #include "rovar/trackers/rf_tracker.hpp"
 
 namespace rovar::app {
-namespace {
-
-std::string Minutes(double seconds) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof(buffer), "%d:%02d", static_cast<int>(seconds) / 60,
-                static_cast<int>(seconds) % 60);
-  return buffer;
-}
-
-}  // namespace
 
 int RunTrain(const Flags& flags) {
   const std::string model_kind = flags.Get("model");
@@ -151,7 +142,8 @@ int RunTrain(const Flags& flags) {
                   "<= %s left",
                   std::string(done, '=').c_str(), std::string(width - done, ' ').c_str(), e.epoch,
                   options.max_epochs, e.train_loss, e.validation_median_m,
-                  Minutes(e.seconds).c_str(), Minutes(left).c_str());
+                  experiments::FormatElapsed(e.seconds).c_str(),
+                  experiments::FormatElapsed(left).c_str());
     progress(line);
   };
   learned::FusionModel model =

@@ -52,6 +52,14 @@ const FlagSpec kOnlineFlag = {
     "rovar-graph: replay in time order through the window smoother (and time each update)", ""};
 const FlagSpec kBatchFlag = {"batch", "", "rovar-graph: smooth the whole recording at once", ""};
 
+// The tracker settings track, compare and experiment share (ConfigFor reads them).
+std::vector<FlagSpec> WithTrackerFlags(std::vector<FlagSpec> own) {
+  own.insert(own.end(), {kSelectorFlag, kMapFlag, kEkfConfigFlag, kGraphConfigFlag, kEpochSpanFlag,
+                         kNetFlag, kBbNetFlag, kUnselectedWeightFlag, kNoLearnedPriorFlag,
+                         kNoLearnedWeightsFlag, kOnlineFlag, kBatchFlag});
+  return own;
+}
+
 const std::vector<Command>& Commands() {
   static const std::vector<Command> commands = {
       {"simulate",
@@ -85,25 +93,11 @@ const std::vector<Command>& Commands() {
        "DIR",
        {{"skip-bad-rows", "", "skip (and count) invalid rows instead of stopping", ""}},
        RunInspect},
-      {"track",
-       "run one tracker on a recording and write a TUM trajectory per agent",
-       "",
-       {{"method", "NAME", "tracker name (--list shows them)", "vo"},
-        kRecordingFlag,
-        {"out", "DIR", "folder for AGENT.tum files", ""},
-        {"list", "", "list the registered trackers", ""},
-        kSelectorFlag,
-        kMapFlag,
-        kEkfConfigFlag,
-        kGraphConfigFlag,
-        kEpochSpanFlag,
-        kNetFlag,
-        kBbNetFlag,
-        kUnselectedWeightFlag,
-        kNoLearnedPriorFlag,
-        kNoLearnedWeightsFlag,
-        kOnlineFlag,
-        kBatchFlag},
+      {"track", "run one tracker on a recording and write a TUM trajectory per agent", "",
+       WithTrackerFlags({{"method", "NAME", "tracker name (--list shows them)", "vo"},
+                         kRecordingFlag,
+                         {"out", "DIR", "folder for AGENT.tum files", ""},
+                         {"list", "", "list the registered trackers", ""}}),
        RunTrack},
       {"eval",
        "evaluate estimated trajectories against a recording's ground truth",
@@ -114,25 +108,23 @@ const std::vector<Command>& Commands() {
         {"max-gap", "S", "association tolerance to GT, seconds", "0.1"},
         {"csv", "FILE", "also write the table as CSV", ""}},
        RunEval},
-      {"compare",
-       "run every registered tracker on a recording and print the ATE table",
-       "",
-       {kRecordingFlag,
-        {"out", "DIR", "write each tracker's trajectories to OUT/TRACKER/", ""},
-        {"methods", "A,B", "comma-separated trackers (default: all registered)", ""},
-        kSelectorFlag,
-        kMapFlag,
-        kEkfConfigFlag,
-        kGraphConfigFlag,
-        kEpochSpanFlag,
-        kNetFlag,
-        kBbNetFlag,
-        kUnselectedWeightFlag,
-        kNoLearnedPriorFlag,
-        kNoLearnedWeightsFlag,
-        kOnlineFlag,
-        kBatchFlag},
+      {"compare", "run every registered tracker on a recording and print the ATE table", "",
+       WithTrackerFlags(
+           {kRecordingFlag,
+            {"out", "DIR", "write each tracker's trajectories to OUT/TRACKER/", ""},
+            {"methods", "A,B", "comma-separated trackers (default: all registered)", ""}}),
        RunCompare},
+      {"experiment",
+       "the paper's evaluation in one run: simulate, track with every tracker, write "
+       "report.md and report.html",
+       "",
+       WithTrackerFlags(
+           {{"suite", "NAME", "paper (the only suite so far)", "paper"},
+            {"out", "DIR", "report folder", ""},
+            {"quick", "", "one short recording per condition (a few minutes)", ""},
+            {"methods", "A,B", "comma-separated trackers (default: all registered)", ""},
+            {"seed", "S", "first simulation seed", "1000"}}),
+       RunExperiment},
       {"calibrate",
        "fit the simulator's UWB channel model to the real DW1000 data",
        "",

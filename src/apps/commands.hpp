@@ -7,6 +7,7 @@
 
 #include "flags.hpp"
 #include "rovar/recording.hpp"
+#include "rovar/trackers/tracker.hpp"
 
 namespace rovar::app {
 
@@ -39,6 +40,13 @@ std::string EnvironmentMapPath(const std::string& map_flag,
                                const Recording& recording,
                                const std::string& recording_dir);
 
+// The tracker settings `method` gets from the shared tracker flags (WithTrackerFlags in
+// commands.cpp): the shipped models and configs unless the flags name others.
+TrackerConfig ConfigFor(const std::string& method,
+                        const Flags& flags,
+                        const Recording& recording,
+                        const std::string& recording_dir);
+
 int RunSimulate(const Flags& flags);
 int RunVoReport(const Flags& flags);
 int RunInspect(const Flags& flags);
@@ -56,6 +64,7 @@ int RunVoDrift(const Flags& flags);
 int RunTuneEkf(const Flags& flags);
 int RunTrain(const Flags& flags);
 int RunAttention(const Flags& flags);
+int RunExperiment(const Flags& flags);
 int RunStream(const Flags& flags);
 
 }  // namespace rovar::app

@@ -1,0 +1,57 @@
+// rovar experiment: the quick paper suite end to end, and its errors.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <string>
+
+#include "testing/run_rovar.hpp"
+#include "testing/temp_dir.hpp"
+
+namespace rovar {
+namespace {
+
+using Result = testing::RovarResult;
+using testing::RunRovar;
+
+TEST(ExperimentCli, QuickPaperSuiteWritesTheReports) {
+  testing::TempDir tmp;
+  const std::string out = tmp.File("exp");
+  const Result r =
+      RunRovar("experiment --suite paper --quick --methods rf,vo,rovar-graph --out " + out);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("[8/8]"), std::string::npos) << "progress per recording: " << r.output;
+  EXPECT_NE(r.output.find("left"), std::string::npos) << r.output;
+  const std::string md = testing::ReadFile(out + "/report.md");
+  const std::string html = testing::ReadFile(out + "/report.html");
+  for (const char* condition : {"trained/favorable/walk", "unseen/practical/run"}) {
+    EXPECT_NE(md.find(condition), std::string::npos) << condition;
+    EXPECT_NE(html.find(condition), std::string::npos) << condition;
+  }
+  EXPECT_NE(md.find("cdf_unseen_practical.svg"), std::string::npos);
+  EXPECT_NE(html.find("<svg"), std::string::npos) << "the plots are inlined";
+  EXPECT_EQ(html.find("src=\""), std::string::npos) << "self-contained: no linked files";
+  EXPECT_TRUE(std::filesystem::exists(out + "/cdf_trained_practical.svg"));
+  // table.csv: a header and 8 conditions x 3 trackers.
+  const std::string csv = testing::ReadFile(out + "/table.csv");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 8 * 3) << csv;
+  EXPECT_TRUE(std::filesystem::exists(out + "/tracks"));
+
+  // The same command gives the same numbers.
+  const std::string again = tmp.File("again");
+  ASSERT_EQ(RunRovar("experiment --quick --methods rf,vo,rovar-graph --out " + again).status, 0);
+  EXPECT_EQ(testing::ReadFile(again + "/table.csv"), csv);
+}
+
+TEST(ExperimentCli, BadSuiteOrTrackerIsOneClearLine) {
+  testing::TempDir tmp;
+  Result r = RunRovar("experiment --suite nope --out " + tmp.File("x"));
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_NE(r.output.find("paper"), std::string::npos) << r.output;
+  r = RunRovar("experiment --quick --methods rf,nope --out " + tmp.File("x"));
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_NE(r.output.find("nope"), std::string::npos) << r.output;
+}
+
+}  // namespace
+}  // namespace rovar
