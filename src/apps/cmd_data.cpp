@@ -34,11 +34,11 @@ std::vector<std::string> SplitComma(const std::string& text) {
   return out;
 }
 
+}  // namespace
+
 bool IsLearned(const std::string& method) {
   return method == "rovar" || method == "rovar-net" || method == "bb";
 }
-
-}  // namespace
 
 // The settings each tracker gets from the flags: the anchor-selector model and the
 // environment map go to the trackers that select anchors.

@@ -37,8 +37,7 @@ int RunExperiment(const Flags& flags) {
     }
   } else {
     for (const std::string& m : registry.Names()) {
-      const bool learned = m == "rovar" || m == "rovar-net" || m == "bb";
-      if (learned && !learned::Runtime().available) {
+      if (IsLearned(m) && !learned::Runtime().available) {
         std::cerr << "experiment: " << m << " skipped: " << learned::NotBuiltInMessage(m) << "\n";
         continue;
       }

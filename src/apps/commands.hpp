@@ -40,6 +40,9 @@ std::string EnvironmentMapPath(const std::string& map_flag,
                                const Recording& recording,
                                const std::string& recording_dir);
 
+// Whether `method` is one of the learned trackers (they need libtorch and a model file).
+bool IsLearned(const std::string& method);
+
 // The tracker settings `method` gets from the shared tracker flags (WithTrackerFlags in
 // commands.cpp): the shipped models and configs unless the flags name others.
 TrackerConfig ConfigFor(const std::string& method,
