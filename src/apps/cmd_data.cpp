@@ -36,6 +36,24 @@ std::vector<std::string> SplitComma(const std::string& text) {
 
 }  // namespace
 
+std::vector<Recording> TrainingRecordings(
+    const Flags& flags,
+    const std::function<std::vector<Recording>(std::vector<std::string>* names)>& simulate,
+    const std::function<void(const std::string&)>& progress,
+    std::vector<std::string>* names) {
+  std::vector<std::string> dirs = flags.GetAll("data");
+  dirs.insert(dirs.end(), flags.positionals().begin(), flags.positionals().end());
+  names->clear();
+  if (dirs.empty()) return simulate(names);
+  std::vector<Recording> recordings;
+  for (const std::string& dir : dirs) {
+    progress("read " + dir);
+    recordings.push_back(ReadRecording(dir));
+    names->push_back(dir);
+  }
+  return recordings;
+}
+
 bool IsLearned(const std::string& method) {
   return method == "rovar" || method == "rovar-net" || method == "bb";
 }

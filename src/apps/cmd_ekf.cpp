@@ -19,20 +19,15 @@ int RunTuneEkf(const Flags& flags) {
   const bool quick = flags.Has("quick");
   const uint64_t seed = flags.GetUint64("seed");
   auto progress = [](const std::string& line) { std::cerr << "tune-ekf: " << line << "\n"; };
-  std::vector<std::string> dirs = flags.GetAll("data");
-  dirs.insert(dirs.end(), flags.positionals().begin(), flags.positionals().end());
-  std::vector<Recording> recordings;
   std::vector<std::string> names;
-  if (!dirs.empty()) {
-    for (const std::string& dir : dirs) {
-      progress("read " + dir);
-      recordings.push_back(ReadRecording(dir));
-      names.push_back(dir);
-    }
-  } else {
-    recordings = baselines::SimulateEkfTrainingRecordings(ResolvePath("config"), seed, quick,
-                                                          &names, progress);
-  }
+  const std::vector<Recording> recordings = TrainingRecordings(
+      flags,
+      [&](std::vector<std::string>* simulated) {
+        return baselines::SimulateEkfTrainingRecordings(ResolvePath("config"), seed, quick,
+                                                        simulated, progress);
+      },
+      progress, &names);
+  const bool simulated = flags.GetAll("data").empty() && flags.positionals().empty();
   baselines::EkfTuningOptions options;
   if (flags.Has("from")) options.base = baselines::LoadEkfOptions(ResolvePath(flags.Get("from")));
   const std::string update = flags.Get("update");
@@ -50,7 +45,7 @@ int RunTuneEkf(const Flags& flags) {
   std::cout << baselines::FormatEkfTuning(result, names);
   if (flags.Has("out")) {
     std::string comment = "Tuned by `rovar tune-ekf" + std::string(quick ? " --quick" : "") +
-                          (dirs.empty() ? " --seed " + std::to_string(seed) : "") + "` on " +
+                          (simulated ? " --seed " + std::to_string(seed) : "") + "` on " +
                           std::to_string(recordings.size()) + " recording(s):\n";
     for (const std::string& name : names) comment += "  " + name + "\n";
     char line[160];

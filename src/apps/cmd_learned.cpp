@@ -42,27 +42,21 @@ int RunTrain(const Flags& flags) {
   auto progress = [](const std::string& line) { std::cerr << "train: " << line << "\n"; };
 
   // The recordings: given, or simulated in the trained environments.
-  std::vector<std::string> dirs = flags.GetAll("data");
-  dirs.insert(dirs.end(), flags.positionals().begin(), flags.positionals().end());
-  std::vector<Recording> recordings;
   std::vector<std::string> names;
-  if (!dirs.empty()) {
-    for (const std::string& dir : dirs) {
-      progress("read " + dir);
-      recordings.push_back(ReadRecording(dir));
-      names.push_back(dir);
-    }
-  } else {
-    sim::TrainingSetOptions set;
-    set.seed = seed;
-    set.motions = {"walk", "run"};
-    set.rounds = quick ? 1 : flags.GetInt("rounds");
-    if (quick) {
-      set.max_paths = 1;
-      set.motions = {"walk"};
-    }
-    recordings = sim::SimulateTrainingSet(ResolvePath("config"), set, &names, progress);
-  }
+  const std::vector<Recording> recordings = TrainingRecordings(
+      flags,
+      [&](std::vector<std::string>* simulated) {
+        sim::TrainingSetOptions set;
+        set.seed = seed;
+        set.motions = {"walk", "run"};
+        set.rounds = quick ? 1 : flags.GetInt("rounds");
+        if (quick) {
+          set.max_paths = 1;
+          set.motions = {"walk"};
+        }
+        return sim::SimulateTrainingSet(ResolvePath("config"), set, simulated, progress);
+      },
+      progress, &names);
 
   // Features through the anchor selector (with each recording's environment map when
   // the selector uses wall counts), unless --selector none.

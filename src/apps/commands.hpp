@@ -2,6 +2,7 @@
 // The verbs of the `rovar` tool. Each parses its flags, loads its inputs, calls the
 // library and prints; none holds logic of its own (STYLE.md section 1).
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -39,6 +40,15 @@ std::string ResolvePath(const std::string& path);
 std::string EnvironmentMapPath(const std::string& map_flag,
                                const Recording& recording,
                                const std::string& recording_dir);
+
+// The recordings a training verb (tune-ekf, train) works on: every --data folder (repeated
+// or comma lists) and positional argument, read with a progress line each; when none is
+// given, what `simulate` returns. `names` receives a name per recording.
+std::vector<Recording> TrainingRecordings(
+    const Flags& flags,
+    const std::function<std::vector<Recording>(std::vector<std::string>* names)>& simulate,
+    const std::function<void(const std::string&)>& progress,
+    std::vector<std::string>* names);
 
 // Whether `method` is one of the learned trackers (they need libtorch and a model file).
 bool IsLearned(const std::string& method);

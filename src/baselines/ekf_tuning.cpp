@@ -3,20 +3,15 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
 #include <limits>
 #include <sstream>
 
 #include "rovar/error.hpp"
 #include "rovar/eval/metrics.hpp"
-#include "rovar/sim/environment.hpp"
-#include "rovar/sim/simulator.hpp"
 #include "rovar/sim/training_set.hpp"
 
 namespace rovar::baselines {
 namespace {
-
-namespace fs = std::filesystem;
 
 // The tuned parameters of each update mode, in search order.
 struct TunedParameter {
