@@ -22,8 +22,43 @@ bool FeatureOptions::IsValid(std::string* error) const {
   return false;
 }
 
+bool ReliabilityOptions::IsValid(std::string* error) const {
+  const auto positive = [](double v) { return std::isfinite(v) && v > 0.0; };
+  if (positive(rf_sigma_m) && positive(vo_sigma) && positive(vo_min_step_m)) return true;
+  if (error) {
+    *error = "ReliabilityOptions: rf_sigma_m, vo_sigma and vo_min_step_m must be finite and > 0";
+  }
+  return false;
+}
+
+std::optional<Eigen::Vector2d> Reliability(const graph::NodeInput& node,
+                                           const std::vector<GtSample>& gt,
+                                           double max_gap_s,
+                                           const ReliabilityOptions& options) {
+  Eigen::Vector2d p;
+  std::optional<double> z;
+  if (gt.empty() || !eval::InterpolateGt(gt, node.t_ns, max_gap_s, &p, &z)) return std::nullopt;
+  const auto q = [](double error, double sigma) {
+    return std::exp(-0.5 * (error / sigma) * (error / sigma));
+  };
+  Eigen::Vector2d out = Eigen::Vector2d::Zero();
+  if (node.fix_xy) out[0] = q((*node.fix_xy - p).norm(), options.rf_sigma_m);
+  Eigen::Vector2d p0;
+  if (node.vo && node.vo->valid && !node.vo->reset &&
+      eval::InterpolateGt(gt, node.vo->t0_ns, max_gap_s, &p0, &z)) {
+    Eigen::Vector2d p1;
+    if (eval::InterpolateGt(gt, node.vo->t1_ns, max_gap_s, &p1, &z)) {
+      const double d = (p1 - p0).norm();
+      out[1] = q((node.vo->r_m - d) / std::max(d, options.vo_min_step_m), options.vo_sigma);
+    }
+  }
+  return out;
+}
+
 bool DatasetOptions::IsValid(std::string* error) const {
-  if (!features.IsValid(error) || !inputs.IsValid(error)) return false;
+  if (!features.IsValid(error) || !inputs.IsValid(error) || !reliability.IsValid(error)) {
+    return false;
+  }
   if (std::isfinite(max_gt_gap_s) && max_gt_gap_s > 0.0) return true;
   if (error) *error = "DatasetOptions.max_gt_gap_s must be finite and > 0";
   return false;
@@ -155,13 +190,18 @@ std::vector<Sequence> BuildSequences(const Recording& recording,
     s.recording = name;
     s.agent = agent;
     const std::vector<GtSample> gt = eval::GtOfAgent(recording, agent);
-    for (int64_t t : s.t_ns) {
+    for (int i = 0; i < s.size(); ++i) {
       Eigen::Vector2d p = Eigen::Vector2d::Zero();
       std::optional<double> z;
-      const bool ok = s.has_reference[s.label.size()] && !gt.empty() &&
-                      eval::InterpolateGt(gt, t, options.max_gt_gap_s, &p, &z);
+      const bool ok = s.has_reference[i] && !gt.empty() &&
+                      eval::InterpolateGt(gt, s.t_ns[i], options.max_gt_gap_s, &p, &z);
       s.label.push_back(ok ? p : Eigen::Vector2d::Zero());
       s.has_label.push_back(ok);
+      const std::optional<Eigen::Vector2d> q =
+          ok ? Reliability(s.nodes[i], gt, options.max_gt_gap_s, options.reliability)
+             : std::nullopt;
+      s.q_rf.push_back(q ? static_cast<float>(q->x()) : 0.0f);
+      s.q_vo.push_back(q ? static_cast<float>(q->y()) : 0.0f);
     }
     out.push_back(std::move(s));
   }

@@ -17,7 +17,8 @@
 namespace rovar::learned {
 namespace {
 
-constexpr int64_t kFormatVersion = 1;
+// 2: FusionNet's LSTM also reads F_r's frame bookkeeping unmasked (1 had no such input).
+constexpr int64_t kFormatVersion = 2;
 
 // 1-D convolution over one modality's feature vector, then a linear layer.
 struct EncoderImpl : torch::nn::Module {
@@ -69,6 +70,11 @@ struct RawVoEncoderImpl : torch::nn::Module {
 };
 TORCH_MODULE(RawVoEncoder);
 
+// F_r's frame bookkeeping (fix age, the reference's move; dataset.hpp) that FusionNet's
+// LSTM reads unmasked: none for the black box, which has no reference.
+int FrameInputs(const FusionNetConfig& c) { return c.kind == "bb" ? 0 : kRfFrameSize; }
+int LstmInputs(const FusionNetConfig& c) { return 2 * c.embed + FrameInputs(c); }
+
 // FusionNet (kind "rovar") or BlackBoxNet (kind "bb"): the same cross-attention, LSTM and
 // output head; BlackBoxNet has deeper extractors on the raw inputs and a self-attention
 // gate per modality before the cross-attention (milliEgo's layout).
@@ -80,7 +86,7 @@ struct NetImpl : torch::nn::Module {
         w1_vr(register_module("w1_vr", torch::nn::Linear(c.embed, c.embed))),
         w2_vr(register_module("w2_vr", torch::nn::Linear(c.embed, c.embed))),
         lstm(register_module("lstm",
-                             torch::nn::LSTM(torch::nn::LSTMOptions(2 * c.embed, c.lstm_hidden)
+                             torch::nn::LSTM(torch::nn::LSTMOptions(LstmInputs(c), c.lstm_hidden)
                                                  .num_layers(c.lstm_layers)
                                                  .batch_first(true)))),
         fc1(register_module("fc1", torch::nn::Linear(c.lstm_hidden, c.lstm_hidden))),
@@ -120,19 +126,24 @@ struct NetImpl : torch::nn::Module {
       e_v = enc_v->forward(vo.reshape({B * T, vo.size(2)}));
     }
     Out out;
-    torch::Tensor fused;
+    std::vector<torch::Tensor> fused;
     if (config.cross_attention) {
       const torch::Tensor m_v = torch::sigmoid(w1_rv->forward(e_r) * w2_rv->forward(e_v));
       const torch::Tensor m_r = torch::sigmoid(w1_vr->forward(e_v) * w2_vr->forward(e_r));
-      fused = torch::cat({m_v * e_v, m_r * e_r}, 1);
+      fused = {m_v * e_v, m_r * e_r};
       out.a_rf = m_r.mean(1).reshape({B, T});
       out.a_vo = m_v.mean(1).reshape({B, T});
     } else {
-      fused = torch::cat({e_v, e_r}, 1);
+      fused = {e_v, e_r};
       out.a_rf = torch::ones({B, T});
       out.a_vo = torch::ones({B, T});
     }
-    auto [h, new_state] = lstm->forward(fused.reshape({B, T, 2 * config.embed}), *state);
+    if (FrameInputs(config) > 0) {
+      fused.push_back(
+          rf.slice(2, kRfFrameBegin, kRfFrameBegin + kRfFrameSize).reshape({B * T, kRfFrameSize}));
+    }
+    auto [h, new_state] =
+        lstm->forward(torch::cat(fused, 1).reshape({B, T, LstmInputs(config)}), *state);
     *state = new_state;
     const torch::Tensor y = fc2->forward(torch::relu(fc1->forward(h)));
     out.mean = y.slice(2, 0, 2);
@@ -180,6 +191,7 @@ struct FusionModel::Impl {
     n.vo_std.assign(f.VoSize(), 1.0f);
     SetNormalization(n);
     state = net->ZeroState(1);
+    net->eval();  // inference mode unless TrainFusion is training it
   }
 
   void SetNormalization(const Normalization& n) {
@@ -294,7 +306,6 @@ void FusionModel::Reset() { impl_->state = impl_->net->ZeroState(1); }
 
 FusionOutput FusionModel::Step(const NodeFeatures& features) {
   torch::NoGradGuard no_grad;
-  impl_->net->eval();
   const auto [r, v] = impl_->Inputs({features.rf}, {features.vo}, 0, 1);
   return impl_->Outputs(impl_->net->forward(r, v, &impl_->state), {features.reference}).front();
 }
@@ -469,18 +480,21 @@ FusionModel TrainFusion(const std::vector<Sequence>& train,
     for (size_t b = 0; b < chunks.size(); b += options.batch_size) {
       const size_t end = std::min(chunks.size(), b + options.batch_size);
       const int T = options.sequence_length;
-      std::vector<torch::Tensor> rs, vs, ys, ms;
+      std::vector<torch::Tensor> rs, vs, ys, ms, qs;
       for (size_t k = b; k < end; ++k) {
         const Chunk& c = chunks[k];
         const Sequence& s = train[c.sequence];
         auto [r, v] = impl.Inputs(s.rf, s.vo, c.from, c.count);
-        std::vector<float> y(2 * T, 0.0f), m(T, 0.0f);
+        std::vector<float> y(2 * T, 0.0f), m(T, 0.0f), q(2 * T, 0.0f);
         for (int i = 0; i < c.count; ++i) {
-          if (!s.has_label[c.from + i]) continue;
-          const Eigen::Vector2d d = s.label[c.from + i] - s.reference[c.from + i];
+          const int n = c.from + i;
+          if (!s.has_label[n]) continue;
+          const Eigen::Vector2d d = s.label[n] - s.reference[n];
           y[2 * i] = static_cast<float>((d.x() - norm.label_mean.x()) / norm.label_std.x());
           y[2 * i + 1] = static_cast<float>((d.y() - norm.label_mean.y()) / norm.label_std.y());
           m[i] = 1.0f;
+          q[2 * i] = s.q_rf[n];
+          q[2 * i + 1] = s.q_vo[n];
         }
         // Pad a short chunk to T (masked out).
         if (c.count < T) {
@@ -491,9 +505,10 @@ FusionModel TrainFusion(const std::vector<Sequence>& train,
         vs.push_back(v);
         ys.push_back(torch::from_blob(y.data(), {1, T, 2}, torch::kFloat32).clone());
         ms.push_back(torch::from_blob(m.data(), {1, T}, torch::kFloat32).clone());
+        qs.push_back(torch::from_blob(q.data(), {1, T, 2}, torch::kFloat32).clone());
       }
       const torch::Tensor r = torch::cat(rs, 0), v = torch::cat(vs, 0), y = torch::cat(ys, 0),
-                          mask = torch::cat(ms, 0);
+                          mask = torch::cat(ms, 0), q = torch::cat(qs, 0);
       std::tuple<torch::Tensor, torch::Tensor> state = impl.net->ZeroState(r.size(0));
       const NetImpl::Out out = impl.net->forward(r, v, &state);
       const torch::Tensor e = y - out.mean;  // (B, T, 2)
@@ -507,6 +522,14 @@ FusionModel TrainFusion(const std::vector<Sequence>& train,
         const torch::Tensor z0 = e.select(2, 0) / d0;
         const torch::Tensor z1 = (e.select(2, 1) - out.off * z0) / d1;
         per_node = 0.5 * (z0.pow(2) + z1.pow(2)) + out.log_diag.sum(2);
+      }
+      if (config.cross_attention && options.attention_supervision > 0.0) {
+        const auto bce = [](const torch::Tensor& a, const torch::Tensor& target) {
+          const torch::Tensor p = a.clamp(1e-6, 1.0 - 1e-6);
+          return -(target * torch::log(p) + (1.0 - target) * torch::log(1.0 - p));
+        };
+        per_node = per_node + options.attention_supervision *
+                                  (bce(out.a_rf, q.select(2, 0)) + bce(out.a_vo, q.select(2, 1)));
       }
       const torch::Tensor loss = (per_node * mask).sum() / mask.sum().clamp_min(1.0);
       adam.zero_grad();
@@ -539,6 +562,7 @@ FusionModel TrainFusion(const std::vector<Sequence>& train,
   torch::serialize::InputArchive archive;
   archive.load_from(best_weights);
   impl.net->load(archive);
+  impl.net->eval();
   model.Reset();
 
   // Covariance calibration on the validation split: mean NEES -> 2.

@@ -29,6 +29,8 @@ bool TrainOptions::IsValid(std::string* error) const {
     why = "learning_rate must be finite and > 0";
   } else if (l2_warmup_epochs < 0 || patience < 1) {
     why = "l2_warmup_epochs >= 0 and patience >= 1";
+  } else if (!(attention_supervision >= 0.0) || !std::isfinite(attention_supervision)) {
+    why = "attention_supervision must be finite and >= 0";
   }
   if (why == nullptr) return true;
   if (error) *error = std::string("TrainOptions: ") + why;

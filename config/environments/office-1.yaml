@@ -3,8 +3,10 @@
 # concrete lift core against the north wall); along the south a row of rooms behind the
 # corridor wall: two offices (drywall), a glass-walled meeting room with two doors and a
 # concrete storage room. Exterior walls concrete.
-# Paths: corridor (straight, all favorable anchors in LoS), open_loop (curvy loop through
-# the open plan), rooms (through the meeting room into office_b).
+# Paths: corridor (straight, all favorable anchors in LoS), open_loop (curvy loop: the
+# corridor east, a visit to the concrete storage room, where every anchor is behind
+# concrete (the RF-weak segment of the paper's Fig. 8, next to the dim corridor east in
+# practical), then the open plan), rooms (through the meeting room into office_b).
 # Practical: the east end of the corridor is dimmed; A2, A3, A5 move into the south rooms
 # (office_b, meeting, office_a), behind the corridor's drywall or glass (and the room
 # partitions from farther away).
@@ -60,8 +62,9 @@ paths:
     waypoints: [[1.0, 5.25], [29.0, 5.25]]
   - name: open_loop
     closed: true
-    waypoints: [[2.0, 5.25], [15.0, 5.5], [16.5, 8.0], [27.5, 7.8], [28.5, 10.5], [24.0, 11.8],
-                [16.8, 11.6], [16.5, 9.8], [11.5, 9.9], [2.0, 10.8], [1.2, 8.0]]
+    waypoints: [[2.0, 5.25], [15.0, 5.5], [26.6, 5.4], [26.6, 2.0], [29.0, 2.0], [29.0, 1.0],
+                [25.0, 1.0], [25.0, 2.6], [26.6, 2.6], [26.6, 5.6], [27.5, 7.8], [28.5, 10.5],
+                [24.0, 11.8], [16.8, 11.6], [16.5, 9.8], [11.5, 9.9], [2.0, 10.8], [1.2, 8.0]]
   - name: rooms
     closed: false
     waypoints: [[1.0, 5.0], [9.6, 5.0], [9.6, 2.0], [14.1, 2.0], [14.1, 5.0], [19.6, 5.0],

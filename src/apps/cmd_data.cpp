@@ -90,7 +90,7 @@ TrackerConfig ConfigFor(const std::string& method,
     config["model"] = ResolvePath(flags.Get("net"));
     if (method == "rovar") {
       if (flags.Has("no-learned-prior")) config["learned_prior"] = "false";
-      if (flags.Has("no-learned-weights")) config["learned_weights"] = "false";
+      if (flags.Has("learned-weights")) config["learned_weights"] = "true";
       config["unselected_weight"] = flags.Get("unselected-weight");
       config["config"] = ResolvePath(flags.Get("graph-config"));
       if (flags.Has("online") && flags.Has("batch")) {

@@ -31,10 +31,11 @@ const FlagSpec kBbNetFlag = {"bb-net", "FILE", "BlackBoxNet model of bb", kShipp
 const FlagSpec kUnselectedWeightFlag = {
     "unselected-weight", "W",
     "rovar: weight of the ranges of anchors the selector left out (0: the hard gate)", "0.5"};
-const FlagSpec kNoLearnedPriorFlag = {
-    "no-learned-prior", "", "rovar ablation: the network's weights only, no (x, y) prior", ""};
-const FlagSpec kNoLearnedWeightsFlag = {
-    "no-learned-weights", "", "rovar ablation: the network's prior only, factor weights 1", ""};
+const FlagSpec kNoLearnedPriorFlag = {"no-learned-prior", "",
+                                      "rovar ablation: no (x, y) prior from the network", ""};
+const FlagSpec kLearnedWeightsFlag = {
+    "learned-weights", "",
+    "rovar: the network's attention as the range / VO factor weights (off: weights 1)", ""};
 const FlagSpec kMapFlag = {
     "map", "ENV",
     "environment YAML whose walls the selector's ray casts use (auto: the recording's)", ""};
@@ -56,7 +57,7 @@ const FlagSpec kBatchFlag = {"batch", "", "rovar-graph: smooth the whole recordi
 std::vector<FlagSpec> WithTrackerFlags(std::vector<FlagSpec> own) {
   own.insert(own.end(), {kSelectorFlag, kMapFlag, kEkfConfigFlag, kGraphConfigFlag, kEpochSpanFlag,
                          kNetFlag, kBbNetFlag, kUnselectedWeightFlag, kNoLearnedPriorFlag,
-                         kNoLearnedWeightsFlag, kOnlineFlag, kBatchFlag});
+                         kLearnedWeightsFlag, kOnlineFlag, kBatchFlag});
   return own;
 }
 
@@ -233,6 +234,8 @@ const std::vector<Command>& Commands() {
          kShippedAnchorSelector},
         {"anchor-slots", "K", "anchors in F_r", "4"},
         {"no-cross-attention", "", "ablation: concatenate the encodings, no masks", ""},
+        {"attention-supervision", "W",
+         "weight of the masks' reliability targets (0: masks from the position loss alone)", "1"},
         {"epochs", "N", "most training epochs (early stopping on validation ATE)", "60"},
         {"patience", "N", "epochs without a better validation ATE before stopping", "8"},
         {"sequence-length", "N", "nodes per training chunk", "64"},
@@ -250,7 +253,7 @@ const std::vector<Command>& Commands() {
         kNetFlag,
         {"selector", "FILE", "anchor selector, as the model was trained; none: all anchors",
          kShippedAnchorSelector},
-        {"csv", "FILE", "also write t,agent,a_rf,a_vo,dim,nlos_share per node", ""}},
+        {"csv", "FILE", "also write t,agent,a_rf,a_vo,dim,nlos_share,q_rf,q_vo per node", ""}},
        RunAttention},
       {"tune-ekf",
        "tune the EKF baseline's process and measurement noise on training recordings",

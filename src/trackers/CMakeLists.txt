@@ -6,6 +6,7 @@ add_library(rovar_trackers STATIC
   ekf_tracker.cpp
   graph_tracker.cpp
   learned_trackers.cpp
+  learned_training.cpp
 )
 add_library(rovar::trackers ALIAS rovar_trackers)
 rovar_target_defaults(rovar_trackers)

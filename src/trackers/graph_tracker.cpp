@@ -62,7 +62,7 @@ GraphTracker::GraphTracker(const TrackerConfig& config, bool learned) {
       throw DataError("tracker rovar: " + model->second + " is not a FusionNet model");
     }
     fusion_->CheckSelection(name, selection_.has_selector());
-    learned_.weights = BoolSetting(name, config, "learned_weights", true);
+    learned_.weights = BoolSetting(name, config, "learned_weights", false);
     learned_.prior = BoolSetting(name, config, "learned_prior", true);
     learned_.graph_all_anchors = BoolSetting(name, config, "graph_all_anchors", true);
     const auto weight = config.find("unselected_weight");

@@ -81,6 +81,26 @@ void WeightUnselected(const std::vector<graph::NodeInput>& selected,
   }
 }
 
+AttentionSegment SegmentOf(const AttentionPoint& point) {
+  if (point.dim) return AttentionSegment::kDim;
+  if (point.nlos_share >= 0.8) return AttentionSegment::kHeavyNlos;
+  return point.nlos_share >= 0.4 ? AttentionSegment::kNlos : AttentionSegment::kBright;
+}
+
+const char* SegmentName(AttentionSegment segment) {
+  switch (segment) {
+    case AttentionSegment::kBright:
+      return "bright, NLoS < 40%";
+    case AttentionSegment::kDim:
+      return "dim (VO weak)";
+    case AttentionSegment::kNlos:
+      return "bright, NLoS 40-80%";
+    case AttentionSegment::kHeavyNlos:
+      return "bright, NLoS >= 80% (RF weak)";
+  }
+  return "";
+}
+
 std::vector<AttentionPoint> AttentionOverTime(const Recording& recording,
                                               const LearnedFusion& fusion,
                                               const rf::AnchorSelectionFn& select) {
@@ -122,6 +142,10 @@ std::vector<AttentionPoint> AttentionOverTime(const Recording& recording,
       nlos += (*std::prev(it))->nlos ? 1 : 0;
     }
     if (n > 0) p.nlos_share = static_cast<double>(nlos) / n;
+    if (const auto q = learned::Reliability(inputs[i], gt[p.agent], 0.1)) {
+      p.q_rf = q->x();
+      p.q_vo = q->y();
+    }
     out.push_back(p);
   }
   return out;

@@ -5,6 +5,8 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <cstdio>
+#include <optional>
 #include <set>
 #include <string>
 #include <vector>
@@ -142,6 +144,68 @@ TEST(LearnedDataset, NormalisationAndTheSplitByTrajectory) {
   EXPECT_EQ(again.train, split.train);
   EXPECT_EQ(again.test, split.test);
   EXPECT_THROW(SplitByTrajectory(all, 1, 0.9, 0.2), DataError);
+}
+
+TEST(LearnedDataset, ReliabilityTargetsMeasureEachModalityAgainstTheGroundTruth) {
+  const std::vector<GtSample> gt = {{0, "a0", 0.0, 0.0, {}}, {1'000'000'000, "a0", 1.0, 0.0, {}}};
+  graph::NodeInput node;
+  node.t_ns = 1'000'000'000;
+  node.fix_xy = Eigen::Vector2d(1.5, 0.0);  // 0.5 m off: one rf_sigma
+  vo::VoFeatures v;
+  v.valid = true;
+  v.t0_ns = 0;
+  v.t1_ns = node.t_ns;
+  v.r_m = 1.1;  // 10 % long: one vo_sigma
+  node.vo = v;
+  std::optional<Eigen::Vector2d> q = Reliability(node, gt, 0.1);
+  ASSERT_TRUE(q.has_value());
+  EXPECT_NEAR(q->x(), std::exp(-0.5), 1e-9);
+  EXPECT_NEAR(q->y(), std::exp(-0.5), 1e-9);
+  node.fix_xy.reset();
+  node.vo->reset = true;
+  q = Reliability(node, gt, 0.1);
+  ASSERT_TRUE(q.has_value());
+  EXPECT_EQ(*q, Eigen::Vector2d::Zero());  // no fix, a VO reset: nothing to trust
+  node.t_ns = 5'000'000'000;
+  EXPECT_FALSE(Reliability(node, gt, 0.1).has_value());  // no GT near the node
+
+  // office-1 practical, the open_loop path: the bright west corridor, the dim corridor
+  // east, the concrete storage room (every anchor behind concrete), the open plan.
+  const sim::Environment e = sim::LoadEnvironment(SourcePath("config/environments/office-1.yaml"));
+  sim::SimOptions options;
+  options.conditions = "practical";
+  options.path = "open_loop";
+  options.seed = 3;
+  const Recording rec =
+      sim::Simulate(e, sim::LoadUwbModelParams(SourcePath("config/sim/uwb_model.yaml")),
+                    sim::LoadVoModelParams(SourcePath("config/sim/vo_model.yaml")), options);
+  const std::vector<Sequence> seqs = BuildSequences(rec, "open_loop");
+  ASSERT_EQ(seqs.size(), 1u);
+  struct Mean {
+    double rf = 0.0, vo = 0.0;
+    int n = 0;
+  } bright, dim, storage;
+  const Sequence& s = seqs[0];
+  for (int i = 0; i < s.size(); ++i) {
+    if (!s.has_label[i]) continue;
+    const Eigen::Vector2d& p = s.label[i];
+    Mean* m = p.y() < 4.0 && p.x() > 24.0                    ? &storage
+              : p.y() >= 4.0 && p.y() <= 8.5 && p.x() > 20.0 ? &dim
+              : p.y() >= 4.0 && p.x() < 18.0                 ? &bright
+                                                             : nullptr;
+    if (m == nullptr) continue;
+    m->rf += s.q_rf[i];
+    m->vo += s.q_vo[i];
+    ++m->n;
+  }
+  ASSERT_GT(bright.n, 50);
+  ASSERT_GT(dim.n, 20);
+  ASSERT_GT(storage.n, 20);
+  std::printf("q_rf / q_vo: bright %.3f / %.3f, dim %.3f / %.3f, storage %.3f / %.3f\n",
+              bright.rf / bright.n, bright.vo / bright.n, dim.rf / dim.n, dim.vo / dim.n,
+              storage.rf / storage.n, storage.vo / storage.n);
+  EXPECT_LT(dim.vo / dim.n, 0.85 * bright.vo / bright.n);
+  EXPECT_LT(storage.rf / storage.n, 0.5 * bright.rf / bright.n);
 }
 
 TEST(LearnedDataset, RawFeaturesAreTheAnchorsInFileOrder) {

@@ -1,6 +1,7 @@
 // FusionNet: size, streaming, a tiny training run, save and reload.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <fstream>
@@ -18,11 +19,14 @@ namespace {
 
 using testing::SourcePath;
 
-std::vector<Sequence> Simulated(const std::string& env, uint64_t seed) {
+std::vector<Sequence> Simulated(const std::string& env,
+                                uint64_t seed,
+                                const std::string& path = "") {
   const sim::Environment e = sim::LoadEnvironment(SourcePath("config/environments/" + env));
   sim::SimOptions options;
   options.conditions = "practical";
   options.seed = seed;
+  options.path = path;
   const Recording rec =
       sim::Simulate(e, sim::LoadUwbModelParams(SourcePath("config/sim/uwb_model.yaml")),
                     sim::LoadVoModelParams(SourcePath("config/sim/vo_model.yaml")), options);
@@ -107,6 +111,58 @@ TEST(FusionNet, TinyTrainingLowersTheLossAndTheSavedModelReloadsExactly) {
   // The same seed trains the same model.
   const FusionModel again = TrainFusion(train, validation, config, options);
   EXPECT_EQ(again.Run(validation[0]).back().xy, a.back().xy);
+}
+
+// The attention supervision (TrainOptions::attention_supervision) makes the masks follow
+// the reliability targets: after a short training a_vo is lower where q_vo is low (and
+// a_rf where q_rf is), which the position loss alone does not do. office-1's open_loop
+// path: a dim corridor, then a room with every anchor behind concrete.
+TEST(FusionNet, SupervisedMasksFollowTheReliabilityTargets) {
+  std::vector<Sequence> train = Simulated("office-1.yaml", 21, "open_loop");
+  for (Sequence& s : Simulated("office-1.yaml", 23, "open_loop")) train.push_back(std::move(s));
+  const std::vector<Sequence> validation = Simulated("office-1.yaml", 22, "open_loop");
+  FusionNetConfig config;
+  config.embed = 16;
+  config.lstm_hidden = 16;
+  TrainOptions options;
+  options.max_epochs = 10;
+  options.l2_warmup_epochs = 10;
+  options.sequence_length = 16;
+  options.batch_size = 8;
+  options.learning_rate = 5e-3;
+  options.patience = 10;
+  // Mean a over the validation nodes with the lowest / highest quarter of the targets.
+  const auto split_means = [&](const FusionModel& model, bool rf) {
+    std::vector<std::pair<float, double>> qa;
+    for (const Sequence& s : validation) {
+      const std::vector<FusionOutput> out = model.Run(s);
+      for (int i = 0; i < s.size(); ++i) {
+        if (s.has_label[i])
+          qa.push_back({rf ? s.q_rf[i] : s.q_vo[i], rf ? out[i].a_rf : out[i].a_vo});
+      }
+    }
+    std::sort(qa.begin(), qa.end());
+    double low = 0.0, high = 0.0;
+    const size_t quarter = qa.size() / 4;
+    for (size_t i = 0; i < quarter; ++i) {
+      low += qa[i].second;
+      high += qa[qa.size() - 1 - i].second;
+    }
+    return std::make_pair(low / quarter, high / quarter);
+  };
+  const FusionModel supervised = TrainFusion(train, validation, config, options);
+  options.attention_supervision = 0.0;
+  const FusionModel plain = TrainFusion(train, validation, config, options);
+  for (const bool rf : {true, false}) {
+    const auto [s_low, s_high] = split_means(supervised, rf);
+    const auto [p_low, p_high] = split_means(plain, rf);
+    std::printf("%s: supervised %.3f (low q) / %.3f (high q), plain %.3f / %.3f\n",
+                rf ? "a_rf" : "a_vo", s_low, s_high, p_low, p_high);
+    EXPECT_GT(s_high - s_low, 0.06) << (rf ? "a_rf" : "a_vo");
+    EXPECT_GT(s_high - s_low, (p_high - p_low) + 0.05) << (rf ? "a_rf" : "a_vo");
+  }
+  options.attention_supervision = -1.0;
+  EXPECT_THROW(TrainFusion(train, validation, config, options), DataError);
 }
 
 TEST(FusionNet, TheBlackBoxIsLargerAndRoundTrips) {

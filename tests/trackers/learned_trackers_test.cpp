@@ -73,7 +73,10 @@ TEST(LearnedTrackers, RovarNetBbAndRovarTrackARecording) {
   std::unique_ptr<Tracker> rovar = registry.Create("rovar", {{"model", rovar_model}});
   const Trajectories fused = rovar->Track(rec);
   const Trajectories weights_only =
-      registry.Create("rovar", {{"model", rovar_model}, {"learned_prior", "false"}})->Track(rec);
+      registry
+          .Create("rovar",
+                  {{"model", rovar_model}, {"learned_prior", "false"}, {"learned_weights", "true"}})
+          ->Track(rec);
   const Trajectories graph = registry.Create("rovar-graph", {{"mode", "online"}})->Track(rec);
   std::printf(
       "tiny models on office-1 seed 34: rovar-net %.3f, bb %.3f, rovar %.3f, rovar "

@@ -13,7 +13,10 @@
 //
 //   F_r (RfFeatureSize(K) = 5 + 5 K values):
 //     fix_valid, residual_rms_m, fix_age_s (since the reference fix, at most 5),
-//     ref_dx, ref_dy (the reference's move since the previous node, m)
+//     ref_dx, ref_dy (the reference's move since the previous node, m); fix_age_s, ref_dx
+//     and ref_dy are the frame's bookkeeping, not RF evidence: FusionNet's LSTM also
+//     reads them past the RF mask (kRfFrameBegin, kRfFrameSize), so a masked-out RF
+//     still lets the network follow its reference
 //     per selected anchor k < K, nearest first (zeros when fewer):
 //       present, R_k [m], P_k [dBm / 100; 0 when absent], anchor - reference (x, y) [m]
 //   F_v (kVoFeatureSize = 7 values):
@@ -26,9 +29,19 @@
 //   F_v (kRawVoFeatureSize = 6): valid, reset, dx, dy [m], dyaw [rad], M / 1000
 // Labels are the GT (x, y) at the node time, interpolated (world frame, m); nodes
 // without GT within max_gt_gap_s, or before the agent's first fix, carry no label.
+//
+// Reliability targets (Reliability): how good each modality is at a labelled node,
+// measured against the GT; the cross-attention masks are trained to predict them
+// (TrainOptions::attention_supervision), so that a_rf and a_vo mean what the factor
+// weights need them to mean:
+//   q_rf = exp(-|fix - GT|^2 / (2 rf_sigma^2)) with the node's fix, 0 without one
+//   q_vo = exp(-e^2 / (2 vo_sigma^2)), e = |r - d| / max(d, vo_min_step_m), d = |GT(t1) -
+//          GT(t0)| over the node's VO interval (t0, t1]: the step length's relative error;
+//          0 when VO is missing, reset or lacks GT at t0
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -40,9 +53,25 @@ namespace rovar::learned {
 
 inline constexpr int kVoFeatureSize = 7;
 inline int RfFeatureSize(int anchor_slots) { return 5 + 5 * anchor_slots; }
+inline constexpr int kRfFrameBegin = 2;  // F_r[2..4]: fix_age_s, ref_dx, ref_dy
+inline constexpr int kRfFrameSize = 3;
 inline constexpr int kRawAnchorSlots = 8;
 inline constexpr int kRawRfFeatureSize = 3 * kRawAnchorSlots;
 inline constexpr int kRawVoFeatureSize = 6;
+
+struct ReliabilityOptions {
+  double rf_sigma_m = 0.5;      // a fix this far off has q_rf = 0.61
+  double vo_sigma = 0.1;        // a step length this far off (relative) has q_vo = 0.61
+  double vo_min_step_m = 0.05;  // steps shorter than this count as this long
+  bool IsValid(std::string* error) const;
+};
+
+// (q_rf, q_vo) of `node`, or nullopt when `gt` (the agent's, time-ordered) has no sample
+// within max_gap_s of the node.
+std::optional<Eigen::Vector2d> Reliability(const graph::NodeInput& node,
+                                           const std::vector<GtSample>& gt,
+                                           double max_gap_s,
+                                           const ReliabilityOptions& options = {});
 
 struct FeatureOptions {
   int anchor_slots = 4;  // K: selected anchors per epoch in F_r (the nearest K)
@@ -89,6 +118,7 @@ struct Sequence {
   std::vector<bool> has_reference;
   std::vector<Eigen::Vector2d> label;  // GT (x, y) per node (valid where has_label)
   std::vector<bool> has_label;
+  std::vector<float> q_rf, q_vo;        // reliability targets per node (valid where has_label)
   std::vector<graph::NodeInput> nodes;  // the graph's inputs, for the learned factors
   int size() const { return static_cast<int>(t_ns.size()); }
 };
@@ -97,6 +127,7 @@ struct DatasetOptions {
   FeatureOptions features;
   graph::GraphInputOptions inputs;  // epochs, anchor selection, VO features, fill nodes
   double max_gt_gap_s = 0.1;        // label only within this of a GT sample
+  ReliabilityOptions reliability;
   bool IsValid(std::string* error) const;
 };
 

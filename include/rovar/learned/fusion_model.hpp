@@ -7,14 +7,18 @@
 //   m_v = sigmoid((W'_rv e_r) o (W''_rv e_v))  the mask on VO, computed with RF
 //   m_r = sigmoid((W'_vr e_v) o (W''_vr e_r))  the mask on RF, computed with VO
 //   A   = [m_v o e_v] (+) [m_r o e_r]          (o: element-wise, (+): concatenation)
-//   h   = LSTM(A)                              2 layers, lstm_hidden units, state kept
+//   h   = LSTM(A (+) f)                        2 layers, lstm_hidden units, state kept;
+//                                              f: F_r's frame bookkeeping (dataset.hpp),
+//                                              unmasked (none in BlackBoxNet)
 //   (d, L) = FC(FC(h))                         (x, y) = reference + d (dataset.hpp), and
 //                                              a Cholesky factor of its 2x2 covariance
 //
 // a_rf = mean(m_r) and a_vo = mean(m_v) are the epoch's factor weights (the paper's
-// attention, Fig. 8). Without cross-attention (the ablation) A = e_v (+) e_r and both
-// weights are 1. Inputs are normalised by the training set's statistics, which the model
-// file keeps; so are the outputs.
+// attention, Fig. 8); training supervises them with the nodes' reliability targets
+// (TrainOptions::attention_supervision), so they fall where their modality is poor.
+// Without cross-attention (the ablation) A = e_v (+) e_r and both weights are 1. Inputs
+// are normalised by the training set's statistics, which the model file keeps; so are
+// the outputs.
 //
 // In a build without libtorch every function here throws DataError saying so.
 
@@ -66,6 +70,11 @@ struct TrainOptions {
   double learning_rate = 2e-3;
   int l2_warmup_epochs = 5;  // L2 on the mean first, then the Gaussian NLL
   int patience = 8;          // early stopping: epochs without a better validation ATE
+  // Weight of the attention supervision: the binary cross-entropy of a_rf and a_vo
+  // against the nodes' reliability targets q_rf, q_vo (dataset.hpp), added to the
+  // position loss. 0: the paper's masks, learned from the position loss alone (their
+  // means then carry no meaning: measured 0.516 in NLoS vs 0.517 in LoS).
+  double attention_supervision = 1.0;
   uint64_t seed = 42;
   bool IsValid(std::string* error) const;
 };

@@ -33,8 +33,10 @@ class GraphTracker : public Tracker {
   // online: overrides the file's), "selector" and "map" (TrackerAnchorSelection),
   // "epoch_span_s" (ApplyEpochSpan).
   // `rovar` (learned = true) adds "model" (a FusionNet file, required; its outputs go
-  // into the graph, learned_trackers.hpp), "learned_weights" and "learned_prior" (true |
-  // false: the ablations; default true), "graph_all_anchors" (true | false) and
+  // into the graph, learned_trackers.hpp), "learned_weights" (true | false, default false:
+  // the attention masks as factor weights measured worse than the graph's own noise
+  // models and gates, README), "learned_prior" (true | false, default true),
+  // "graph_all_anchors" (true | false) and
   // "unselected_weight" ([0, 1]; LearnedFactorOptions); its mode defaults to online.
   explicit GraphTracker(const TrackerConfig& config = {}, bool learned = false);
   ~GraphTracker() override;

@@ -44,8 +44,12 @@ class LearnedFusion {
 
 // What the learned fusion puts into the graph's inputs (the ablation switches).
 struct LearnedFactorOptions {
-  bool weights = true;  // a_rf, a_vo onto the range and VO-motion factors
-  bool prior = true;    // the (x, y) prior
+  // a_rf, a_vo onto the range and VO-motion factors. Off by default: the graph's noise
+  // models, gates and robust losses already weigh the factors, and the masks (trained to
+  // the multilateration fix's and the step length's reliability) down-weighted ranges the
+  // graph could still use (README: rovar with and without them).
+  bool weights = false;
+  bool prior = true;  // the (x, y) prior
   // The graph's range factors from every anchor heard (gated, robust) while the network
   // reads the selected ones, those of the anchors the selector left out weighted by
   // unselected_weight; false: the graph too takes only the selected anchors (the hard
@@ -75,14 +79,24 @@ void WeightUnselected(const std::vector<graph::NodeInput>& selected,
 // The network's attention over a recording (the paper's Fig. 8): per node with an
 // output, a_rf and a_vo, whether the GT position lies in a dim lighting zone of meta.yaml
 // (lighting < 0.5), and the NLoS share of the agent's ranges in the 0.1 s before the node
-// (uwb_truth.csv; -1 without it).
+// (uwb_truth.csv; -1 without it), and the reliability targets the masks are trained to
+// predict (learned::Reliability; -1 without GT).
 struct AttentionPoint {
   int64_t t_ns = 0;
   std::string agent;
   double a_rf = 1.0, a_vo = 1.0;
   bool dim = false;
   double nlos_share = -1.0;
+  double q_rf = -1.0, q_vo = -1.0;
 };
+// The segments attention is reported by (`rovar attention`, the experiment suite):
+// dim (the GT in a dim zone), then by the NLoS share of the recent ranges of every
+// anchor heard, before selection: under 40 %, 40-80 % (the selector can still find
+// three LoS anchors of seven), 80 % and more (RF weak).
+enum class AttentionSegment { kBright, kDim, kNlos, kHeavyNlos };
+AttentionSegment SegmentOf(const AttentionPoint& point);
+const char* SegmentName(AttentionSegment segment);
+
 std::vector<AttentionPoint> AttentionOverTime(const Recording& recording,
                                               const LearnedFusion& fusion,
                                               const rf::AnchorSelectionFn& select);
