@@ -24,6 +24,16 @@ int RunExperiment(const Flags& flags) {
   options.config_dir = ResolvePath("config");
   options.out_dir = flags.Get("out");
   options.seed = flags.GetUint64("seed");
+  options.learned = learned::Runtime().available;
+  options.net = ResolvePath(flags.Get("net"));
+  options.bb_net = ResolvePath(flags.Get("bb-net"));
+  const std::string selector =
+      flags.Has("selector") ? flags.Get("selector") : std::string(kShippedAnchorSelector);
+  if (selector == "none") {
+    throw DataError("experiment: the learned stages read the anchor selector: give a selector");
+  }
+  options.selector = ResolvePath(selector);
+  options.train_models = !options.quick && !flags.Has("no-training");
   const TrackerRegistry& registry = TrackerRegistry::Instance();
   if (flags.Has("methods")) {
     const std::vector<std::string> known = registry.Names();

@@ -122,8 +122,11 @@ const std::vector<Command>& Commands() {
        WithTrackerFlags(
            {{"suite", "NAME", "paper (the only suite so far)", "paper"},
             {"out", "DIR", "report folder", ""},
-            {"quick", "", "one short recording per condition (a few minutes)", ""},
+            {"quick", "",
+             "one short recording per condition, the shipped models only (a few minutes)", ""},
             {"methods", "A,B", "comma-separated trackers (default: all registered)", ""},
+            {"no-training", "", "full suite without training the ablation and training-size models",
+             ""},
             {"seed", "S", "first simulation seed", "1000"}}),
        RunExperiment},
       {"calibrate",

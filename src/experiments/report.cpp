@@ -1,13 +1,16 @@
-// The suite's report: table.csv, the CDF plots (gnuplot, SVG), report.md, report.html.
+// The suite's report: table.csv, the plots (gnuplot, SVG), report.md and report.html,
+// written section by section into both documents at once (Doc).
 #include "rovar/eval/report.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cstdio>
-#include <cstdlib>
+#include <deque>
 #include <filesystem>
-#include <fstream>
+#include <map>
 #include <sstream>
 
+#include "plot.hpp"
 #include "rovar/error.hpp"
 #include "rovar/experiments/suite.hpp"
 
@@ -17,28 +20,132 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string ReadFile(const fs::path& path) {
-  std::ifstream in(path);
-  if (!in) throw DataError(path.string(), 0, 0, "", "cannot read the plot");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+// report.md and report.html side by side. Text is markdown-light: `code` and **bold**.
+class Doc {
+ public:
+  void Heading(const std::string& text) {
+    md_ << "\n## " << text << "\n\n";
+    html_ << "<h2>" << Html(text) << "</h2>\n";
+  }
+  void Paragraph(const std::string& text) {
+    md_ << text << "\n\n";
+    html_ << "<p>" << Html(text) << "</p>\n";
+  }
+  void Table(const std::vector<std::string>& header,
+             const std::vector<std::vector<std::string>>& rows) {
+    md_ << "|";
+    html_ << "<table>\n<tr>";
+    for (const std::string& h : header) {
+      md_ << " " << h << " |";
+      html_ << "<th>" << Html(h) << "</th>";
+    }
+    md_ << "\n|";
+    for (size_t i = 0; i < header.size(); ++i) md_ << " --- |";
+    md_ << "\n";
+    html_ << "</tr>\n";
+    for (const std::vector<std::string>& row : rows) {
+      md_ << "|";
+      html_ << "<tr>";
+      for (const std::string& cell : row) {
+        md_ << " " << cell << " |";
+        html_ << "<td>" << Html(cell) << "</td>";
+      }
+      md_ << "\n";
+      html_ << "</tr>\n";
+    }
+    md_ << "\n";
+    html_ << "</table>\n";
+  }
+  void Figure(const std::string& stem, const std::string& title, const std::string& svg) {
+    md_ << "![" << title << "](" << stem << ".svg)\n\n";
+    html_ << "<div>" << svg << "</div>\n";
+  }
+  std::string Markdown() const { return md_.str(); }
+  std::string HtmlBody() const { return html_.str(); }
+
+ private:
+  // Escapes, then `x` -> <code>x</code> and **x** -> <b>x</b>.
+  static std::string Html(const std::string& text) {
+    std::string out;
+    bool code = false, bold = false;
+    for (size_t i = 0; i < text.size(); ++i) {
+      const char c = text[i];
+      if (c == '`') {
+        out += code ? "</code>" : "<code>";
+        code = !code;
+      } else if (c == '*' && i + 1 < text.size() && text[i + 1] == '*') {
+        out += bold ? "</b>" : "<b>";
+        bold = !bold;
+        ++i;
+      } else if (c == '<') {
+        out += "&lt;";
+      } else if (c == '>') {
+        out += "&gt;";
+      } else if (c == '&') {
+        out += "&amp;";
+      } else {
+        out += c;
+      }
+    }
+    return out;
+  }
+  std::ostringstream md_, html_;
+};
+
+std::string Cell(const TrackerStats& s) {
+  return s.errors.empty() ? "-" : Fixed(s.median) + " / " + Fixed(s.p90);
 }
 
-std::string Fixed(double v, int decimals = 3) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof(buffer), "%.*f", decimals, v);
-  return buffer;
-}
+// Quotes a label for a gnuplot data file with tab-separated columns.
+std::string Label(const std::string& text) { return "\"" + text + "\""; }
 
-// One CDF plot per (set, conditions), walking and running pooled: the plot's file stem.
+// ---- Figs. 9 and 10: the table and the CDFs ---------------------------------------------
+
+// One CDF plot per (set, conditions), walking and running pooled.
 struct Group {
   std::string set, conditions;
   std::string Stem() const { return "cdf_" + set + "_" + conditions; }
   std::string Title() const { return set + " environments, " + conditions + " conditions"; }
 };
 
-std::vector<Group> Groups(const SuiteResult& result) {
+void MainSection(const SuiteResult& result,
+                 const SuiteOptions& options,
+                 const fs::path& dir,
+                 Doc* doc) {
+  std::ostringstream csv;
+  csv << "condition,tracker,n,median_m,p90_m\n";
+  std::vector<std::string> header = {"condition"};
+  header.insert(header.end(), result.methods.begin(), result.methods.end());
+  std::vector<std::vector<std::string>> rows;
+  for (const Condition& c : result.conditions) {
+    const auto it = result.stats.find(c.Name());
+    if (it == result.stats.end()) continue;
+    double best = 1e9;
+    for (const auto& [m, s] : it->second) {
+      if (!s.errors.empty()) best = std::min(best, s.median);
+    }
+    std::vector<std::string> row = {c.Name()};
+    for (const std::string& m : result.methods) {
+      const auto s = it->second.find(m);
+      if (s == it->second.end() || s->second.errors.empty()) {
+        row.push_back("-");
+        continue;
+      }
+      row.push_back(s->second.median == best ? "**" + Cell(s->second) + "**" : Cell(s->second));
+      csv << c.Name() << "," << m << "," << s->second.errors.size() << ","
+          << Fixed(s->second.median, 6) << "," << Fixed(s->second.p90, 6) << "\n";
+    }
+    rows.push_back(row);
+  }
+  eval::WriteTextFile((dir / "table.csv").string(), csv.str());
+  doc->Heading("Median / p90 ATE (m) per condition");
+  doc->Paragraph(
+      "Errors pooled over every pose of the condition's recordings, no alignment; the best "
+      "median in bold. rovar-graph runs in batch mode, rovar online. The same numbers: "
+      "`table.csv`.");
+  doc->Table(header, rows);
+
+  doc->Heading("Error CDFs (the paper's Figs. 9 and 10)");
   std::vector<Group> groups;
   for (const Condition& c : result.conditions) {
     const bool seen = std::any_of(groups.begin(), groups.end(), [&](const Group& g) {
@@ -46,54 +153,291 @@ std::vector<Group> Groups(const SuiteResult& result) {
     });
     if (!seen) groups.push_back({c.set, c.conditions});
   }
-  return groups;
-}
-
-std::vector<double> GroupErrors(const SuiteResult& result,
-                                const Group& group,
-                                const std::string& method) {
-  std::vector<double> errors;
-  for (const Condition& c : result.conditions) {
-    if (c.set != group.set || c.conditions != group.conditions) continue;
-    const auto it = result.stats.find(c.Name());
-    if (it == result.stats.end() || it->second.count(method) == 0) continue;
-    const std::vector<double>& e = it->second.at(method).errors;
-    errors.insert(errors.end(), e.begin(), e.end());
-  }
-  std::sort(errors.begin(), errors.end());
-  return errors;
-}
-
-// Writes the data files and the gnuplot script of one group; returns the script's name.
-std::string WritePlot(const SuiteResult& result, const Group& group, const fs::path& dir) {
-  std::ostringstream script;
-  script << "set terminal svg size 640,400 dynamic font 'sans,11'\n"
-         << "set output '" << group.Stem() << ".svg'\n"
-         << "set title '" << group.Title() << "'\n"
-         << "set xlabel 'position error (m)'\nset ylabel 'CDF'\n"
-         << "set xrange [0:1]\nset yrange [0:1]\nset grid\nset key right bottom\n"
-         << "plot ";
-  bool first = true;
-  for (const std::string& method : result.methods) {
-    const std::vector<double> errors = GroupErrors(result, group, method);
-    if (errors.empty()) continue;
-    const std::string data = group.Stem() + "_" + method + ".dat";
-    std::ostringstream rows;
-    const size_t step = std::max<size_t>(1, errors.size() / 400);
-    for (size_t i = 0; i < errors.size(); i += step) {
-      rows << Fixed(errors[i], 4) << " "
-           << Fixed(static_cast<double>(i + 1) / static_cast<double>(errors.size()), 4) << "\n";
+  for (const Group& g : groups) {
+    std::ostringstream script;
+    script << SvgScript(g.Stem(), g.Title(), "position error (m)", "CDF")
+           << "set xrange [0:1]\nset yrange [0:1]\nset key right bottom\nplot ";
+    bool first = true;
+    for (const std::string& method : result.methods) {
+      std::vector<double> errors;
+      for (const Condition& c : result.conditions) {
+        if (c.set != g.set || c.conditions != g.conditions) continue;
+        const auto it = result.stats.find(c.Name());
+        if (it == result.stats.end() || it->second.count(method) == 0) continue;
+        const std::vector<double>& e = it->second.at(method).errors;
+        errors.insert(errors.end(), e.begin(), e.end());
+      }
+      if (errors.empty()) continue;
+      std::sort(errors.begin(), errors.end());
+      const std::string data = g.Stem() + "_" + method + ".dat";
+      eval::WriteTextFile((dir / data).string(), CdfRows(errors));
+      script << (first ? "" : ", \\\n     ") << "'" << data << "' with lines lw 2 title '" << method
+             << "'";
+      first = false;
     }
-    rows << Fixed(errors.back(), 4) << " 1.0000\n";
-    eval::WriteTextFile((dir / data).string(), rows.str());
-    script << (first ? "" : ", \\\n     ") << "'" << data << "' with lines lw 2 title '" << method
-           << "'";
-    first = false;
+    script << "\n";
+    doc->Figure(g.Stem(), g.Title(), RunGnuplot(options.gnuplot, dir, g.Stem(), script.str()));
   }
-  script << "\n";
-  const std::string name = group.Stem() + ".gp";
-  eval::WriteTextFile((dir / name).string(), script.str());
-  return name;
+}
+
+// ---- Fig. 11: trajectories ----------------------------------------------------------------
+
+void TrajectorySection(const SuiteResult& result,
+                       const SuiteOptions& options,
+                       const fs::path& dir,
+                       Doc* doc) {
+  if (result.trajectories.empty()) return;
+  doc->Heading("Trajectories against the GT (the paper's Fig. 11)");
+  doc->Paragraph(
+      "The first agent of the first practical run of each set, (x, y) in metres; the "
+      "plot's range is the GT's. Every track is also TUM under `tracks/`.");
+  int k = 0;
+  for (const TrajectoryFigure& f : result.trajectories) {
+    const std::string stem = "trajectory_" + std::to_string(k++);
+    Eigen::Vector2d lo = Eigen::Vector2d::Constant(1e9), hi = -lo;
+    std::ostringstream gt;
+    for (const Eigen::Vector2d& p : f.gt) {
+      lo = lo.cwiseMin(p);
+      hi = hi.cwiseMax(p);
+      gt << Fixed(p.x()) << " " << Fixed(p.y()) << "\n";
+    }
+    if (f.gt.empty()) continue;
+    eval::WriteTextFile((dir / (stem + "_gt.dat")).string(), gt.str());
+    std::ostringstream script;
+    script << SvgScript(stem, f.title, "x (m)", "y (m)", 760, 520) << "set size ratio -1\n"
+           << "set xrange [" << Fixed(lo.x() - 1.5) << ":" << Fixed(hi.x() + 1.5) << "]\n"
+           << "set yrange [" << Fixed(lo.y() - 1.5) << ":" << Fixed(hi.y() + 1.5) << "]\n"
+           << "set key outside right\nplot '" << stem << "_gt.dat' with lines lw 3 lc "
+           << "rgb '#aaaaaa' title 'GT'";
+    for (const std::string& method : result.methods) {
+      const auto it = f.tracks.find(method);
+      if (it == f.tracks.end()) continue;
+      std::ostringstream rows;
+      for (const Eigen::Vector2d& p : it->second)
+        rows << Fixed(p.x()) << " " << Fixed(p.y()) << "\n";
+      const std::string data = stem + "_" + method + ".dat";
+      eval::WriteTextFile((dir / data).string(), rows.str());
+      script << ", \\\n     '" << data << "' with lines lw 1 title '" << method << "'";
+    }
+    script << "\n";
+    doc->Figure(stem, f.title, RunGnuplot(options.gnuplot, dir, stem, script.str()));
+  }
+}
+
+// ---- Fig. 13: multi-agent -----------------------------------------------------------------
+
+void MultiAgentSection(const SuiteResult& result,
+                       const SuiteOptions& options,
+                       const fs::path& dir,
+                       Doc* doc) {
+  if (result.multi_agent.empty()) return;
+  doc->Heading("Multi-agent relative errors (the paper's Fig. 13)");
+  std::string recordings;
+  for (const MultiAgentResult& m : result.multi_agent) {
+    for (const std::string& r : m.recordings) recordings += (recordings.empty() ? "" : ", ") + r;
+  }
+  doc->Paragraph(
+      "Agents walking the same path in turns, practical conditions, UWB ranges between the "
+      "tags (" +
+      recordings +
+      "). Per pair of agents and epoch: the error of their distance (m) and of the bearing "
+      "from one to the other (degrees), median / p90. The paper: 30-35 cm and 2.5-3 degrees.");
+  std::vector<std::string> header = {"tracker"};
+  for (const MultiAgentResult& m : result.multi_agent) {
+    header.push_back(std::to_string(m.agents) + " agents: distance (m)");
+    header.push_back(std::to_string(m.agents) + " agents: angle (deg)");
+  }
+  std::vector<std::vector<std::string>> rows;
+  for (const std::string& method : result.methods) {
+    std::vector<std::string> row = {method};
+    for (const MultiAgentResult& m : result.multi_agent) {
+      for (const auto* errors : {&m.distance_m, &m.angle_deg}) {
+        const auto it = errors->find(method);
+        row.push_back(it == errors->end() || it->second.empty()
+                          ? "-"
+                          : Fixed(eval::Percentile(it->second, 50)) + " / " +
+                                Fixed(eval::Percentile(it->second, 90)));
+      }
+    }
+    rows.push_back(row);
+  }
+  doc->Table(header, rows);
+  for (const MultiAgentResult& m : result.multi_agent) {
+    for (const bool distance : {true, false}) {
+      const std::string what = distance ? "distance" : "angle";
+      const std::string stem = "multi_" + std::to_string(m.agents) + "_" + what;
+      const std::string title = std::to_string(m.agents) + " agents: relative " + what + " error";
+      std::ostringstream script;
+      script << SvgScript(stem, title, distance ? "error (m)" : "error (degrees)", "CDF", 480, 320)
+             << "set xrange [0:" << (distance ? "1" : "20") << "]\nset yrange [0:1]\n"
+             << "set key right bottom\nplot ";
+      bool first = true;
+      for (const std::string& method : result.methods) {
+        const auto& errors = distance ? m.distance_m : m.angle_deg;
+        const auto it = errors.find(method);
+        if (it == errors.end() || it->second.empty()) continue;
+        const std::string data = stem + "_" + method + ".dat";
+        eval::WriteTextFile((dir / data).string(), CdfRows(it->second));
+        script << (first ? "" : ", \\\n     ") << "'" << data << "' with lines lw 2 title '"
+               << method << "'";
+        first = false;
+      }
+      if (first) continue;
+      script << "\n";
+      doc->Figure(stem, title, RunGnuplot(options.gnuplot, dir, stem, script.str()));
+    }
+  }
+}
+
+// ---- Fig. 8: attention ---------------------------------------------------------------------
+
+void AttentionSection(const SuiteResult& result,
+                      const SuiteOptions& options,
+                      const fs::path& dir,
+                      Doc* doc) {
+  if (!result.attention || result.attention->points.empty()) return;
+  const AttentionFigure& f = *result.attention;
+  doc->Heading("FusionNet's attention over time (the paper's Fig. 8)");
+  doc->Paragraph("`" + f.recording +
+                 "`: the corridor, its dim east end (VO weak, shaded grey), the concrete "
+                 "storage room where every anchor is NLoS (RF weak, shaded red), then the open "
+                 "plan. a_rf and a_vo are the means of the masks on the RF and VO features; q "
+                 "is the reliability each is trained to predict, from the GT (dataset.hpp).");
+  std::map<AttentionSegment, std::array<double, 5>> sums;  // a_rf, a_vo, q_rf, q_vo, n
+  const std::string agent = f.points.front().agent;
+  const double t0 = f.points.front().t_ns * 1e-9;
+  std::ostringstream rows, spans;
+  std::deque<std::array<double, 3>> window;  // t, a_rf, a_vo
+  // Shaded spans: runs of dim or RF-weak nodes.
+  int span_kind = -1;
+  double span_start = 0.0, last_t = 0.0;
+  const auto close_span = [&](double t_end) {
+    if (span_kind < 0) return;
+    spans << "set object rect from " << Fixed(span_start, 2) << ", graph 0 to " << Fixed(t_end, 2)
+          << ", graph 1 fc rgb '" << (span_kind == 0 ? "#999999" : "#e06060")
+          << "' fs transparent solid 0.25 noborder behind\n";
+    span_kind = -1;
+  };
+  for (const AttentionPoint& p : f.points) {
+    const AttentionSegment segment = SegmentOf(p);
+    std::array<double, 5>& s = sums[segment];
+    s[0] += p.a_rf;
+    s[1] += p.a_vo;
+    s[2] += std::max(p.q_rf, 0.0);
+    s[3] += std::max(p.q_vo, 0.0);
+    s[4] += 1.0;
+    if (p.agent != agent) continue;
+    const double t = p.t_ns * 1e-9 - t0;
+    // The plot: the mean over the last second (a node without a fix has a_rf near 0,
+    // which would draw a comb in the bright parts).
+    window.push_back({t, p.a_rf, p.a_vo});
+    while (window.front()[0] < t - 1.0) window.pop_front();
+    double rf = 0.0, vo = 0.0;
+    for (const auto& w : window) {
+      rf += w[1];
+      vo += w[2];
+    }
+    rows << Fixed(t, 2) << " " << Fixed(rf / window.size()) << " " << Fixed(vo / window.size())
+         << "\n";
+    const int kind = segment == AttentionSegment::kDim         ? 0
+                     : segment == AttentionSegment::kHeavyNlos ? 1
+                                                               : -1;
+    if (kind != span_kind) {
+      close_span(t);
+      if (kind >= 0) {
+        span_kind = kind;
+        span_start = t;
+      }
+    }
+    last_t = t;
+  }
+  close_span(last_t);
+  std::vector<std::vector<std::string>> table;
+  for (const auto& [segment, s] : sums) {
+    const double n = s[4];
+    table.push_back({SegmentName(segment), std::to_string(static_cast<int>(n)), Fixed(s[0] / n),
+                     Fixed(s[1] / n), Fixed(s[2] / n), Fixed(s[3] / n)});
+  }
+  doc->Table({"segment", "nodes", "a_rf", "a_vo", "q_rf", "q_vo"}, table);
+  const std::string stem = "attention";
+  eval::WriteTextFile((dir / "attention.dat").string(), rows.str());
+  std::ostringstream script;
+  script << SvgScript(stem, "attention of " + agent + ", 1 s means (grey: dim, red: NLoS >= 80 %)",
+                      "time (s)", "attention weight", 900, 320)
+         << "set yrange [0:1.05]\nset key outside right\n"
+         << spans.str() << "plot 'attention.dat' using 1:2 with lines lw 2 title 'a_rf', "
+         << "'' using 1:3 with lines lw 2 title 'a_vo'\n";
+  doc->Figure(stem, "attention over time", RunGnuplot(options.gnuplot, dir, stem, script.str()));
+}
+
+// ---- Figs. 14 and 15: ablations and training size -----------------------------------------
+
+void LearnedSection(const SuiteResult& result,
+                    const SuiteOptions& options,
+                    const fs::path& dir,
+                    Doc* doc) {
+  if (!result.ablations.empty()) {
+    doc->Heading("Ablations (the paper's Fig. 14)");
+    doc->Paragraph(
+        "Median / p90 ATE (m) over every recording of the table above, by set. `shipped`: "
+        "the default tracker and models; the variants change one thing (a setting, or a "
+        "model trained the shipped way with one part removed).");
+    std::vector<std::vector<std::string>> rows;
+    std::ostringstream bars;
+    for (const VariantResult& v : result.ablations) {
+      rows.push_back({v.tracker, v.name, Cell(v.trained), Cell(v.unseen)});
+      bars << Label(v.tracker + ": " + v.name) << "\t" << Fixed(v.trained.median) << "\t"
+           << Fixed(v.unseen.median) << "\n";
+    }
+    doc->Table({"tracker", "variant", "trained", "unseen"}, rows);
+    eval::WriteTextFile((dir / "ablations.dat").string(), bars.str());
+    std::ostringstream script;
+    script << SvgScript("ablations", "ablations: median ATE", "", "median ATE (m)", 900, 420)
+           << "set datafile separator '\\t'\nset style data histograms\n"
+           << "set style histogram clustered gap 1\nset style fill solid 0.8 border -1\n"
+           << "set boxwidth 0.9\nset xtics rotate by 30 right font ',9'\nset bmargin 10\n"
+           << "set yrange [0:*]\nplot 'ablations.dat' using 2:xtic(1) title 'trained', '' using 3 "
+              "title 'unseen'\n";
+    doc->Figure("ablations", "ablations",
+                RunGnuplot(options.gnuplot, dir, "ablations", script.str()));
+  }
+  if (!result.training_size.empty()) {
+    doc->Heading("Training-data size (the paper's Fig. 15)");
+    doc->Paragraph(
+        "Models trained on a share of the training recordings (the split's shuffled "
+        "order; validation and test unchanged); 100 % is the shipped model. Median / p90 "
+        "ATE (m) over the recordings of the table above.");
+    std::vector<std::vector<std::string>> rows;
+    std::map<std::string, std::vector<const VariantResult*>> by_tracker;
+    for (const VariantResult& v : result.training_size) by_tracker[v.tracker].push_back(&v);
+    std::ostringstream script;
+    script << SvgScript("training_size", "median ATE vs training data", "training recordings (%)",
+                        "median ATE (m)", 640, 400)
+           << "set logscale y\nset key outside right\nset xrange [0:105]\nplot ";
+    bool first = true;
+    for (auto& [tracker, points] : by_tracker) {
+      std::sort(points.begin(), points.end(), [](const VariantResult* a, const VariantResult* b) {
+        return a->fraction < b->fraction;
+      });
+      std::ostringstream data;
+      for (const VariantResult* v : points) {
+        rows.push_back(
+            {tracker, Fixed(100.0 * v->fraction, 0) + " %", Cell(v->trained), Cell(v->unseen)});
+        data << Fixed(100.0 * v->fraction, 0) << " " << Fixed(v->trained.median, 4) << " "
+             << Fixed(v->unseen.median, 4) << "\n";
+      }
+      const std::string file = "training_size_" + tracker + ".dat";
+      eval::WriteTextFile((dir / file).string(), data.str());
+      script << (first ? "" : ", \\\n     ") << "'" << file
+             << "' using 1:2 with linespoints lw 2 title '" << tracker << " trained', '" << file
+             << "' using 1:3 with linespoints lw 2 dt 2 title '" << tracker << " unseen'";
+      first = false;
+    }
+    script << "\n";
+    doc->Table({"tracker", "training recordings", "trained", "unseen"}, rows);
+    doc->Figure("training_size", "training size",
+                RunGnuplot(options.gnuplot, dir, "training_size", script.str()));
+  }
 }
 
 }  // namespace
@@ -101,102 +445,38 @@ std::string WritePlot(const SuiteResult& result, const Group& group, const fs::p
 void WriteReport(const SuiteResult& result, const SuiteOptions& options) {
   const fs::path dir(options.out_dir);
   fs::create_directories(dir);
+  size_t n = 0;
+  for (const auto& [c, names] : result.recordings) n += names.size();
+  const std::string command = "rovar experiment --suite paper" +
+                              std::string(options.quick ? " --quick" : "") + " --out " +
+                              options.out_dir;
+  const std::string summary = std::to_string(n) + " simulated recordings (" +
+                              (options.quick ? "1 of 1 lap" : "3 of 2 laps") +
+                              " per condition, seeds from " + std::to_string(options.seed) + "), " +
+                              std::to_string(result.methods.size()) + " trackers, " +
+                              Fixed(result.seconds, 0) + " s in all.";
 
-  // table.csv and the markdown / HTML tables.
-  std::ostringstream csv, md, html_table;
-  csv << "condition,tracker,n,median_m,p90_m\n";
-  md << "| condition |";
-  html_table << "<table>\n<tr><th>condition</th>";
-  for (const std::string& m : result.methods) {
-    md << " " << m << " |";
-    html_table << "<th>" << m << "</th>";
-  }
-  md << "\n| --- |";
-  for (size_t i = 0; i < result.methods.size(); ++i) md << " --- |";
-  md << "\n";
-  html_table << "</tr>\n";
-  for (const Condition& c : result.conditions) {
-    const auto it = result.stats.find(c.Name());
-    if (it == result.stats.end()) continue;
-    md << "| " << c.Name() << " |";
-    html_table << "<tr><td>" << c.Name() << "</td>";
-    // The best median of the row in bold.
-    double best = 1e9;
-    for (const auto& [m, s] : it->second) {
-      if (!s.errors.empty()) best = std::min(best, s.median);
-    }
-    for (const std::string& m : result.methods) {
-      const auto s = it->second.find(m);
-      if (s == it->second.end() || s->second.errors.empty()) {
-        md << " - |";
-        html_table << "<td>-</td>";
-        continue;
-      }
-      const std::string cell = Fixed(s->second.median) + " / " + Fixed(s->second.p90);
-      const bool is_best = s->second.median == best;
-      md << " " << (is_best ? "**" + cell + "**" : cell) << " |";
-      html_table << "<td>" << (is_best ? "<b>" + cell + "</b>" : cell) << "</td>";
-      csv << c.Name() << "," << m << "," << s->second.errors.size() << ","
-          << Fixed(s->second.median, 6) << "," << Fixed(s->second.p90, 6) << "\n";
-    }
-    md << "\n";
-    html_table << "</tr>\n";
-  }
-  html_table << "</table>\n";
-  eval::WriteTextFile((dir / "table.csv").string(), csv.str());
-
-  // The CDF plots.
-  std::vector<Group> groups = Groups(result);
-  for (const Group& g : groups) {
-    const std::string script = WritePlot(result, g, dir);
-    const std::string command =
-        "cd '" + dir.string() + "' && '" + options.gnuplot + "' '" + script + "' 2>&1";
-    const int status = std::system(command.c_str());
-    if (status != 0) {
-      throw DataError((dir / script).string(), 0, 0, "",
-                      "gnuplot failed (exit status " + std::to_string(status) +
-                          "); is it installed (scripts/bootstrap.sh installs gnuplot-nox)?");
-    }
+  Doc doc;
+  doc.Paragraph("`" + command + "`: " + summary);
+  MainSection(result, options, dir, &doc);
+  TrajectorySection(result, options, dir, &doc);
+  MultiAgentSection(result, options, dir, &doc);
+  AttentionSection(result, options, dir, &doc);
+  LearnedSection(result, options, dir, &doc);
+  if (!result.notes.empty()) {
+    doc.Heading("Notes");
+    for (const std::string& note : result.notes) doc.Paragraph(note);
   }
 
-  const std::string recordings_line = [&] {
-    size_t n = 0;
-    for (const auto& [c, names] : result.recordings) n += names.size();
-    return std::to_string(n) + " simulated recordings (" +
-           std::string(options.quick ? "1 of 1 lap" : "3 of 2 laps") +
-           " per condition, seeds from " + std::to_string(options.seed) + "), " +
-           std::to_string(result.methods.size()) + " trackers, " + Fixed(result.seconds, 0) + " s";
-  }();
-  std::ostringstream report;
-  report << "# rovar experiment: the paper's evaluation\n\n"
-         << "`rovar experiment --suite paper" << (options.quick ? " --quick" : "") << " --out "
-         << options.out_dir << "`: " << recordings_line << ".\n\n"
-         << "## Median / p90 ATE (m) per condition\n\n"
-         << "Errors pooled over every pose of the condition's recordings, no alignment; the "
-            "best median in bold. rovar-graph runs in batch mode, rovar online.\n\n"
-         << md.str() << "\n## Error CDFs (the paper's Figs. 9 and 10)\n\n";
-  for (const Group& g : groups) report << "![" << g.Title() << "](" << g.Stem() << ".svg)\n\n";
-  report << "Trajectories (TUM, one per tracker and agent): `tracks/RECORDING/TRACKER/`.\n";
-  eval::WriteTextFile((dir / "report.md").string(), report.str());
-
+  eval::WriteTextFile((dir / "report.md").string(),
+                      "# rovar experiment: the paper's evaluation\n\n" + doc.Markdown());
   std::ostringstream html;
   html << "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>rovar experiment</title>\n"
-       << "<style>body{font-family:sans-serif;max-width:1000px;margin:auto}"
+       << "<style>body{font-family:sans-serif;max-width:1100px;margin:auto}"
        << "table{border-collapse:collapse}td,th{border:1px solid #ccc;padding:3px 8px;"
        << "text-align:right}</style></head><body>\n"
-       << "<h1>rovar experiment: the paper's evaluation</h1>\n<p><code>rovar experiment --suite "
-       << "paper" << (options.quick ? " --quick" : "") << "</code>: " << recordings_line
-       << ".</p>\n<h2>Median / p90 ATE (m) per condition</h2>\n"
-       << "<p>Errors pooled over every pose of the condition's recordings, no alignment; the "
-          "best median in bold. rovar-graph runs in batch mode, rovar online.</p>\n"
-       << html_table.str() << "<h2>Error CDFs (the paper's Figs. 9 and 10)</h2>\n";
-  for (const Group& g : groups) {
-    std::string svg = ReadFile(dir / (g.Stem() + ".svg"));
-    const size_t open = svg.find("<svg");
-    if (open != std::string::npos) svg = svg.substr(open);
-    html << "<div>" << svg << "</div>\n";
-  }
-  html << "</body></html>\n";
+       << "<h1>rovar experiment: the paper's evaluation</h1>\n"
+       << doc.HtmlBody() << "</body></html>\n";
   eval::WriteTextFile((dir / "report.html").string(), html.str());
 }
 

@@ -36,6 +36,21 @@ TEST(ExperimentCli, QuickPaperSuiteWritesTheReports) {
   const std::string csv = testing::ReadFile(out + "/table.csv");
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 8 * 3) << csv;
   EXPECT_TRUE(std::filesystem::exists(out + "/tracks"));
+  // The other figures: trajectories (Fig. 11), multi-agent (Fig. 13); with libtorch the
+  // attention (Fig. 8) and the setting ablations (Fig. 14; the trained variants and the
+  // training-size curve are the full suite's).
+  for (const char* figure :
+       {"trajectory_0.svg", "trajectory_1.svg", "multi_2_distance.svg", "multi_3_angle.svg"}) {
+    EXPECT_NE(md.find(figure), std::string::npos) << figure;
+    EXPECT_TRUE(std::filesystem::exists(out + "/" + figure)) << figure;
+  }
+  EXPECT_NE(md.find("| rovar-graph |"), std::string::npos) << "the multi-agent table";
+  if (md.find("need libtorch") == std::string::npos) {
+    EXPECT_NE(md.find("attention.svg"), std::string::npos);
+    EXPECT_NE(md.find("bright, NLoS >= 80% (RF weak)"), std::string::npos);
+    EXPECT_NE(md.find("ablations.svg"), std::string::npos);
+    EXPECT_NE(md.find("the full suite only"), std::string::npos);
+  }
 
   // The same command gives the same numbers.
   const std::string again = tmp.File("again");

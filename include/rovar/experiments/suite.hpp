@@ -1,21 +1,31 @@
 #pragma once
-// The paper's evaluation as one run (issue 7, first part): simulate the conditions the
-// paper's Sec. 6 compares (trained and unseen environments x favourable and practical x
-// walking and running), run every tracker on each recording, pool the errors per
-// condition, and write DIR/report.md and a self-contained DIR/report.html with the
-// median / p90 table and the error CDFs (the paper's Figs. 9 and 10), plotted by gnuplot
-// as SVG. Trajectories stay TUM under DIR/tracks/ so evo can re-plot them.
+// The paper's evaluation as one run (issue 7): simulate the conditions the paper's Sec. 6
+// compares (trained and unseen environments x favourable and practical x walking and
+// running), run every tracker on each recording, pool the errors per condition, and
+// write DIR/report.md and a self-contained DIR/report.html with
+//   - the median / p90 table and the error CDFs (the paper's Figs. 9 and 10),
+//   - trajectories against the GT, a trained and an unseen recording (Fig. 11),
+//   - multi-agent relative distance and angle error CDFs, 2 and 3 agents (Fig. 13),
+//   - the ablations (Fig. 14) and the training-data size curve (Fig. 15): models trained
+//     by the suite into DIR/models (reused when there), the full suite only,
+//   - FusionNet's attention over a recording with its dim and NLoS segments (Fig. 8),
+// every plot drawn by gnuplot as SVG. Trajectories stay TUM under DIR/tracks/ so evo
+// can re-plot them.
 //
-// Deterministic: recording k of the suite is simulated with seed options.seed + k.
+// Deterministic: recording k of a stage is simulated with a fixed seed (options.seed
+// plus an offset per stage), models are trained with fixed seeds.
 
+#include <Eigen/Core>
 #include <cstdint>
 #include <functional>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "rovar/recording.hpp"
+#include "rovar/trackers/learned_trackers.hpp"
 #include "rovar/trackers/tracker.hpp"
 
 namespace rovar::experiments {
@@ -27,6 +37,16 @@ struct SuiteOptions {
   std::vector<std::string> methods;  // trackers to run (the registry's names)
   uint64_t seed = 1000;
   std::string gnuplot = "gnuplot";  // the plotting program
+  // The learned stages (attention, ablations, training size; need libtorch): the
+  // shipped FusionNet, BlackBoxNet and anchor selector, and whether to train the
+  // ablation and training-size models (the full suite; `scripts/train_default.sh`'s
+  // recipe, so that 100 % is the shipped models).
+  bool learned = true;
+  std::string net, bb_net, selector;
+  bool train_models = true;
+  std::vector<double> fractions = {0.1, 0.2, 0.4, 0.6};
+  int training_rounds = 6;
+  uint64_t training_seed = 1;
   bool IsValid(std::string* error) const;
 };
 
@@ -42,12 +62,46 @@ struct TrackerStats {
   double median = 0.0, p90 = 0.0;
 };
 
+// Fig. 11: one agent's (x, y) track per tracker against its GT.
+struct TrajectoryFigure {
+  std::string title, recording, agent;
+  std::vector<Eigen::Vector2d> gt;
+  std::map<std::string, std::vector<Eigen::Vector2d>> tracks;  // tracker -> (x, y)
+};
+
+// Fig. 13: pairwise relative errors pooled over the pairs of the recordings.
+struct MultiAgentResult {
+  int agents = 0;
+  std::vector<std::string> recordings;
+  std::map<std::string, std::vector<double>> distance_m, angle_deg;  // tracker -> sorted
+};
+
+// Fig. 8: FusionNet's attention over one recording.
+struct AttentionFigure {
+  std::string recording;
+  std::vector<AttentionPoint> points;
+};
+
+// Figs. 14 and 15: a tracker with a variant model or setting, pooled over the main
+// stage's recordings of each set.
+struct VariantResult {
+  std::string name;     // e.g. "no cross-attention", "40 %"
+  std::string tracker;  // rovar | rovar-net | bb
+  double fraction = 1.0;
+  TrackerStats trained, unseen;
+};
+
 struct SuiteResult {
   std::vector<Condition> conditions;
   std::map<std::string, std::vector<std::string>> recordings;  // condition -> names
   // condition name -> tracker -> pooled stats
   std::map<std::string, std::map<std::string, TrackerStats>> stats;
   std::vector<std::string> methods;
+  std::vector<TrajectoryFigure> trajectories;
+  std::vector<MultiAgentResult> multi_agent;
+  std::optional<AttentionFigure> attention;
+  std::vector<VariantResult> ablations, training_size;
+  std::vector<std::string> notes;  // stages skipped and why
   double seconds = 0.0;
 };
 
