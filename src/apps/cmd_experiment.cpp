@@ -24,6 +24,7 @@ int RunExperiment(const Flags& flags) {
   options.config_dir = ResolvePath("config");
   options.out_dir = flags.Get("out");
   options.seed = flags.GetUint64("seed");
+  options.data_dir = ResolvePath(flags.Get("data"));
   options.learned = learned::Runtime().available;
   options.net = ResolvePath(flags.Get("net"));
   options.bb_net = ResolvePath(flags.Get("bb-net"));

@@ -125,6 +125,7 @@ const std::vector<Command>& Commands() {
             {"quick", "",
              "one short recording per condition, the shipped models only (a few minutes)", ""},
             {"methods", "A,B", "comma-separated trackers (default: all registered)", ""},
+            {"data", "DIR", "the public datasets for the real-data section", "../shared/data"},
             {"no-training", "", "full suite without training the ablation and training-size models",
              ""},
             {"seed", "S", "first simulation seed", "1000"}}),

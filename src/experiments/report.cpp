@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <deque>
 #include <filesystem>
@@ -440,6 +441,93 @@ void LearnedSection(const SuiteResult& result,
   }
 }
 
+// ---- Table 3 and Fig. 12: latency ----------------------------------------------------------
+
+void LatencySection(const SuiteResult& result,
+                    const SuiteOptions& options,
+                    const fs::path& dir,
+                    Doc* doc) {
+  const LatencyResult& l = result.latency;
+  if (l.rows.empty() && l.frontend.empty()) return;
+  doc->Heading("Latency, model size, parameters (the paper's Table 3, Fig. 12)");
+  doc->Paragraph(
+      "Wall clock on this machine, one core (OpenCV on one thread), while the suite runs: "
+      "per epoch on `" +
+      l.recording +
+      "`. The paper's desktop: fusion 2.61 ms per epoch, BB 126.91 ms, model 5.05 MB vs 341 "
+      "MB; VO 43.67 ms per frame at 900 features. `build/bench/bench_learned`, `bench_rf` and "
+      "`bench_vo` measure the same on a quiet machine.");
+  std::vector<std::vector<std::string>> rows;
+  for (const LatencyRow& r : l.rows) {
+    rows.push_back({r.name, std::to_string(r.samples), Fixed(r.median_ms, 3),
+                    std::isnan(r.p99_ms) ? "-" : Fixed(r.p99_ms, 3),
+                    r.model.empty() ? "-" : r.model,
+                    r.parameters > 0 ? std::to_string(r.parameters) : "-"});
+  }
+  doc->Table({"", "epochs", "median (ms)", "p99 (ms)", "model", "parameters"}, rows);
+  if (l.frontend.empty()) return;
+  std::vector<std::vector<std::string>> fe;
+  std::ostringstream data;
+  for (const FrontEndPoint& p : l.frontend) {
+    fe.push_back({std::to_string(p.budget), Fixed(p.median_ms, 2), Fixed(p.p99_ms, 2),
+                  Fixed(p.keypoints, 0), Fixed(100.0 * p.tracked, 0) + " %"});
+    data << p.budget << " " << Fixed(p.median_ms, 3) << " " << Fixed(p.p99_ms, 3) << " "
+         << Fixed(p.keypoints, 1) << "\n";
+  }
+  doc->Paragraph(
+      "The ORB stereo front end on frames rendered along office-1's corridor (favourable "
+      "light), per frame, against the ORB feature budget; M: the matched keypoints.");
+  doc->Table({"ORB features", "median (ms)", "p99 (ms)", "M", "tracked"}, fe);
+  eval::WriteTextFile((dir / "frontend.dat").string(), data.str());
+  std::ostringstream script;
+  script << SvgScript("frontend", "VO front end per frame vs ORB budget", "ORB features",
+                      "time per frame (ms)", 640, 360)
+         << "set y2label 'M (matched keypoints)'\nset y2tics\nset ytics nomirror\n"
+         << "set yrange [0:*]\nset y2range [0:*]\nset key left top\n"
+         << "plot 'frontend.dat' using 1:2 with linespoints lw 2 title 'median', '' using 1:3 "
+            "with linespoints lw 2 dt 2 title 'p99', '' using 1:4 axes x1y2 with linespoints lw "
+            "2 title 'M'\n";
+  doc->Figure("frontend", "front end vs ORB budget",
+              RunGnuplot(options.gnuplot, dir, "frontend", script.str()));
+}
+
+// ---- the real-data section -----------------------------------------------------------
+
+void RealDataSection(const SuiteResult& result, Doc* doc) {
+  const RealDataResult& real = result.real_data;
+  if (real.rows.empty() && real.nlos.empty() && real.notes.empty()) return;
+  doc->Heading("Real data");
+  doc->Paragraph(
+      "The public datasets under the data folder with UWB ranges and GT, imported by `rovar "
+      "import` (its documented conversions), through rf, rovar-graph (batch) and, where the "
+      "recording has odometry (libRSF's wheels, NTU VIRAL's SLAM), ekf; libRSF with 0.6 s "
+      "epochs (it ranges one anchor at a time). The cucudasluv authors' own LS and ESKF "
+      "estimates on the same GT. Median / p90 ATE (m), planar, no alignment.");
+  std::vector<std::vector<std::string>> rows;
+  for (const RealDataRow& r : real.rows) {
+    rows.push_back({r.dataset, r.run.empty() ? "-" : r.run, r.tracker,
+                    std::to_string(r.stats.errors.size()), Cell(r.stats)});
+  }
+  doc->Table({"dataset", "run", "tracker", "poses", "median / p90"}, rows);
+  if (!real.nlos.empty()) {
+    doc->Paragraph(
+        "NLoS identification on the JaronFontaine DW1000 diagnostics (positive = NLoS; "
+        "`rovar nlos-benchmark`): the rx - first-path rule against the classifiers, train "
+        "and test tag locations disjoint. Figures in %.");
+    std::vector<std::vector<std::string>> nlos;
+    for (const rf::NlosBenchmarkRow& r : real.nlos) {
+      const rf::NlosMetrics& m = r.metrics;
+      nlos.push_back({r.split, r.model, r.feature_set, Fixed(100 * m.accuracy, 1),
+                      Fixed(100 * m.f1, 1), Fixed(100 * m.precision, 1), Fixed(100 * m.recall, 1),
+                      Fixed(100 * m.specificity, 1)});
+    }
+    doc->Table(
+        {"split", "model", "features", "accuracy", "F1", "precision", "recall", "specificity"},
+        nlos);
+  }
+  for (const std::string& note : real.notes) doc->Paragraph(note);
+}
+
 }  // namespace
 
 void WriteReport(const SuiteResult& result, const SuiteOptions& options) {
@@ -463,6 +551,8 @@ void WriteReport(const SuiteResult& result, const SuiteOptions& options) {
   MultiAgentSection(result, options, dir, &doc);
   AttentionSection(result, options, dir, &doc);
   LearnedSection(result, options, dir, &doc);
+  LatencySection(result, options, dir, &doc);
+  RealDataSection(result, &doc);
   if (!result.notes.empty()) {
     doc.Heading("Notes");
     for (const std::string& note : result.notes) doc.Paragraph(note);

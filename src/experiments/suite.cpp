@@ -210,6 +210,14 @@ SuiteResult RunPaperSuite(const SuiteOptions& options,
     result.notes.push_back(
         "The learned stages (attention, ablations, training size) need libtorch: skipped.");
   }
+  result.real_data = RunRealDataStage(context);
+  // Table 3 on the first trained practical walk.
+  for (const SuiteRecording& r : recordings) {
+    if (r.condition.Name() == "trained/practical/walk") {
+      result.latency = RunLatencyStage(context, r);
+      break;
+    }
+  }
   result.seconds = context.Elapsed();
   return result;
 }

@@ -65,6 +65,12 @@ void RunLearnedStudies(const SuiteContext& context,
                        const std::vector<SuiteRecording>& recordings,
                        SuiteResult* result);
 
+// The public datasets of options.data_dir (a missing one is a note, not an error).
+RealDataResult RunRealDataStage(const SuiteContext& context);
+
+// Table 3 on `sample` (a main-stage recording) and Fig. 12 on frames rendered in office-1.
+LatencyResult RunLatencyStage(const SuiteContext& context, const SuiteRecording& sample);
+
 // Pooled stats of errors (sorted on return).
 TrackerStats MakeStats(std::vector<double> errors);
 

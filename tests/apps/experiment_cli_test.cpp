@@ -52,6 +52,18 @@ TEST(ExperimentCli, QuickPaperSuiteWritesTheReports) {
     EXPECT_NE(md.find("the full suite only"), std::string::npos);
   }
 
+  // Table 3 and Fig. 12.
+  EXPECT_NE(md.find("| vo (ORB stereo front end per frame, 900 features) |"), std::string::npos);
+  EXPECT_NE(md.find("frontend.svg"), std::string::npos);
+  // The real-data section, where the datasets are (CI has them).
+  if (std::filesystem::exists(testing::SourcePath("../shared/data/cucudasluv+UWB-dataset"))) {
+    EXPECT_NE(md.find("## Real data"), std::string::npos);
+    EXPECT_NE(md.find("| cucudasluv | LOS/Trajectory_A/Case_1 | LS (authors) |"), std::string::npos)
+        << "the authors' baseline next to ours";
+    EXPECT_NE(md.find("| librsf | - | rovar-graph |"), std::string::npos);
+    EXPECT_NE(md.find("| west->east | rule@6dB |"), std::string::npos) << "the NLoS table";
+  }
+
   // The same command gives the same numbers.
   const std::string again = tmp.File("again");
   ASSERT_EQ(RunRovar("experiment --quick --methods rf,vo,rovar-graph --out " + again).status, 0);

@@ -9,6 +9,9 @@
 //   - the ablations (Fig. 14) and the training-data size curve (Fig. 15): models trained
 //     by the suite into DIR/models (reused when there), the full suite only,
 //   - FusionNet's attention over a recording with its dim and NLoS segments (Fig. 8),
+//   - the latency table (Table 3) and the front end against the ORB budget (Fig. 12),
+//   - the real-data section: the public datasets through rf, ekf and rovar-graph, the
+//     datasets' own baselines, the NLoS-identification benchmark,
 // every plot drawn by gnuplot as SVG. Trajectories stay TUM under DIR/tracks/ so evo
 // can re-plot them.
 //
@@ -18,6 +21,7 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <map>
 #include <memory>
 #include <optional>
@@ -25,6 +29,7 @@
 #include <vector>
 
 #include "rovar/recording.hpp"
+#include "rovar/rf/nlos_classifier.hpp"
 #include "rovar/trackers/learned_trackers.hpp"
 #include "rovar/trackers/tracker.hpp"
 
@@ -41,6 +46,7 @@ struct SuiteOptions {
   // shipped FusionNet, BlackBoxNet and anchor selector, and whether to train the
   // ablation and training-size models (the full suite; `scripts/train_default.sh`'s
   // recipe, so that 100 % is the shipped models).
+  std::string data_dir = "../shared/data";  // the public datasets (the real-data section)
   bool learned = true;
   std::string net, bb_net, selector;
   bool train_models = true;
@@ -91,6 +97,39 @@ struct VariantResult {
   TrackerStats trained, unseen;
 };
 
+// The real-data section: ATE per dataset run and tracker (the authors' own estimates
+// where a dataset ships them), and the NLoS-identification benchmark.
+struct RealDataRow {
+  std::string dataset, run, tracker;
+  TrackerStats stats;
+};
+struct RealDataResult {
+  std::vector<RealDataRow> rows;
+  std::vector<rf::NlosBenchmarkRow> nlos;
+  std::vector<std::string> notes;  // runs or parts that could not be read
+};
+
+// Table 3 and Fig. 12, measured on this machine (one core).
+struct LatencyRow {
+  std::string name;
+  int samples = 0;
+  double median_ms = 0.0;
+  double p99_ms = std::numeric_limits<double>::quiet_NaN();  // NaN: not measured per epoch
+  std::string model;                                         // file size, "" when none
+  int64_t parameters = 0;                                    // 0 when not a network
+};
+struct FrontEndPoint {
+  int budget = 0;  // ORB features
+  double median_ms = 0.0, p99_ms = 0.0;
+  double keypoints = 0.0;  // mean M
+  double tracked = 0.0;    // share of the frames tracked
+};
+struct LatencyResult {
+  std::string recording;  // Table 3's
+  std::vector<LatencyRow> rows;
+  std::vector<FrontEndPoint> frontend;
+};
+
 struct SuiteResult {
   std::vector<Condition> conditions;
   std::map<std::string, std::vector<std::string>> recordings;  // condition -> names
@@ -101,6 +140,8 @@ struct SuiteResult {
   std::vector<MultiAgentResult> multi_agent;
   std::optional<AttentionFigure> attention;
   std::vector<VariantResult> ablations, training_size;
+  RealDataResult real_data;
+  LatencyResult latency;
   std::vector<std::string> notes;  // stages skipped and why
   double seconds = 0.0;
 };
