@@ -42,7 +42,8 @@ factors:
   # rovar only (rovar-graph has no learned inputs): FusionNet's (x, y) with its covariance
   # (calibrated per node on the validation split at training) times cov_scale, Huber at 2
   # sigma. The network's errors are correlated from node to node, which the graph's
-  # independent priors do not model: cov_scale 4 (rovar online median on seeds 101 / 102,
-  # trained: 1 -> 0.091 / 0.082 m, 4 -> 0.067 / 0.058, 16 -> 0.072 / 0.057, 64 -> 0.076 /
-  # 0.058).
-  learned_prior: {cov_scale: 4, loss: huber, loss_scale: 2}
+  # independent priors do not model: cov_scale 16 (rovar mean median over the ten
+  # recordings of the README's learned-fusion table, trained / unseen, online: 4 -> 0.064
+  # / 0.063 m, 16 -> 0.063 / 0.057, 32 -> 0.064 / 0.055; batch: 4 -> 0.054 / 0.045, 16 ->
+  # 0.054 / 0.041, 32 -> 0.054 / 0.041).
+  learned_prior: {cov_scale: 16, loss: huber, loss_scale: 2}

@@ -502,7 +502,10 @@ void RealDataSection(const SuiteResult& result, Doc* doc) {
       "import` (its documented conversions), through rf, rovar-graph (batch) and, where the "
       "recording has odometry (libRSF's wheels, NTU VIRAL's SLAM), ekf; libRSF with 0.6 s "
       "epochs (it ranges one anchor at a time). The cucudasluv authors' own LS and ESKF "
-      "estimates on the same GT. Median / p90 ATE (m), planar, no alignment.");
+      "estimates on the same GT. Median / p90 ATE (m), planar, no alignment; 0 poses: the "
+      "tracker gave no estimate (RCV sequences 2 and 5 have their four anchors on one line, "
+      "which leaves a planar fix ambiguous: rf refuses it; the RF module's 3-D fix is in "
+      "`rovar rf-report`).");
   std::vector<std::vector<std::string>> rows;
   for (const RealDataRow& r : real.rows) {
     rows.push_back({r.dataset, r.run.empty() ? "-" : r.run, r.tracker,

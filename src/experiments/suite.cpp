@@ -94,10 +94,8 @@ void SuiteContext::Say(const std::string& line) const {
   if (progress_) progress_(line);
 }
 
-void SuiteContext::Progress(const std::string& stage,
-                            int done,
-                            int total,
-                            const std::string& what) const {
+void SuiteContext::Progress(
+    const std::string& stage, int done, int total, const std::string& what, double left_s) const {
   const auto now = std::chrono::steady_clock::now();
   const auto it = stage_start_.try_emplace(stage, now).first;
   if (done == 0) it->second = now;
@@ -105,7 +103,8 @@ void SuiteContext::Progress(const std::string& stage,
   std::string line = stage + " [" + std::to_string(done) + "/" + std::to_string(total) + "] " +
                      what + "; " + FormatElapsed(Elapsed()) + " elapsed";
   if (done > 0 && done < total) {
-    line += ", stage ~" + FormatElapsed(in_stage / done * (total - done)) + " left";
+    line += ", stage ~" + FormatElapsed(left_s >= 0.0 ? left_s : in_stage / done * (total - done)) +
+            " left";
   }
   Say(line);
 }

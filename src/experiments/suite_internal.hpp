@@ -27,8 +27,13 @@ class SuiteContext {
   TrackerConfig Config(const std::string& method, const Recording& recording) const {
     return config_(method, recording);
   }
-  // "STAGE [k/n] what; m:ss elapsed (suite), ~m:ss left (stage)".
-  void Progress(const std::string& stage, int done, int total, const std::string& what) const;
+  // "STAGE [k/n] what; m:ss elapsed (suite), ~m:ss left (stage)": the time left is
+  // left_s when >= 0, else the stage's mean per item so far times the items left.
+  void Progress(const std::string& stage,
+                int done,
+                int total,
+                const std::string& what,
+                double left_s = -1.0) const;
   void Say(const std::string& line) const;
   double Elapsed() const;
 

@@ -112,11 +112,24 @@ void RunLearnedStudies(const SuiteContext& context,
   } else {
     result->notes.push_back(
         "Ablations of the trained variants (no cross-attention, no anchor selection) and the "
-        "training-size curve train 10 models (~35 minutes): the full suite only.");
+        "training-size curve train 10 models (~25 minutes here): the full suite only.");
   }
 
   const int total = static_cast<int>(to_train.size() + variants.size());
   int done = 0;
+  // The time left: a training costs minutes, a variant's runs seconds, so each kind is
+  // estimated by its own mean so far (a kind not yet timed counts as the other kind).
+  int models_left = static_cast<int>(to_train.size()),
+      variants_left = static_cast<int>(variants.size());
+  double train_s = 0.0, variant_s = 0.0;
+  int trained_n = 0, variant_n = 0;
+  const auto left = [&] {
+    const double per_model = trained_n > 0   ? train_s / trained_n
+                             : variant_n > 0 ? variant_s / variant_n
+                                             : 0.0;
+    const double per_variant = variant_n > 0 ? variant_s / variant_n : per_model;
+    return models_left * per_model + variants_left * per_variant;
+  };
   context.Progress("learned", 0, total, "ablations and training size");
   if (!to_train.empty()) {
     fs::create_directories(models);
@@ -125,8 +138,10 @@ void RunLearnedStudies(const SuiteContext& context,
     bool simulated = false;
     for (const Model& m : to_train) {
       const std::string path = (models / m.file).string();
+      const double start = context.Elapsed();
+      --models_left;
       if (fs::exists(path)) {
-        context.Progress("learned", ++done, total, "reusing " + path);
+        context.Progress("learned", ++done, total, "reusing " + path, left());
         continue;
       }
       if (!simulated) {
@@ -155,14 +170,18 @@ void RunLearnedStudies(const SuiteContext& context,
       };
       const FusionTrainingResult trained = TrainFusionModel(training, names, spec, {}, epochs);
       trained.model.Save(path);
+      train_s += context.Elapsed() - start;
+      ++trained_n;
       context.Progress("learned", ++done, total,
                        "trained " + path + " (" + std::to_string(trained.report.epochs.size()) +
                            " epochs, validation median " +
-                           Fixed(trained.report.best_validation_median_m) + " m)");
+                           Fixed(trained.report.best_validation_median_m) + " m)",
+                       left());
     }
   }
 
   for (const Variant& v : variants) {
+    const double start = context.Elapsed();
     std::vector<double> trained, unseen;
     for (const SuiteRecording& r : recordings) {
       TrackerConfig config = context.Config(v.tracker, r.recording);
@@ -178,7 +197,10 @@ void RunLearnedStudies(const SuiteContext& context,
     }
     VariantResult row{v.name, v.tracker, v.fraction, MakeStats(trained), MakeStats(unseen)};
     (v.size_curve ? result->training_size : result->ablations).push_back(std::move(row));
-    context.Progress("learned", ++done, total, v.tracker + ", " + v.name);
+    variant_s += context.Elapsed() - start;
+    ++variant_n;
+    --variants_left;
+    context.Progress("learned", ++done, total, v.tracker + ", " + v.name, left());
   }
 
   // The shipped models: the ablations' reference and the size curve's 100 % point.

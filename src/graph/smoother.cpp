@@ -33,7 +33,7 @@ FactorConfig FactorConfig::Default() {
       "inter_agent_range", params("inter_agent_range", {{"sigma_m", "0.1"}, {"max_dt_s", "0.1"}}));
   config.factors.emplace_back(
       "learned_prior",
-      params("learned_prior", {{"cov_scale", "4"}, {"loss", "huber"}, {"loss_scale", "2"}}));
+      params("learned_prior", {{"cov_scale", "16"}, {"loss", "huber"}, {"loss_scale", "2"}}));
   return config;
 }
 
