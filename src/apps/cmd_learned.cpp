@@ -138,43 +138,22 @@ int RunAttention(const Flags& flags) {
   FLAGS_minloglevel = std::max(FLAGS_minloglevel, static_cast<int>(google::GLOG_WARNING));
   const std::vector<AttentionPoint> points =
       AttentionOverTime(recording, fusion, selection.Select());
-  // The segments (SegmentOf), in AttentionSegment order.
-  struct Mean {
-    double rf = 0.0, vo = 0.0, q_rf = 0.0, q_vo = 0.0;
-    int n = 0, n_q = 0;
-  };
-  std::vector<std::pair<std::string, Mean>> segments;
-  for (const AttentionSegment s : {AttentionSegment::kBright, AttentionSegment::kDim,
-                                   AttentionSegment::kNlos, AttentionSegment::kHeavyNlos}) {
-    segments.push_back({SegmentName(s), {}});
-  }
-  for (const AttentionPoint& p : points) {
-    Mean& m = segments[static_cast<int>(SegmentOf(p))].second;
-    m.rf += p.a_rf;
-    m.vo += p.a_vo;
-    ++m.n;
-    if (p.q_rf >= 0.0) {
-      m.q_rf += p.q_rf;
-      m.q_vo += p.q_vo;
-      ++m.n_q;
-    }
-  }
   std::printf(
       "attention of %s on %s (means; 1 = full weight; q: the reliability targets "
       "the masks are trained to predict, from the GT)\n",
       flags.Get("net").c_str(), data.c_str());
   std::printf("segment                         nodes   a_rf   a_vo   q_rf   q_vo\n");
-  for (const auto& [name, m] : segments) {
-    std::printf("%-30s %6d", name.c_str(), m.n);
-    if (m.n == 0) {
+  for (const AttentionSegmentMean& m : MeansBySegment(points)) {
+    std::printf("%-30s %6d", SegmentName(m.segment), m.nodes);
+    if (m.nodes == 0) {
       std::printf("      -      -");
     } else {
-      std::printf("  %.3f  %.3f", m.rf / m.n, m.vo / m.n);
+      std::printf("  %.3f  %.3f", m.a_rf, m.a_vo);
     }
-    if (m.n_q == 0) {
+    if (m.with_gt == 0) {
       std::printf("      -      -\n");
     } else {
-      std::printf("  %.3f  %.3f\n", m.q_rf / m.n_q, m.q_vo / m.n_q);
+      std::printf("  %.3f  %.3f\n", m.q_rf, m.q_vo);
     }
   }
   if (flags.Has("csv")) {

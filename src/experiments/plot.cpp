@@ -70,4 +70,31 @@ std::string CdfRows(const std::vector<double>& sorted) {
   return rows.str();
 }
 
+std::string CdfPlot(const std::string& gnuplot,
+                    const fs::path& dir,
+                    const std::string& stem,
+                    const std::string& title,
+                    const std::string& xlabel,
+                    double xmax,
+                    const std::vector<std::pair<std::string, std::vector<double>>>& series,
+                    int width,
+                    int height) {
+  std::ostringstream script;
+  script << SvgScript(stem, title, xlabel, "CDF", width, height)
+         << "set xrange [0:" << Fixed(xmax, 2)
+         << "]\nset yrange [0:1]\nset key right bottom\nplot ";
+  bool first = true;
+  for (const auto& [name, sorted] : series) {
+    if (sorted.empty()) continue;
+    const std::string data = stem + "_" + name + ".dat";
+    eval::WriteTextFile((dir / data).string(), CdfRows(sorted));
+    script << (first ? "" : ", \\\n     ") << "'" << data << "' with lines lw 2 title '" << name
+           << "'";
+    first = false;
+  }
+  if (first) return "";
+  script << "\n";
+  return RunGnuplot(gnuplot, dir, stem, script.str());
+}
+
 }  // namespace rovar::experiments

@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace rovar::experiments {
@@ -29,5 +30,18 @@ std::string RunGnuplot(const std::string& gnuplot,
 
 // The rows of a sorted sample's empirical CDF, thinned to about 400 points: "x F".
 std::string CdfRows(const std::vector<double>& sorted);
+
+// One CDF plot, a line per (name, sorted samples) series (empty ones left out; each
+// written as DIR/STEM_NAME.dat), x from 0 to xmax. Returns the SVG, or "" when every
+// series is empty (no plot).
+std::string CdfPlot(const std::string& gnuplot,
+                    const std::filesystem::path& dir,
+                    const std::string& stem,
+                    const std::string& title,
+                    const std::string& xlabel,
+                    double xmax,
+                    const std::vector<std::pair<std::string, std::vector<double>>>& series,
+                    int width = 640,
+                    int height = 400);
 
 }  // namespace rovar::experiments

@@ -155,10 +155,7 @@ void MainSection(const SuiteResult& result,
     if (!seen) groups.push_back({c.set, c.conditions});
   }
   for (const Group& g : groups) {
-    std::ostringstream script;
-    script << SvgScript(g.Stem(), g.Title(), "position error (m)", "CDF")
-           << "set xrange [0:1]\nset yrange [0:1]\nset key right bottom\nplot ";
-    bool first = true;
+    std::vector<std::pair<std::string, std::vector<double>>> series;
     for (const std::string& method : result.methods) {
       std::vector<double> errors;
       for (const Condition& c : result.conditions) {
@@ -168,16 +165,12 @@ void MainSection(const SuiteResult& result,
         const std::vector<double>& e = it->second.at(method).errors;
         errors.insert(errors.end(), e.begin(), e.end());
       }
-      if (errors.empty()) continue;
       std::sort(errors.begin(), errors.end());
-      const std::string data = g.Stem() + "_" + method + ".dat";
-      eval::WriteTextFile((dir / data).string(), CdfRows(errors));
-      script << (first ? "" : ", \\\n     ") << "'" << data << "' with lines lw 2 title '" << method
-             << "'";
-      first = false;
+      series.emplace_back(method, std::move(errors));
     }
-    script << "\n";
-    doc->Figure(g.Stem(), g.Title(), RunGnuplot(options.gnuplot, dir, g.Stem(), script.str()));
+    const std::string svg =
+        CdfPlot(options.gnuplot, dir, g.Stem(), g.Title(), "position error (m)", 1.0, series);
+    if (!svg.empty()) doc->Figure(g.Stem(), g.Title(), svg);
   }
 }
 
@@ -268,24 +261,16 @@ void MultiAgentSection(const SuiteResult& result,
       const std::string what = distance ? "distance" : "angle";
       const std::string stem = "multi_" + std::to_string(m.agents) + "_" + what;
       const std::string title = std::to_string(m.agents) + " agents: relative " + what + " error";
-      std::ostringstream script;
-      script << SvgScript(stem, title, distance ? "error (m)" : "error (degrees)", "CDF", 480, 320)
-             << "set xrange [0:" << (distance ? "1" : "20") << "]\nset yrange [0:1]\n"
-             << "set key right bottom\nplot ";
-      bool first = true;
+      const auto& errors = distance ? m.distance_m : m.angle_deg;
+      std::vector<std::pair<std::string, std::vector<double>>> series;
       for (const std::string& method : result.methods) {
-        const auto& errors = distance ? m.distance_m : m.angle_deg;
         const auto it = errors.find(method);
-        if (it == errors.end() || it->second.empty()) continue;
-        const std::string data = stem + "_" + method + ".dat";
-        eval::WriteTextFile((dir / data).string(), CdfRows(it->second));
-        script << (first ? "" : ", \\\n     ") << "'" << data << "' with lines lw 2 title '"
-               << method << "'";
-        first = false;
+        if (it != errors.end()) series.emplace_back(method, it->second);
       }
-      if (first) continue;
-      script << "\n";
-      doc->Figure(stem, title, RunGnuplot(options.gnuplot, dir, stem, script.str()));
+      const std::string svg =
+          CdfPlot(options.gnuplot, dir, stem, title, distance ? "error (m)" : "error (degrees)",
+                  distance ? 1.0 : 20.0, series, 480, 320);
+      if (!svg.empty()) doc->Figure(stem, title, svg);
     }
   }
 }
@@ -304,7 +289,6 @@ void AttentionSection(const SuiteResult& result,
                  "storage room where every anchor is NLoS (RF weak, shaded red), then the open "
                  "plan. a_rf and a_vo are the means of the masks on the RF and VO features; q "
                  "is the reliability each is trained to predict, from the GT (dataset.hpp).");
-  std::map<AttentionSegment, std::array<double, 5>> sums;  // a_rf, a_vo, q_rf, q_vo, n
   const std::string agent = f.points.front().agent;
   const double t0 = f.points.front().t_ns * 1e-9;
   std::ostringstream rows, spans;
@@ -320,14 +304,8 @@ void AttentionSection(const SuiteResult& result,
     span_kind = -1;
   };
   for (const AttentionPoint& p : f.points) {
-    const AttentionSegment segment = SegmentOf(p);
-    std::array<double, 5>& s = sums[segment];
-    s[0] += p.a_rf;
-    s[1] += p.a_vo;
-    s[2] += std::max(p.q_rf, 0.0);
-    s[3] += std::max(p.q_vo, 0.0);
-    s[4] += 1.0;
     if (p.agent != agent) continue;
+    const AttentionSegment segment = SegmentOf(p);
     const double t = p.t_ns * 1e-9 - t0;
     // The plot: the mean over the last second (a node without a fix has a_rf near 0,
     // which would draw a comb in the bright parts).
@@ -354,10 +332,11 @@ void AttentionSection(const SuiteResult& result,
   }
   close_span(last_t);
   std::vector<std::vector<std::string>> table;
-  for (const auto& [segment, s] : sums) {
-    const double n = s[4];
-    table.push_back({SegmentName(segment), std::to_string(static_cast<int>(n)), Fixed(s[0] / n),
-                     Fixed(s[1] / n), Fixed(s[2] / n), Fixed(s[3] / n)});
+  for (const AttentionSegmentMean& m : MeansBySegment(f.points)) {
+    if (m.nodes == 0) continue;
+    const bool gt = m.with_gt > 0;
+    table.push_back({SegmentName(m.segment), std::to_string(m.nodes), Fixed(m.a_rf), Fixed(m.a_vo),
+                     gt ? Fixed(m.q_rf) : "-", gt ? Fixed(m.q_vo) : "-"});
   }
   doc->Table({"segment", "nodes", "a_rf", "a_vo", "q_rf", "q_vo"}, table);
   const std::string stem = "attention";

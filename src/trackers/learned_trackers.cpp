@@ -101,6 +101,36 @@ const char* SegmentName(AttentionSegment segment) {
   return "";
 }
 
+std::vector<AttentionSegmentMean> MeansBySegment(const std::vector<AttentionPoint>& points) {
+  std::vector<AttentionSegmentMean> out;
+  for (const AttentionSegment s : {AttentionSegment::kBright, AttentionSegment::kDim,
+                                   AttentionSegment::kNlos, AttentionSegment::kHeavyNlos}) {
+    out.push_back({s});
+  }
+  for (const AttentionPoint& p : points) {
+    AttentionSegmentMean& m = out[static_cast<int>(SegmentOf(p))];
+    m.a_rf += p.a_rf;
+    m.a_vo += p.a_vo;
+    ++m.nodes;
+    if (p.q_rf >= 0.0) {
+      m.q_rf += p.q_rf;
+      m.q_vo += p.q_vo;
+      ++m.with_gt;
+    }
+  }
+  for (AttentionSegmentMean& m : out) {
+    if (m.nodes > 0) {
+      m.a_rf /= m.nodes;
+      m.a_vo /= m.nodes;
+    }
+    if (m.with_gt > 0) {
+      m.q_rf /= m.with_gt;
+      m.q_vo /= m.with_gt;
+    }
+  }
+  return out;
+}
+
 std::vector<AttentionPoint> AttentionOverTime(const Recording& recording,
                                               const LearnedFusion& fusion,
                                               const rf::AnchorSelectionFn& select) {

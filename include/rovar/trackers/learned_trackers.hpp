@@ -97,6 +97,15 @@ enum class AttentionSegment { kBright, kDim, kNlos, kHeavyNlos };
 AttentionSegment SegmentOf(const AttentionPoint& point);
 const char* SegmentName(AttentionSegment segment);
 
+// Per segment, in AttentionSegment order: the mean a_rf, a_vo over its nodes, and the
+// mean q_rf, q_vo over those with GT (q >= 0).
+struct AttentionSegmentMean {
+  AttentionSegment segment = AttentionSegment::kBright;
+  int nodes = 0, with_gt = 0;
+  double a_rf = 0.0, a_vo = 0.0, q_rf = 0.0, q_vo = 0.0;
+};
+std::vector<AttentionSegmentMean> MeansBySegment(const std::vector<AttentionPoint>& points);
+
 std::vector<AttentionPoint> AttentionOverTime(const Recording& recording,
                                               const LearnedFusion& fusion,
                                               const rf::AnchorSelectionFn& select);
