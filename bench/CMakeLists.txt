@@ -14,3 +14,4 @@ rovar_add_bench(bench_vo vo_bench.cpp)
 target_include_directories(bench_vo PRIVATE ${PROJECT_SOURCE_DIR}/tests)  # vo/synthetic_stereo.hpp
 rovar_add_bench(bench_graph graph_bench.cpp)
 rovar_add_bench(bench_learned learned_bench.cpp)
+rovar_add_bench(bench_stream_soak stream_soak_bench.cpp)

@@ -16,12 +16,17 @@ window:
   newest_covariance: true  # the newest pose's covariance with every update
   covariance_scale: 5.5    # reported covariances = the graph's times this: mean NEES 11.3,
                            # 15.9, 6.6 at 1 on the three tuning recordings -> ~2
+  max_output_sigma_m: 5    # an estimate whose reported std (worst axis) is over this is
+                           # withheld and counted: the position is not determined (0: off)
 batch:
   max_iterations: 50
   covariances: false       # marginal covariances of every node (sparse, slower)
   threads: 1
 nodes:
   fill_rate_hz: 5               # nodes while UWB is silent (0: only at UWB epochs)
+  horizon_s: 30                 # dead-reckoning horizon: no fixed-rate node later than
+                                # this after the last epoch; a node this long after the
+                                # previous one restarts the agent from its ranges
   first_position_sigma_m: 5     # weak prior on an agent's first node (gauge)
   first_yaw_sigma_rad: 3
   no_vo_sigma_mps: 1.5          # prediction growth without VO (range gating)

@@ -12,6 +12,8 @@ PACKAGES=(
   libtorch-dev
   gnuplot-nox
   clang-format
+  clang
+  libclang-rt-14-dev
 )
 
 missing=()

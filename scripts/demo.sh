@@ -16,8 +16,8 @@ cmake --build build -j"$JOBS" --target rovar
 echo "== rovar inspect $SAMPLE =="
 build/src/apps/rovar inspect "$SAMPLE"
 echo
-echo "== rovar compare --data $SAMPLE --out out/demo =="
-build/src/apps/rovar compare --data "$SAMPLE" --out out/demo
+echo "== rovar compare --data $SAMPLE --out out/demo --force =="
+build/src/apps/rovar compare --data "$SAMPLE" --out out/demo --force
 echo
 echo "== rovar experiment --suite paper --quick --out out/demo/experiment =="
 build/src/apps/rovar experiment --suite paper --quick --out out/demo/experiment

@@ -17,7 +17,7 @@ for env in office-1 office-2; do
     for motion in walk run; do
       dir="$OUT/$env-$conditions-$motion"
       "$ROVAR" simulate --env "config/environments/$env.yaml" --conditions "$conditions" \
-        --motion "$motion" --agents 2 --laps 2 --seed 11 --out "$dir" >/dev/null
+        --motion "$motion" --agents 2 --laps 2 --seed 11 --out "$dir" --force >/dev/null
       dirs+=("$dir")
     done
   done

@@ -20,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "rovar/limits.hpp"
 #include "rovar/types.hpp"
 
 namespace rovar {
@@ -74,8 +75,8 @@ struct ReadOptions {
   // Skip rows that fail validation instead of throwing; each skip is counted in
   // ReadReport and its message kept (up to max_messages).
   bool skip_bad_rows = false;
-  // Largest plausible UWB range; longer ranges are rejected as absurd.
-  double max_range_m = 200.0;
+  // Largest UWB / inter-agent range (the radio's reach); longer ranges are rejected.
+  double max_range_m = limits::kDefaultMaxRangeM;
   int max_messages = 20;
 };
 
@@ -97,7 +98,10 @@ Recording ReadRecording(const std::string& dir,
 std::vector<Anchor> ReadAnchorsCsv(const std::string& path);
 
 // Writes a recording folder (creates it). Optional files are written only when the
-// stream is non-empty. Output is byte-deterministic for equal input.
+// stream is non-empty (a stale one is removed). Output is byte-deterministic for equal
+// input. Each file is written atomically (rovar/io/output.hpp), meta.yaml removed first
+// and written last, so a write cut short never leaves a folder that reads as a
+// recording. The folder is taken as it is: the CLI checks it is new or empty first.
 void WriteRecording(const Recording& recording, const std::string& dir);
 
 // Writes one vo.csv file (the same bytes WriteRecording writes for `vo`), e.g. for

@@ -11,6 +11,8 @@
 #include "rovar/error.hpp"
 #include "rovar/eval/report.hpp"
 #include "rovar/io/inspect.hpp"
+#include "rovar/io/output.hpp"
+#include "rovar/io/validate.hpp"
 #include "rovar/learned/runtime.hpp"
 #include "rovar/recording.hpp"
 #include "rovar/trackers/tracker.hpp"
@@ -32,6 +34,32 @@ std::vector<std::string> SplitComma(const std::string& text) {
     if (!item.empty()) out.push_back(item);
   }
   return out;
+}
+
+// Reads a recording and checks it as a whole (io::CheckRecording): every finding goes to
+// stderr; an error (a meaningless result) stops the verb, unless --unchecked.
+Recording ReadCheckedRecording(const Flags& flags, const std::string& dir) {
+  Recording recording = ReadRecording(dir);
+  const std::vector<io::RecordingFinding> findings = io::CheckRecording(recording, dir);
+  for (const io::RecordingFinding& finding : findings) std::cerr << finding.Text() << "\n";
+  if (io::HasError(findings) && !flags.Has("unchecked")) {
+    throw DataError(dir, 0, 0, "",
+                    "the recording does not support a meaningful estimate (above); --unchecked "
+                    "tracks it anyway");
+  }
+  return recording;
+}
+
+// Removes (and reports) the poses out of the anchors' reach: nonsense, not written.
+void WithholdNonsense(const std::string& method,
+                      const Recording& recording,
+                      Trajectories* trajectories) {
+  const int withheld =
+      WithholdUnreachable(recording.anchors, ReadOptions{}.max_range_m, trajectories);
+  if (withheld > 0) {
+    std::cerr << method << ": withheld " << withheld << " pose(s) more than "
+              << ReadOptions{}.max_range_m << " m from every anchor (out of the radio's reach)\n";
+  }
 }
 
 }  // namespace
@@ -130,7 +158,11 @@ int RunInspect(const Flags& flags) {
   options.skip_bad_rows = flags.Has("skip-bad-rows");
   ReadReport read_report;
   const Recording recording = ReadRecording(dir, options, &read_report);
-  std::cout << "recording " << dir << ": valid\n";
+  const std::vector<io::RecordingFinding> findings = io::CheckRecording(recording, dir);
+  const bool invalid = io::HasError(findings);
+  std::cout << "recording " << dir << ": "
+            << (invalid ? "every row valid, but the recording as a whole is not" : "valid") << "\n";
+  for (const io::RecordingFinding& finding : findings) std::cout << finding.Text() << "\n";
   if (read_report.TotalSkipped() > 0) {
     std::cout << "skipped " << read_report.TotalSkipped() << " invalid row(s):";
     for (const auto& [file, n] : read_report.rows_skipped) {
@@ -140,7 +172,7 @@ int RunInspect(const Flags& flags) {
     for (const std::string& message : read_report.messages) std::cout << "  " << message << "\n";
   }
   std::cout << io::FormatSummary(io::Summarize(recording));
-  return 0;
+  return invalid ? 1 : 0;
 }
 
 int RunTrack(const Flags& flags) {
@@ -157,12 +189,14 @@ int RunTrack(const Flags& flags) {
   const std::vector<std::string> names = registry.Names();
   // An unknown name fails first, with the list of the known ones.
   if (std::find(names.begin(), names.end(), method) == names.end()) registry.Create(method);
-  const Recording recording = ReadRecording(flags.Get("data"));
+  const Recording recording = ReadCheckedRecording(flags, flags.Get("data"));
+  const std::string out = flags.Get("out");
+  io::PrepareOutputFolder(out, flags.Has("force"), io::TrajectoryOutputFiles());
   std::unique_ptr<Tracker> tracker =
       registry.Create(method, ConfigFor(method, flags, recording, flags.Get("data")));
-  const Trajectories trajectories = tracker->Track(recording);
+  Trajectories trajectories = tracker->Track(recording);
   for (const std::string& line : tracker->ReportLines()) std::cout << line << "\n";
-  const std::string out = flags.Get("out");
+  WithholdNonsense(method, recording, &trajectories);
   WriteTrajectories(trajectories, out);
   std::cout << "wrote " << trajectories.size() << " trajectory(ies) to " << out << "\n";
   return 0;
@@ -190,7 +224,11 @@ int RunEval(const Flags& flags) {
 
 int RunCompare(const Flags& flags) {
   const std::string data = flags.Get("data");
-  const Recording recording = ReadRecording(data);
+  const Recording recording = ReadCheckedRecording(flags, data);
+  if (flags.Has("out")) {
+    io::PrepareOutputFolder(flags.Get("out"), flags.Has("force"),
+                            {{"ate.csv", "pose_errors.csv", "*/", "*.tum"}});
+  }
   TrackerRegistry& registry = TrackerRegistry::Instance();
   const std::vector<std::string> methods =
       flags.Has("methods") ? SplitComma(flags.Get("methods")) : registry.Names();
@@ -205,13 +243,18 @@ int RunCompare(const Flags& flags) {
     std::unique_ptr<Tracker> tracker =
         registry.Create(method, ConfigFor(method, flags, recording, data));
     estimates[method] = tracker->Track(recording);
+    WithholdNonsense(method, recording, &estimates[method]);
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     char line[160];
     std::snprintf(line, sizeof(line), "compare: %s done in %.1f ms\n", method.c_str(),
                   seconds * 1e3);
     std::cerr << line;
-    if (flags.Has("out")) WriteTrajectories(estimates[method], flags.Get("out") + "/" + method);
+    if (flags.Has("out")) {
+      const std::string dir = flags.Get("out") + "/" + method;
+      io::PrepareOutputSubfolder(dir);
+      WriteTrajectories(estimates[method], dir);
+    }
   }
   const std::vector<eval::TrackerEvaluation> evaluations =
       eval::EvaluateTrackers(estimates, recording);

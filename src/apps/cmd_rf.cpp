@@ -7,6 +7,7 @@
 #include "commands.hpp"
 #include "rovar/error.hpp"
 #include "rovar/io/importers.hpp"
+#include "rovar/io/output.hpp"
 #include "rovar/recording.hpp"
 #include "rovar/rf/anchor_selector.hpp"
 #include "rovar/rf/nlos_classifier.hpp"
@@ -26,6 +27,9 @@ int RunImport(const Flags& flags) {
   const std::string out = flags.Get("out");
   io::ImportReport report;
   const Recording recording = io::ImportDataset(kind, src, options, &report);
+  io::OutputFiles own = io::RecordingOutputFiles();
+  own.patterns.insert(own.patterns.end(), {"baselines/", "*/", "*.tum"});
+  io::PrepareOutputFolder(out, flags.Has("force"), own);
   WriteRecording(recording, out);
   std::cout << io::FormatImportReport(report);
   if (kind == "cucudasluv") {

@@ -4,6 +4,7 @@
 
 #include "commands.hpp"
 #include "rovar/error.hpp"
+#include "rovar/io/output.hpp"
 #include "rovar/sim/camera_render.hpp"
 #include "rovar/sim/environment.hpp"
 #include "rovar/sim/sim_report.hpp"
@@ -47,6 +48,7 @@ int RunSimulate(const Flags& flags) {
   std::string error;
   if (!options.IsValid(&error)) throw DataError(error);
   const std::string out = flags.Get("out");
+  io::PrepareOutputFolder(out, flags.Has("force"), io::RecordingOutputFiles());
   const sim::Environment environment = sim::LoadEnvironment(ResolvePath(flags.Get("env")));
   sim::RenderedVoReport rendered;
   const Recording recording = sim::Simulate(environment, uwb, vo, options, &rendered);

@@ -52,6 +52,14 @@ const FlagSpec kOnlineFlag = {
     "online", "",
     "rovar-graph: replay in time order through the window smoother (and time each update)", ""};
 const FlagSpec kBatchFlag = {"batch", "", "rovar-graph: smooth the whole recording at once", ""};
+// Output folders are new or empty (rovar/io/output.hpp) unless the user says --force.
+const FlagSpec kForceFlag = {
+    "force", "", "write into a non-empty --out folder, replacing rovar's own files there", ""};
+const FlagSpec kUncheckedFlag = {
+    "unchecked", "",
+    "track even when the recording check finds the result meaningless (e.g. anchors on one "
+    "line)",
+    ""};
 
 // The tracker settings track, compare and experiment share (ConfigFor reads them).
 std::vector<FlagSpec> WithTrackerFlags(std::vector<FlagSpec> own) {
@@ -83,7 +91,8 @@ const std::vector<Command>& Commands() {
         {"frames-max", "N", "render: how many frames --frames writes", "60"},
         {"render-model", "FILE", "render: the renderer's camera and scene parameters",
          "config/sim/camera_render.yaml"},
-        {"out", "DIR", "recording folder to write", ""},
+        {"out", "DIR", "recording folder to write (new or empty)", ""},
+        kForceFlag,
         {"uwb-model", "FILE", "UWB channel model", "config/sim/uwb_model.yaml"},
         {"vo-model", "FILE", "VO model", "config/sim/vo_model.yaml"},
         {"report", "", "print simulated vs target (real data, paper) calibration table", ""},
@@ -97,7 +106,9 @@ const std::vector<Command>& Commands() {
       {"track", "run one tracker on a recording and write a TUM trajectory per agent", "",
        WithTrackerFlags({{"method", "NAME", "tracker name (--list shows them)", "vo"},
                          kRecordingFlag,
-                         {"out", "DIR", "folder for AGENT.tum files", ""},
+                         {"out", "DIR", "folder for AGENT.tum files (new or empty)", ""},
+                         kForceFlag,
+                         kUncheckedFlag,
                          {"list", "", "list the registered trackers", ""}}),
        RunTrack},
       {"eval",
@@ -113,6 +124,8 @@ const std::vector<Command>& Commands() {
        WithTrackerFlags(
            {kRecordingFlag,
             {"out", "DIR", "write each tracker's trajectories to OUT/TRACKER/", ""},
+            kForceFlag,
+            kUncheckedFlag,
             {"methods", "A,B", "comma-separated trackers (default: all registered)", ""}}),
        RunCompare},
       {"experiment",
@@ -146,7 +159,8 @@ const std::vector<Command>& Commands() {
          "rcv: sequenceN; lias: fast | mid; cucudasluv: LOS/Trajectory_A/Case_1; librsf: (none); "
          "ntuviral: eee_01 .. tnp_03 (default eee_01)",
          ""},
-        {"out", "DIR", "recording folder to write", ""}},
+        {"out", "DIR", "recording folder to write (new or empty)", ""},
+        kForceFlag},
        RunImport},
       {"nlos-benchmark",
        "NLoS identification on the real DW1000 diagnostics: rule vs classifiers",
@@ -286,6 +300,12 @@ const std::vector<Command>& Commands() {
         kSelectorFlag,
         {"map", "ENV", "environment YAML whose walls the selector's ray casts use", ""},
         {"vo-wait", "S", "how long a node waits for its agent's VO, measurement seconds", "0.25"},
+        {"max-ahead", "S",
+         "a measurement more than S seconds ahead of the clock is rejected (5 in a row that "
+         "far ahead: the clock jumps)",
+         "10"},
+        {"max-agents", "N", "agents tracked at most (a further agent's lines are rejected)", "64"},
+        {"max-line", "BYTES", "longest input line; a longer one is skipped", "4096"},
         {"joint", "", "one window for all agents (needed for peer lines); default: one each", ""}},
        RunStream},
       {"version", "print the version and what this build includes", "", {}, RunVersion},

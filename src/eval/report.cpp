@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "rovar/error.hpp"
+#include "rovar/io/output.hpp"
 
 namespace rovar::eval {
 namespace {
@@ -205,11 +206,7 @@ std::string FormatPoseErrorsCsv(const std::vector<TrackerEvaluation>& evaluation
 }
 
 void WriteTextFile(const std::string& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  if (!out) throw DataError(path, 0, 0, "", "cannot open file for writing");
-  out << text;
-  out.flush();
-  if (!out) throw DataError(path, 0, 0, "", "write failed");
+  io::WriteFileAtomically(path, text);
 }
 
 void WritePoseErrorsCsv(const std::vector<TrackerEvaluation>& evaluations,

@@ -26,6 +26,7 @@ const std::vector<Field>& WindowFields() {
       io::RealField("max_solve_time_s", &P::max_solve_time_s),
       io::FlagField("newest_covariance", &P::newest_covariance),
       io::RealField("covariance_scale", &P::covariance_scale),
+      io::RealField("max_output_sigma_m", &P::max_output_sigma_m),
   };
   return fields;
 }
@@ -42,6 +43,7 @@ const std::vector<Field>& BatchFields() {
 
 struct NodeSettings {
   double fill_rate_hz = 5.0;
+  double horizon_s = 30.0;
   double first_position_sigma_m = 5.0;
   double first_yaw_sigma_rad = 3.0;
   double no_vo_sigma_mps = 1.5;
@@ -51,6 +53,7 @@ const std::vector<io::ParamField<NodeSettings>>& NodeFields() {
   using P = NodeSettings;
   static const std::vector<io::ParamField<P>> fields = {
       io::RealField("fill_rate_hz", &P::fill_rate_hz),
+      io::RealField("horizon_s", &P::horizon_s),
       io::RealField("first_position_sigma_m", &P::first_position_sigma_m),
       io::RealField("first_yaw_sigma_rad", &P::first_yaw_sigma_rad),
       io::RealField("no_vo_sigma_mps", &P::no_vo_sigma_mps),
@@ -71,6 +74,10 @@ bool GraphConfig::IsValid(std::string* error) const {
   }
   if (!(fill_rate_hz >= 0.0)) {
     if (error) *error = "GraphConfig: fill_rate_hz must be >= 0";
+    return false;
+  }
+  if (!(horizon_s > 0.0) || horizon_s > 86400.0) {
+    if (error) *error = "GraphConfig: horizon_s must be in (0, 86400]";
     return false;
   }
   return smoother.IsValid(error);
@@ -101,6 +108,7 @@ GraphConfig LoadGraphConfig(const std::string& path) {
       NodeSettings nodes;
       io::ReadParamFields(path, value, NodeFields(), &nodes);
       config.fill_rate_hz = nodes.fill_rate_hz;
+      config.horizon_s = nodes.horizon_s;
       config.smoother.first_position_sigma_m = nodes.first_position_sigma_m;
       config.smoother.first_yaw_sigma_rad = nodes.first_yaw_sigma_rad;
       config.smoother.no_vo_sigma_mps = nodes.no_vo_sigma_mps;

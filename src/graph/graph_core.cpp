@@ -63,8 +63,9 @@ GraphCore::GraphCore(const SmootherOptions& options,
 }
 
 std::array<double, 3> GraphCore::InitialGuess(const NodeInput& input,
-                                              const AgentState& agent) const {
-  if (agent.node_times.empty()) {
+                                              const AgentState& agent,
+                                              bool fresh) const {
+  if (fresh) {
     std::array<double, 3> x{0.0, 0.0, 0.0};
     if (input.fix_xy) {
       x[0] = input.fix_xy->x();
@@ -128,7 +129,16 @@ bool GraphCore::AddNode(const NodeInput& input) {
     VLOG(1) << "graph: input of " << input.agent << " at " << input.t_ns << " ns rejected";
     return false;
   }
-  const std::array<double, 3> x0 = InitialGuess(input, agent);
+  // A restart (the previous node is past the dead-reckoning horizon) starts the agent
+  // afresh, as its first node: from the fix, with the first-pose prior, heading unknown.
+  const bool restart = input.restart && agent.started;
+  if (restart) {
+    agent.initialised = false;
+    agent.newest_cov.reset();
+    ++stats_.restarts;
+  }
+  const bool first = (agent.node_times.empty() && !agent.started) || restart;
+  const std::array<double, 3> x0 = InitialGuess(input, agent, agent.node_times.empty() || restart);
   const StateKey key = StateKey::Pose(input.agent, input.t_ns);
   predicted_cov_.reset();
   if (agent.newest_cov && !agent.node_times.empty()) {
@@ -136,7 +146,6 @@ bool GraphCore::AddNode(const NodeInput& input) {
         *agent.newest_cov + PredictionNoise(input, input.t_ns - agent.node_times.back());
   }
   graph_.AddVariable(key, x0.data());
-  const bool first = agent.node_times.empty() && !agent.started;
   if (first) agent.first_t_ns = input.t_ns;
   if (input.fix_xy) agent.fixes.emplace_back(input.t_ns, *input.fix_xy);
   agent.node_times.push_back(input.t_ns);

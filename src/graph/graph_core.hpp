@@ -78,7 +78,10 @@ class GraphCore : public factors::FactorContext {
     std::optional<Eigen::Matrix3d> newest_cov;  // at node_times.back()
     std::vector<std::pair<int64_t, Eigen::Vector2d>> fixes;  // the nodes' fixes (batch)
   };
-  std::array<double, 3> InitialGuess(const NodeInput& input, const AgentState& agent) const;
+  // From the fix (or prior, or nearest range) when `fresh`, else from the previous node.
+  std::array<double, 3> InitialGuess(const NodeInput& input,
+                                     const AgentState& agent,
+                                     bool fresh) const;
   Eigen::Matrix3d PredictionNoise(const NodeInput& input, int64_t dt_ns) const;
   NodeEstimate Estimate(const std::string& agent, int64_t t_ns) const;
 

@@ -20,6 +20,10 @@ bool GraphInputOptions::IsValid(std::string* error) const {
     if (error) *error = "GraphInputOptions: fill_rate_hz must be in [0, 1000]";
     return false;
   }
+  if (!(horizon_s > 0.0) || horizon_s > 86400.0) {
+    if (error) *error = "GraphInputOptions: horizon_s must be in (0, 86400]";
+    return false;
+  }
   return true;
 }
 
@@ -80,21 +84,33 @@ std::vector<NodeInput> EpochNodes(const Recording& recording,
   return nodes;
 }
 
-// Fixed-rate nodes in the gaps between epochs that VO covers.
+// Fixed-rate nodes in the gaps between epochs that VO covers: inside the VO stream,
+// never in a step of it longer than the VO gap (no motion there: the slots up to the
+// sample after the gap are skipped), and at most horizon_s after the epoch before.
 std::vector<NodeInput> WithFillNodes(std::vector<NodeInput> nodes,
                                      const std::vector<VoSample>& vo,
                                      const std::string& agent,
-                                     double fill_rate_hz,
+                                     const GraphInputOptions& options,
                                      GraphInputReport* report) {
-  if (fill_rate_hz <= 0.0 || vo.empty()) return nodes;
-  const int64_t step = static_cast<int64_t>(std::llround(1e9 / fill_rate_hz));
+  if (options.fill_rate_hz <= 0.0 || vo.empty()) return nodes;
+  const int64_t step = static_cast<int64_t>(std::llround(1e9 / options.fill_rate_hz));
   const int64_t max_gap = step + step / 2;
-  const int64_t vo_begin = vo.front().t_ns, vo_end = vo.back().t_ns;
+  const int64_t horizon = SecondsToNs(options.horizon_s);
+  const int64_t vo_gap = SecondsToNs(options.vo.deltas.max_gap_s);
   std::vector<NodeInput> out;
   out.reserve(nodes.size());
   const auto fill = [&](int64_t from, int64_t to) {  // nodes in (from, to), to exclusive
     for (int64_t t = from + step; to - t > step / 2; t += step) {
-      if (t < vo_begin || t > vo_end) continue;
+      if (t - from > horizon) {
+        ++report->fill_horizon_stops;
+        return;
+      }
+      if (t > vo.back().t_ns) return;
+      const int64_t resume = vo::VoResumeTime(vo, t, vo_gap);
+      if (resume > t) {  // to the last slot before the sample that ends the gap
+        t = from + ((resume - from - 1) / step) * step;
+        continue;
+      }
       NodeInput node;
       node.agent = agent;
       node.t_ns = t;
@@ -107,8 +123,19 @@ std::vector<NodeInput> WithFillNodes(std::vector<NodeInput> nodes,
       fill(nodes[i - 1].t_ns, nodes[i].t_ns);
     out.push_back(std::move(nodes[i]));
   }
-  if (!out.empty() && vo_end - out.back().t_ns > max_gap) fill(out.back().t_ns, vo_end + step);
+  if (!out.empty() && vo.back().t_ns - out.back().t_ns > max_gap)
+    fill(out.back().t_ns, vo.back().t_ns + step);
   return out;
+}
+
+// Marks the nodes more than horizon_s after the agent's previous one (time order).
+void MarkRestarts(double horizon_s, std::vector<NodeInput>* nodes, GraphInputReport* report) {
+  const int64_t horizon = SecondsToNs(horizon_s);
+  for (size_t i = 1; i < nodes->size(); ++i) {
+    NodeInput& node = (*nodes)[i];
+    node.restart = node.t_ns - (*nodes)[i - 1].t_ns > horizon;
+    report->restarts += node.restart;
+  }
 }
 
 }  // namespace
@@ -130,8 +157,9 @@ std::vector<NodeInput> BuildNodeInputs(const Recording& recording,
     std::vector<NodeInput> nodes =
         EpochNodes(recording, agent, options, multilateration, &out_report);
     const std::vector<VoSample> vo = vo::VoOfAgent(recording.vo, agent);
-    nodes = WithFillNodes(std::move(nodes), vo, agent, options.fill_rate_hz, &out_report);
+    nodes = WithFillNodes(std::move(nodes), vo, agent, options, &out_report);
     if (nodes.empty()) continue;
+    MarkRestarts(options.horizon_s, &nodes, &out_report);
     if (vo.size() >= 2) {
       std::vector<int64_t> times;
       times.reserve(nodes.size());
@@ -162,10 +190,11 @@ std::vector<NodeInput> BuildNodeInputs(const Recording& recording,
   std::stable_sort(all.begin(), all.end(),
                    [](const NodeInput& a, const NodeInput& b) { return a.t_ns < b.t_ns; });
   LOG(INFO) << "graph inputs: " << all.size() << " nodes (" << out_report.epochs << " epochs, "
-            << out_report.fill_nodes << " fixed-rate), " << out_report.ranges_selected
-            << " ranges selected, " << out_report.ranges_unselected << " not, "
-            << out_report.vo_intervals << " VO intervals (" << out_report.vo_resets << " resets), "
-            << out_report.peer_ranges << " inter-agent ranges";
+            << out_report.fill_nodes << " fixed-rate, stopped at the horizon "
+            << out_report.fill_horizon_stops << " times; " << out_report.restarts << " restarts), "
+            << out_report.ranges_selected << " ranges selected, " << out_report.ranges_unselected
+            << " not, " << out_report.vo_intervals << " VO intervals (" << out_report.vo_resets
+            << " resets), " << out_report.peer_ranges << " inter-agent ranges";
   return all;
 }
 

@@ -48,6 +48,12 @@ bool OnlineInputOptions::IsValid(std::string* error) const {
     why = "max_range_m must be finite and > 0";
   } else if (max_messages < 0) {
     why = "max_messages must be >= 0";
+  } else if (!std::isfinite(max_ahead_s) || !(max_ahead_s > 0.0) || max_ahead_s > 1e6) {
+    why = "max_ahead_s must be in (0, 1e6]";
+  } else if (jump_confirmations < 1) {
+    why = "jump_confirmations must be >= 1";
+  } else if (max_agents < 1) {
+    why = "max_agents must be >= 1";
   }
   if (why == nullptr) return true;
   if (error) *error = std::string("OnlineInputOptions: ") + why;
@@ -80,7 +86,8 @@ struct OnlineInputs::AgentState {
   // Released nodes.
   std::optional<int64_t> last_node_ns;
   std::optional<int64_t> last_released_epoch_ns;
-  int64_t fill_k = 1;  // the next fixed-rate node: last released epoch + fill_k steps
+  int64_t fill_k = 1;         // the next fixed-rate node: last released epoch + fill_k steps
+  bool fill_stopped = false;  // at the horizon, until the next epoch
 };
 
 OnlineInputs::OnlineInputs(std::vector<Anchor> anchors,
@@ -105,6 +112,9 @@ OnlineInputs::OnlineInputs(std::vector<Anchor> anchors,
   if (!multilateration_.tag_height_m) multilateration_.tag_height_m = settings.tag_height_m;
   max_span_ns_ = SecondsToNs(options_.epochs.max_span_s);
   vo_wait_ns_ = SecondsToNs(online_.vo_wait_s);
+  max_ahead_ns_ = SecondsToNs(online_.max_ahead_s);
+  horizon_ns_ = SecondsToNs(options_.horizon_s);
+  vo_gap_ns_ = SecondsToNs(options_.vo.deltas.max_gap_s);
   if (options_.fill_rate_hz > 0.0) {
     fill_step_ns_ = static_cast<int64_t>(std::llround(1e9 / options_.fill_rate_hz));
   }
@@ -145,14 +155,21 @@ std::string Seconds(int64_t t_ns) {
 bool UsableId(const std::string& id) { return !id.empty() && id.size() <= 64; }
 
 bool UsableRange(double range_m, double max_range_m) {
-  return std::isfinite(range_m) && range_m >= 0.0 && range_m <= max_range_m;
+  return std::isfinite(range_m) && range_m > 0.0 && range_m <= max_range_m;
+}
+
+bool UsableCoordinate(double value) {
+  return std::isfinite(value) && std::abs(value) <= limits::kMaxCoordinateM;
 }
 
 bool UsablePositive(const std::optional<double>& value) {
-  return !value || (std::isfinite(*value) && *value > 0.0);
+  return !value || (std::isfinite(*value) && *value > 0.0 && *value <= limits::kMaxCirPower);
 }
 
-bool UsableFinite(const std::optional<double>& value) { return !value || std::isfinite(*value); }
+bool UsablePower(const std::optional<double>& value) {
+  return !value || (std::isfinite(*value) && *value >= limits::kMinPowerDbm &&
+                    *value <= limits::kMaxPowerDbm);
+}
 
 }  // namespace
 
@@ -164,14 +181,15 @@ bool OnlineInputs::Push(const UwbRange& range, std::string* why) {
     return Reject(&report_.invalid, what + ": empty or overlong id", why);
   }
   if (!UsableRange(range.range_m, online_.max_range_m) || !UsablePositive(range.cir_power) ||
-      !UsablePositive(range.preamble_count) || !UsableFinite(range.rx_power_dbm) ||
-      !UsableFinite(range.fp_power_dbm)) {
-    return Reject(&report_.invalid, what + ": range not in [0, max_range_m] or a bad power", why);
+      !UsablePositive(range.preamble_count) || !UsablePower(range.rx_power_dbm) ||
+      !UsablePower(range.fp_power_dbm)) {
+    return Reject(&report_.invalid, what + ": range not in (0, max_range_m] or a bad power", why);
   }
   if (anchors_.FindAnchor(range.anchor) == nullptr) {
     return Reject(&report_.unknown_anchor,
                   what + ": unknown anchor '" + range.anchor + "' (not in the anchor list)", why);
   }
+  if (!Admit(range.agent, range.t_ns, what, why)) return false;
   AgentState& agent = Agent(range.agent);
   if (agent.uwb_seen && range.t_ns < agent.uwb_last_ns) {
     return Reject(&report_.late,
@@ -214,10 +232,13 @@ bool OnlineInputs::Push(const VoSample& sample, std::string* why) {
   const std::string what = "vo sample of '" + sample.agent + "' at " + Seconds(sample.t_ns);
   if (finished_) return Reject(&report_.invalid, what + ": pushed after Finish()", why);
   if (!UsableId(sample.agent)) return Reject(&report_.invalid, what + ": empty agent id", why);
-  if (!std::isfinite(sample.x) || !std::isfinite(sample.y) || !std::isfinite(sample.yaw) ||
-      sample.keypoints < 0) {
-    return Reject(&report_.invalid, what + ": non-finite pose or negative keypoints", why);
+  if (!UsableCoordinate(sample.x) || !UsableCoordinate(sample.y) || !std::isfinite(sample.yaw) ||
+      std::abs(sample.yaw) > limits::kMaxYawRad || sample.keypoints < 0) {
+    return Reject(
+        &report_.invalid,
+        what + ": pose outside the physical bounds (rovar/limits.hpp) or negative keypoints", why);
   }
+  if (!Admit(sample.agent, sample.t_ns, what, why)) return false;
   AgentState& agent = Agent(sample.agent);
   if (agent.vo_total > 0 && sample.t_ns <= agent.vo.back().t_ns) {
     const bool same = sample.t_ns == agent.vo.back().t_ns;
@@ -244,8 +265,9 @@ bool OnlineInputs::Push(const InterAgentRange& range, std::string* why) {
     return Reject(&report_.invalid, what + ": empty id or peer equals agent", why);
   }
   if (!UsableRange(range.range_m, online_.max_range_m)) {
-    return Reject(&report_.invalid, what + ": range not in [0, max_range_m]", why);
+    return Reject(&report_.invalid, what + ": range not in (0, max_range_m]", why);
   }
+  if (!Admit(range.agent, range.t_ns, what, why)) return false;
   AgentState& agent = Agent(range.agent);
   if (agent.peer_seen && range.t_ns < agent.peer_last_ns) {
     return Reject(&report_.late,
@@ -271,6 +293,40 @@ bool OnlineInputs::Push(const InterAgentRange& range, std::string* why) {
   clock_set_ = true;
   Advance();
   return true;
+}
+
+bool OnlineInputs::Admit(const std::string& agent,
+                         int64_t t_ns,
+                         const std::string& what,
+                         std::string* why) {
+  if (agents_.count(agent) == 0 && static_cast<int>(agents_.size()) >= online_.max_agents) {
+    return Reject(&report_.over_agent_cap,
+                  what + ": a further agent than max_agents " + std::to_string(online_.max_agents),
+                  why);
+  }
+  if (!clock_set_ || t_ns - clock_ns_ <= max_ahead_ns_) {
+    jump_count_ = 0;
+    return true;
+  }
+  // Far ahead: a bad timestamp, or every stream resumed later (a pause, a clock reset).
+  if (jump_count_ > 0 && t_ns >= jump_first_ns_ && t_ns - jump_first_ns_ <= max_ahead_ns_) {
+    ++jump_count_;
+  } else {
+    jump_first_ns_ = t_ns;
+    jump_count_ = 1;
+  }
+  if (jump_count_ >= online_.jump_confirmations) {
+    jump_count_ = 0;
+    ++report_.clock_jumps;
+    LOG(WARNING) << "online inputs: the clock jumps from " << Seconds(clock_ns_) << " to "
+                 << Seconds(t_ns) << " (" << online_.jump_confirmations
+                 << " measurements in a row that far ahead)";
+    return true;
+  }
+  return Reject(&report_.ahead,
+                what + ": " + Seconds(t_ns - clock_ns_) + " ahead of the clock at " +
+                    Seconds(clock_ns_) + " (more than max_ahead_s)",
+                why);
 }
 
 // The epoch node of graph_inputs.cpp's EpochNodes.
@@ -307,7 +363,7 @@ void OnlineInputs::Advance() {
 void OnlineInputs::Release(AgentState* agent) {
   const int64_t step = fill_step_ns_;
   const int64_t max_gap = step + step / 2;
-  bool fills = step > 0;
+  bool fills = step > 0 && !agent->fill_stopped;
   while (true) {
     if (fills && agent->last_released_epoch_ns) {
       const int64_t from = *agent->last_released_epoch_ns;
@@ -327,6 +383,12 @@ void OnlineInputs::Release(AgentState* agent) {
       }
       if (!decided) return;  // wait for the next range or a later clock
       if (before) {
+        if (t - from > horizon_ns_) {  // dead reckoning too long: none until the next epoch
+          ++report_.inputs.fill_horizon_stops;
+          agent->fill_stopped = true;
+          fills = false;
+          continue;
+        }
         if (agent->vo_total == 0 || t < agent->vo_first_ns) {  // before VO starts: none
           ++agent->fill_k;
           if (agent->vo_total == 0 && agent->epochs.empty() && finished_) fills = false;
@@ -336,6 +398,10 @@ void OnlineInputs::Release(AgentState* agent) {
         // run on past the last epoch + 1.5 steps (the batch rule after the last epoch).
         const int64_t need = agent->epochs.empty() ? std::max(t, from + max_gap + 1) : t;
         if (agent->vo.back().t_ns >= need) {
+          if (vo::VoResumeTime(agent->vo, t, vo_gap_ns_) > t) {  // in a VO gap: none
+            ++agent->fill_k;
+            continue;
+          }
           NodeInput node;
           node.agent = agent->id;
           node.t_ns = t;
@@ -369,6 +435,7 @@ void OnlineInputs::Release(AgentState* agent) {
     agent->epochs.pop_front();
     agent->last_released_epoch_ns = t;
     agent->fill_k = 1;
+    agent->fill_stopped = false;
     fills = step > 0;
     Emit(agent, std::move(node));
   }
@@ -379,6 +446,10 @@ void OnlineInputs::Emit(AgentState* agent, NodeInput node) {
   CHECK(!agent->last_node_ns || node.t_ns > *agent->last_node_ns)
       << "online inputs: node of " << agent->id << " at " << node.t_ns << " ns not after "
       << *agent->last_node_ns;
+  if (agent->last_node_ns && node.t_ns - *agent->last_node_ns > horizon_ns_) {
+    node.restart = true;  // as MarkRestarts (graph_inputs.cpp)
+    ++report_.inputs.restarts;
+  }
   if (agent->last_node_ns && agent->vo_total > 0) {
     const std::vector<vo::VoFeatures> features =
         vo::ComputeVoFeatures(agent->vo, {*agent->last_node_ns, node.t_ns}, options_.vo);

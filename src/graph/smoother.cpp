@@ -2,6 +2,7 @@
 
 #include <glog/logging.h>
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -58,6 +59,8 @@ bool SmootherOptions::IsValid(std::string* error) const {
     why = "first_position_sigma_m and first_yaw_sigma_rad must be finite and > 0";
   } else if (!(no_vo_sigma_mps >= 0.0) || !std::isfinite(no_vo_sigma_mps)) {
     why = "no_vo_sigma_mps must be finite and >= 0";
+  } else if (!(max_output_sigma_m >= 0.0) || !std::isfinite(max_output_sigma_m)) {
+    why = "max_output_sigma_m must be finite and >= 0";
   }
   if (why == nullptr) return true;
   if (error) *error = std::string("SmootherOptions: ") + why;
@@ -90,6 +93,19 @@ std::optional<NodeEstimate> WindowSmoother::Update(const NodeInput& input) {
   if (options_.newest_covariance) core_->UpdateNewestCovariance(input.agent);
   std::optional<NodeEstimate> newest = core_->Newest(input.agent);
   if (newest && newest->cov) *newest->cov *= options_.covariance_scale;
+  if (newest && newest->cov && options_.max_output_sigma_m > 0.0) {
+    // Undetermined (a first node on one range, dead reckoning past its uncertainty): the
+    // largest (x, y) std over the bound; withheld and counted, not returned.
+    const Eigen::Matrix2d cov_xy = newest->cov->topLeftCorner<2, 2>();
+    const double largest =
+        Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(cov_xy, Eigen::EigenvaluesOnly)
+            .eigenvalues()
+            .maxCoeff();
+    if (!(largest <= options_.max_output_sigma_m * options_.max_output_sigma_m)) {
+      ++core_->stats().withheld;
+      newest.reset();
+    }
+  }
   // The initialisation guard reads the newest covariance; without it there is none
   // (holding nodes for init_max_s would then marginalise them all at once).
   core_->MarginalizeOld(options_.lag_s, options_.max_nodes, options_.init_yaw_sigma_rad,
@@ -130,6 +146,8 @@ SmootherStats AgentWindows::stats() const {
 void Accumulate(const SmootherStats& stats, SmootherStats* total) {
   total->nodes += stats.nodes;
   total->rejected_inputs += stats.rejected_inputs;
+  total->restarts += stats.restarts;
+  total->withheld += stats.withheld;
   total->marginalised += stats.marginalised;
   for (const auto& [type, n] : stats.factors) total->factors[type] += n;
   for (const auto& [type, n] : stats.rejected) total->rejected[type] += n;

@@ -7,6 +7,9 @@ target_sources(rovar_core PRIVATE
   recording_writer.cpp
   tum.cpp
   inspect.cpp
+  validate.cpp
+  output.cpp
+  stream_line.cpp
   table.cpp
   yaml_params.cpp
   import_common.cpp

@@ -10,6 +10,9 @@
 #include <sstream>
 #include <utility>
 
+#include "rovar/io/output.hpp"
+#include "rovar/limits.hpp"
+
 namespace rovar::io {
 namespace {
 
@@ -18,6 +21,21 @@ bool IsDigit(char c) { return c >= '0' && c <= '9'; }
 std::string Join(const std::vector<std::string>& names) {
   std::string out;
   for (size_t i = 0; i < names.size(); ++i) out += (i ? "," : "") + names[i];
+  return out;
+}
+
+// A name from a file's header for a message: as it is when printable, else quoted with
+// its bytes escaped (no raw control bytes on a terminal).
+std::string Shown(const std::string& name) {
+  const bool printable = std::all_of(name.begin(), name.end(), [](char c) {
+    return static_cast<unsigned char>(c) >= 0x20 && static_cast<unsigned char>(c) < 0x7f;
+  });
+  return printable ? name : QuoteForError(name);
+}
+
+std::string JoinShown(const std::vector<std::string>& names) {
+  std::string out;
+  for (size_t i = 0; i < names.size(); ++i) out += (i ? "," : "") + Shown(names[i]);
   return out;
 }
 
@@ -35,11 +53,11 @@ std::string DescribeHeaderDiff(const std::vector<std::string>& got,
   }
   std::string out;
   if (missing.size() == 1 && extra.size() == 1) {
-    return "column '" + extra[0] + "' should be '" + missing[0] + "'";
+    return "column '" + Shown(extra[0]) + "' should be '" + missing[0] + "'";
   }
   if (!missing.empty()) out += "missing column(s) " + Join(missing);
   if (!extra.empty())
-    out += std::string(out.empty() ? "" : "; ") + "unexpected column(s) " + Join(extra);
+    out += std::string(out.empty() ? "" : "; ") + "unexpected column(s) " + JoinShown(extra);
   if (out.empty())
     out = got.size() == expected.size() ? "columns out of order" : "duplicate columns";
   return out;
@@ -156,11 +174,21 @@ std::string FormatSecondsNs(int64_t t_ns) {
   return buf;
 }
 
+std::string OutsideBounds(double value, double lo, double hi) {
+  char buf[160];
+  std::snprintf(buf, sizeof(buf), "%g outside [%g, %g] (the physical bounds, rovar/limits.hpp)",
+                value, lo, hi);
+  return buf;
+}
+
 std::string FormatFixed(double value, int decimals) {
-  char buf[512];
-  std::snprintf(buf, sizeof(buf), "%.*f", decimals, value);
-  std::string out = buf;
-  if (out[0] == '-' && out.find_first_not_of("-0.") == std::string::npos) out.erase(0, 1);
+  // Any finite double: %.*f of 1e308 is 309 digits and the decimals, so size it first.
+  const int size = std::snprintf(nullptr, 0, "%.*f", decimals, value);
+  std::string out(static_cast<size_t>(std::max(size, 0)) + 1, '\0');
+  std::snprintf(out.data(), out.size(), "%.*f", decimals, value);
+  out.resize(static_cast<size_t>(std::max(size, 0)));
+  if (!out.empty() && out[0] == '-' && out.find_first_not_of("-0.") == std::string::npos)
+    out.erase(0, 1);
   return out;
 }
 
@@ -200,19 +228,14 @@ std::string_view Trim(std::string_view text) {
 bool ReadWholeFile(const std::string& path, std::string* contents) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return false;
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  if (in.bad()) return false;
-  *contents = ss.str();
-  return true;
+  contents->clear();
+  char buffer[1 << 16];
+  while (in.read(buffer, sizeof(buffer)) || in.gcount() > 0) contents->append(buffer, in.gcount());
+  return !in.bad();
 }
 
 void WriteWholeFile(const std::string& path, const std::string& contents) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  if (!out) throw DataError(path, 0, 0, "", "cannot open for writing");
-  out.write(contents.data(), static_cast<std::streamsize>(contents.size()));
-  out.close();
-  if (!out) throw DataError(path, 0, 0, "", "write failed");
+  WriteFileAtomically(path, contents);
 }
 
 // ---- rows -------------------------------------------------------------------------
@@ -253,6 +276,21 @@ std::optional<double> CsvRow::OptionalDouble(int column) const {
   return Double(column);
 }
 
+double CsvRow::Bounded(int column, double lo, double hi) const {
+  const double value = Double(column);
+  if (value < lo || value > hi) throw Error(column, OutsideBounds(value, lo, hi));
+  return value;
+}
+
+std::optional<double> CsvRow::OptionalBounded(int column, double lo, double hi) const {
+  if (Raw(column).empty()) return std::nullopt;
+  return Bounded(column, lo, hi);
+}
+
+double CsvRow::Coordinate(int column) const {
+  return Bounded(column, -limits::kMaxCoordinateM, limits::kMaxCoordinateM);
+}
+
 int64_t CsvRow::Integer(int column) const {
   if (Raw(column).empty()) throw Error(column, "empty field, expected an integer");
   int64_t value = 0;
@@ -282,32 +320,42 @@ std::string CsvRow::Id(int column) const {
 // ---- file -------------------------------------------------------------------------
 
 CsvFile::CsvFile(std::string text, std::string file)
-    : text_(std::move(text)), file_(std::move(file)) {
-  if (text_.compare(0, 3, "\xEF\xBB\xBF") == 0) pos_ = 3;
-}
+    : CsvFile(std::make_unique<std::istringstream>(std::move(text)), std::move(file)) {}
 
-bool CsvFile::NextLine(std::string_view* line) {
-  if (pos_ >= text_.size()) return false;
-  size_t end = text_.find('\n', pos_);
-  if (end == std::string::npos) end = text_.size();
-  std::string_view view(text_.data() + pos_, end - pos_);
-  if (!view.empty() && view.back() == '\r') view.remove_suffix(1);
-  pos_ = end + 1;
-  ++line_;
-  *line = view;
+CsvFile::CsvFile(std::unique_ptr<std::istream> in, std::string file)
+    : in_(std::move(in)), file_(std::move(file)) {}
+
+bool CsvFile::ReadLine(std::string* line) {
+  line->clear();
+  std::streambuf* buffer = in_->rdbuf();
+  bool any = false;
+  for (int c = buffer->sbumpc(); c != std::char_traits<char>::eof(); c = buffer->sbumpc()) {
+    any = true;
+    if (c == '\n') break;
+    if (line->size() >= kMaxLineBytes) {
+      throw DataError(file_, line_number_ + 1, 0, "",
+                      "line longer than " + std::to_string(kMaxLineBytes) +
+                          " bytes (not a CSV row of this format)");
+    }
+    line->push_back(static_cast<char>(c));
+  }
+  if (!any) return false;
+  ++line_number_;
+  if (line_number_ == 1 && line->compare(0, 3, "\xEF\xBB\xBF") == 0) line->erase(0, 3);
+  if (!line->empty() && line->back() == '\r') line->pop_back();
   return true;
 }
 
 int CsvFile::ExpectHeader(const std::vector<std::vector<std::string>>& candidates) {
-  std::string_view line;
   std::string expected_text;
   for (size_t i = 0; i < candidates.size(); ++i) {
     expected_text += (i ? "' or '" : "'") + Join(candidates[i]);
   }
   expected_text += "'";
-  if (!NextLine(&line)) {
+  if (!ReadLine(&line_)) {
     throw DataError(file_, 1, 0, "", "empty file, expected header " + expected_text);
   }
+  const std::string_view line = line_;
   std::vector<std::string> got;
   size_t start = 0;
   while (true) {
@@ -337,23 +385,32 @@ int CsvFile::ExpectHeader(const std::vector<std::vector<std::string>>& candidate
 }
 
 bool CsvFile::Next(CsvRow* row) {
-  std::string_view line;
-  if (!NextLine(&line)) return false;
-  if (line.empty()) {
-    // Empty lines at the end of the file are tolerated; elsewhere they are rows.
-    const size_t saved_pos = pos_;
-    const int saved_line = line_;
-    std::string_view rest;
-    bool only_empty = true;
-    while (only_empty && NextLine(&rest)) only_empty = rest.empty();
-    if (only_empty) return false;
-    pos_ = saved_pos;
-    line_ = saved_line;
+  int number = 0;
+  if (pending_empty_ > 0) {  // an empty line with rows after it: a row of its own
+    line_.clear();
+    number = held_line_number_ - pending_empty_--;
+  } else if (has_held_) {
+    line_ = std::move(held_);
+    number = held_line_number_;
+    has_held_ = false;
+  } else {
+    if (!ReadLine(&line_)) return false;
+    number = line_number_;
+    if (line_.empty()) {
+      // Empty lines at the end of the file are tolerated; elsewhere they are rows.
+      int empties = 1;
+      while (ReadLine(&held_) && held_.empty()) ++empties;
+      if (held_.empty()) return false;
+      has_held_ = true;
+      held_line_number_ = line_number_;
+      pending_empty_ = empties - 1;
+    }
   }
   row->file_ = &file_;
   row->header_ = &header_;
-  row->line_ = line_;
+  row->line_ = number;
   row->fields_.clear();
+  const std::string_view line = line_;
   size_t start = 0;
   while (true) {
     const size_t comma = line.find(',', start);
@@ -366,9 +423,9 @@ bool CsvFile::Next(CsvRow* row) {
 }
 
 CsvFile OpenCsv(const std::string& path) {
-  std::string text;
-  if (!ReadWholeFile(path, &text)) throw DataError(path, 0, 0, "", "cannot read file");
-  return CsvFile(std::move(text), path);
+  auto in = std::make_unique<std::ifstream>(path, std::ios::binary);
+  if (!*in) throw DataError(path, 0, 0, "", "cannot read file");
+  return CsvFile(std::move(in), path);
 }
 
 // Splits a data line into fields at runs of spaces/tabs and at single commas.

@@ -17,6 +17,8 @@
 //            exactly to int64 nanoseconds (no floating point involved).
 
 #include <cstdint>
+#include <istream>
+#include <memory>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -36,6 +38,9 @@ bool ParseFiniteDouble(std::string_view text, double* value, std::string* error)
 bool ParseInt64(std::string_view text, int64_t* value, std::string* error);
 
 // ---- formatting (byte-deterministic, locale-independent) ------------------------
+
+// "VALUE outside [LO, HI] (WHAT)" for a bound violation, numbers in %g.
+std::string OutsideBounds(double value, double lo, double hi);
 
 // "S.NNNNNNNNN": seconds with exactly 9 decimals, by integer arithmetic.
 std::string FormatSecondsNs(int64_t t_ns);
@@ -60,7 +65,7 @@ bool SplitSpaceFields(std::string_view line, std::vector<std::string_view>* fiel
 
 // Reads a whole file into *contents; false if it cannot be opened or read.
 bool ReadWholeFile(const std::string& path, std::string* contents);
-// Writes a file; throws DataError naming the path on failure.
+// Writes a file atomically (rovar/io/output.hpp); throws DataError naming the path.
 void WriteWholeFile(const std::string& path, const std::string& contents);
 
 // ---- rows ------------------------------------------------------------------------
@@ -79,6 +84,11 @@ class CsvRow {
   int64_t TimeNs(int column) const;
   double Double(int column) const;
   std::optional<double> OptionalDouble(int column) const;
+  // A finite number in [lo, hi] (rovar/limits.hpp's physical bounds).
+  double Bounded(int column, double lo, double hi) const;
+  std::optional<double> OptionalBounded(int column, double lo, double hi) const;
+  // Bounded by +-limits::kMaxCoordinateM.
+  double Coordinate(int column) const;
   int64_t Integer(int column) const;
   int NonNegativeInt(int column) const;
   std::string Id(int column) const;
@@ -94,29 +104,43 @@ class CsvRow {
   std::vector<std::string_view> fields_;
 };
 
+// Reads line by line (never the whole file: memory stays at one line), so a file of any
+// size is checked as it is read and a non-CSV file fails at its first line.
 class CsvFile {
  public:
+  // The longest line accepted; a longer one is a DataError naming the line.
+  static constexpr size_t kMaxLineBytes = 1 << 20;
+
   // Takes the file's text; `file` names it in errors.
   CsvFile(std::string text, std::string file);
+  // Reads from `in` (e.g. an open std::ifstream).
+  CsvFile(std::unique_ptr<std::istream> in, std::string file);
 
   // Reads line 1 and checks it equals one of `candidates` (column names in order).
   // Returns the index of the matching candidate; throws DataError naming the file,
   // line 1, the expected header and what differs (missing/extra/renamed column).
   int ExpectHeader(const std::vector<std::vector<std::string>>& candidates);
 
-  // Advances to the next data line; false at the end. Call ExpectHeader first.
+  // Advances to the next data line; false at the end. Call ExpectHeader first. The row's
+  // fields stay valid until the next call.
   bool Next(CsvRow* row);
 
   const std::string& file() const { return file_; }
 
  private:
-  std::string text_;
+  std::unique_ptr<std::istream> in_;
   std::string file_;
   std::vector<std::string> header_;
-  size_t pos_ = 0;
-  int line_ = 0;
+  std::string line_;     // the current line
+  std::string held_;     // a line read ahead past empty lines
+  int line_number_ = 0;  // of the last line read from the stream
+  int held_line_number_ = 0;
+  int pending_empty_ = 0;  // empty lines before held_ still to be returned as rows
+  bool has_held_ = false;
 
-  bool NextLine(std::string_view* line);
+  // The next line from the stream (without its newline / CR; the BOM stripped on line
+  // 1); false at the end.
+  bool ReadLine(std::string* line);
 };
 
 // Reads `path` into a CsvFile; throws DataError when the file cannot be read.

@@ -10,16 +10,16 @@
 //   conditions: practical    # favorable | practical | (absent)
 //   motion: walk             # walk | run | (absent)
 //   seed: 42                 # unsigned 64-bit integer
-//   rates:                   # finite, >= 0 [Hz]; each key optional (default 0)
+//   rates:                   # in [0, 1e4] Hz; each key optional (default 0)
 //     uwb_hz: 15             #   UWB epoch rate (all anchors ranged once per epoch)
 //     vo_hz: 30
 //     gt_hz: 50
 //   prf_mhz: 64              # 16 or 64 (DW1000 PRF; selects the rx-power constant A)
-//   tag_height_m: 1.2        # finite: tag height above the floor (world z) [m]
-//   p_b_tag: [0, 0, 0.1]     # 3 finite numbers: tag lever arm in the body frame [m]
+//   tag_height_m: 1.2        # tag height above the floor (world z), |h| <= 1e7 [m]
+//   p_b_tag: [0, 0, 0.1]     # 3 numbers, each |v| <= 10: tag lever arm in the body frame [m]
 //   nlos_anchors: [a2, a5]   # unique anchor ids (ReadRecording checks them against anchors.csv)
 //   lighting_zones:          # axis-aligned floor regions in the world frame [m]
-//     - name: dim            #   all four keys required; min <= max; lighting in [0, 1]
+//     - name: dim            #   all four keys required; min <= max, |v| <= 1e7; lighting in [0, 1]
 //       min: [0, 0]
 //       max: [4, 3]
 //       lighting: 0.2
@@ -38,11 +38,13 @@
 #include <algorithm>
 #include <charconv>
 #include <cstdio>
+#include <filesystem>
 #include <set>
 #include <sstream>
 
 #include "io/csv.hpp"
 #include "rovar/error.hpp"
+#include "rovar/limits.hpp"
 
 namespace rovar::io {
 namespace {
@@ -65,7 +67,7 @@ class MetaParser {
     return DataError(file_, line, column, key, msg);
   }
   std::string Shown(const YAML::Node& node) const {
-    if (node.IsScalar()) return "'" + node.Scalar().substr(0, 40) + "'";
+    if (node.IsScalar()) return QuoteForError(node.Scalar());
     if (node.IsSequence()) return "a sequence";
     if (node.IsMap()) return "a mapping";
     return "null";
@@ -80,9 +82,15 @@ class MetaParser {
                      const std::string& key,
                      const std::vector<std::string>& values) const;
   double Double(const YAML::Node& node, const std::string& key) const;
+  // A finite number in [lo, hi] (rovar/limits.hpp).
+  double Bounded(const YAML::Node& node, const std::string& key, double lo, double hi) const;
   int64_t Integer(const YAML::Node& node, const std::string& key) const;
   uint64_t Unsigned(const YAML::Node& node, const std::string& key) const;
-  std::vector<double> Vector(const YAML::Node& node, const std::string& key, size_t size) const;
+  // `size` numbers, each within +-bound.
+  std::vector<double> Vector(const YAML::Node& node,
+                             const std::string& key,
+                             size_t size,
+                             double bound) const;
   std::vector<std::string> Ids(const YAML::Node& node, const std::string& key) const;
   LightingZone Zone(const YAML::Node& node, const std::string& key) const;
 };
@@ -100,7 +108,9 @@ void MetaParser::CheckMap(const YAML::Node& node,
     if (std::find(allowed.begin(), allowed.end(), name) == allowed.end()) {
       std::string list;
       for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
-      throw Error(k, path, "unknown key '" + name + "' (expected one of: " + list + ")");
+      const std::string shown = QuoteForError(path);  // no raw control bytes on a terminal
+      throw Error(k, shown.substr(1, shown.size() - 2),
+                  "unknown key " + QuoteForError(name) + " (expected one of: " + list + ")");
     }
     if (!seen.insert(name).second) throw Error(k, path, "duplicate key '" + name + "'");
   }
@@ -121,7 +131,7 @@ std::string MetaParser::Choice(const YAML::Node& node,
   if (std::find(values.begin(), values.end(), value) != values.end()) return value;
   std::string list;
   for (const auto& v : values) list += (list.empty() ? "" : ", ") + v;
-  throw Error(node, key, "expected one of: " + list + ", got '" + value + "'");
+  throw Error(node, key, "expected one of: " + list + ", got " + QuoteForError(value));
 }
 
 double MetaParser::Double(const YAML::Node& node, const std::string& key) const {
@@ -130,6 +140,15 @@ double MetaParser::Double(const YAML::Node& node, const std::string& key) const 
   if (!node.IsScalar() || !ParseFiniteDouble(node.Scalar(), &value, &error)) {
     throw Error(node, key, "expected a finite number, got " + Shown(node));
   }
+  return value;
+}
+
+double MetaParser::Bounded(const YAML::Node& node,
+                           const std::string& key,
+                           double lo,
+                           double hi) const {
+  const double value = Double(node, key);
+  if (value < lo || value > hi) throw Error(node, key, OutsideBounds(value, lo, hi));
   return value;
 }
 
@@ -155,14 +174,15 @@ uint64_t MetaParser::Unsigned(const YAML::Node& node, const std::string& key) co
 
 std::vector<double> MetaParser::Vector(const YAML::Node& node,
                                        const std::string& key,
-                                       size_t size) const {
+                                       size_t size,
+                                       double bound) const {
   if (!node.IsSequence() || node.size() != size) {
     throw Error(node, key,
                 "expected a sequence of " + std::to_string(size) + " numbers, got " + Shown(node));
   }
   std::vector<double> out;
   for (size_t i = 0; i < size; ++i) {
-    out.push_back(Double(node[i], key + "[" + std::to_string(i) + "]"));
+    out.push_back(Bounded(node[i], key + "[" + std::to_string(i) + "]", -bound, bound));
   }
   return out;
 }
@@ -191,8 +211,8 @@ LightingZone MetaParser::Zone(const YAML::Node& node, const std::string& key) co
   }
   LightingZone zone;
   zone.name = String(node["name"], key + ".name");
-  const std::vector<double> min = Vector(node["min"], key + ".min", 2);
-  const std::vector<double> max = Vector(node["max"], key + ".max", 2);
+  const std::vector<double> min = Vector(node["min"], key + ".min", 2, limits::kMaxCoordinateM);
+  const std::vector<double> max = Vector(node["max"], key + ".max", 2, limits::kMaxCoordinateM);
   zone.min_xy = {min[0], min[1]};
   zone.max_xy = {max[0], max[1]};
   if (zone.min_xy.x() > zone.max_xy.x() || zone.min_xy.y() > zone.max_xy.y()) {
@@ -236,8 +256,7 @@ RecordingMeta MetaParser::Parse(const YAML::Node& root) const {
     for (const auto& [name, target] : keys) {
       if (!rates[name]) continue;
       const std::string key = std::string("rates.") + name;
-      *target = Double(rates[name], key);
-      if (*target < 0.0) throw Error(rates[name], key, "expected a rate >= 0");
+      *target = Bounded(rates[name], key, 0.0, limits::kMaxRateHz);
     }
   }
   if (root["prf_mhz"]) {
@@ -246,9 +265,12 @@ RecordingMeta MetaParser::Parse(const YAML::Node& root) const {
       throw Error(root["prf_mhz"], "prf_mhz", "expected 16 or 64 (MHz)");
     }
   }
-  if (root["tag_height_m"]) meta.tag_height_m = Double(root["tag_height_m"], "tag_height_m");
+  if (root["tag_height_m"]) {
+    meta.tag_height_m = Bounded(root["tag_height_m"], "tag_height_m", -limits::kMaxCoordinateM,
+                                limits::kMaxCoordinateM);
+  }
   if (root["p_b_tag"]) {
-    const std::vector<double> p = Vector(root["p_b_tag"], "p_b_tag", 3);
+    const std::vector<double> p = Vector(root["p_b_tag"], "p_b_tag", 3, limits::kMaxLeverArmM);
     meta.p_b_tag = {p[0], p[1], p[2]};
   }
   if (root["nlos_anchors"]) meta.nlos_anchors = Ids(root["nlos_anchors"], "nlos_anchors");
@@ -392,6 +414,13 @@ std::string FormatRecordingMeta(const RecordingMeta& meta) {
 }
 
 RecordingMeta ReadRecordingMeta(const std::string& path) {
+  constexpr uintmax_t kMaxBytes = 1 << 20;  // a meta.yaml is a few hundred bytes
+  std::error_code ec;
+  const uintmax_t size = std::filesystem::file_size(path, ec);
+  if (!ec && size > kMaxBytes) {
+    throw DataError(path, 0, 0, "",
+                    "file of " + std::to_string(size) + " bytes: not a meta.yaml (at most 1 MiB)");
+  }
   std::string text;
   if (!ReadWholeFile(path, &text)) throw DataError(path, 0, 0, "", "cannot read file");
   return ParseRecordingMeta(text, path);

@@ -1,15 +1,17 @@
 // ReadRecording: reads and validates a recording folder (include/rovar/recording.hpp).
 //
-// Per file, every row is checked (column count, types, finite values, ranges, known
-// anchors) and, per agent, times must not go backwards and a key must not repeat:
+// Per file, every row is checked (column count, types, the physical bounds of
+// rovar/limits.hpp, ranges > 0 and within max_range_m, known anchors, and, when meta.yaml
+// names its agents, known agents) and, per agent, times must not go backwards and a key
+// must not repeat:
 //   vo, gt, imu          key (t, agent)            times strictly increasing per agent
 //   uwb, uwb_truth       key (t, agent, anchor)    times non-decreasing per agent
 //   inter_agent_uwb      key (t, agent, peer)      times non-decreasing per agent
 // A bad row throws DataError (FILE:LINE:COLUMN (FIELD): MESSAGE), or with
 // ReadOptions::skip_bad_rows is skipped, counted and described in ReadReport.
-// Structural problems (missing required file, bad header, bad meta.yaml, unknown
-// nlos_anchors) always throw. After reading, each stream is stably sorted by
-// (t, agent[, anchor|peer]).
+// Structural problems (missing required file, a path that cannot be accessed, e.g. a
+// symlink loop, bad header, bad meta.yaml, unknown nlos_anchors) always throw. After reading, each
+// stream is stably sorted by (t, agent[, anchor|peer]).
 
 #include <algorithm>
 #include <filesystem>
@@ -20,6 +22,7 @@
 #include "io/csv.hpp"
 #include "rovar/error.hpp"
 #include "rovar/io/meta_yaml.hpp"
+#include "rovar/limits.hpp"
 #include "rovar/recording.hpp"
 
 namespace rovar {
@@ -106,11 +109,23 @@ class OrderCheck {
 double ReadRange(const CsvRow& row, int column, const ReadOptions& options) {
   const double range = row.Double(column);
   if (range < 0.0) throw row.Error(column, "negative range " + io::FormatFixed(range, 6) + " m");
+  if (range == 0.0) throw row.Error(column, "range 0 (no measurement: ranges must be > 0)");
   if (range > options.max_range_m) {
     throw row.Error(column, "absurd range " + io::FormatFixed(range, 3) + " m (> max_range_m " +
                                 io::FormatFixed(options.max_range_m, 3) + ")");
   }
   return range;
+}
+
+// An agent id; with meta.yaml naming its agents, one of them.
+std::string ReadAgent(const CsvRow& row, int column, const std::vector<std::string>& agents) {
+  std::string id = row.Id(column);
+  if (!agents.empty() && std::find(agents.begin(), agents.end(), id) == agents.end()) {
+    std::string list;
+    for (const std::string& a : agents) list += (list.empty() ? "" : ", ") + a;
+    throw row.Error(column, "agent '" + id + "' is not one of meta.yaml's agents (" + list + ")");
+  }
+  return id;
 }
 
 std::string ReadKnownAnchor(const CsvRow& row, int column, const std::set<std::string>& known) {
@@ -121,11 +136,16 @@ std::string ReadKnownAnchor(const CsvRow& row, int column, const std::set<std::s
 }
 
 std::optional<double> ReadPositive(const CsvRow& row, int column) {
-  const std::optional<double> value = row.OptionalDouble(column);
+  const std::optional<double> value =
+      row.OptionalBounded(column, -limits::kMaxCirPower, limits::kMaxCirPower);
   if (value && *value <= 0.0) {
     throw row.Error(column, "expected a positive number, got " + io::FormatFixed(*value, 6));
   }
   return value;
+}
+
+std::optional<double> ReadPower(const CsvRow& row, int column) {
+  return row.OptionalBounded(column, limits::kMinPowerDbm, limits::kMaxPowerDbm);
 }
 
 std::vector<Anchor> ReadAnchors(CsvFile* csv, FileReader* reader) {
@@ -135,7 +155,7 @@ std::vector<Anchor> ReadAnchors(CsvFile* csv, FileReader* reader) {
   reader->ForEachRow(csv, [&](const CsvRow& row) {
     Anchor anchor;
     anchor.id = row.Id(0);
-    anchor.p_w_anchor = {row.Double(1), row.Double(2), row.Double(3)};
+    anchor.p_w_anchor = {row.Coordinate(1), row.Coordinate(2), row.Coordinate(3)};
     const auto [it, inserted] = first_line.emplace(anchor.id, row.line());
     if (!inserted) {
       throw row.Error(0, "duplicate anchor id '" + anchor.id + "' (first on line " +
@@ -149,7 +169,8 @@ std::vector<Anchor> ReadAnchors(CsvFile* csv, FileReader* reader) {
 std::vector<UwbRange> ReadUwb(CsvFile* csv,
                               FileReader* reader,
                               const std::set<std::string>& anchors,
-                              double prf_mhz) {
+                              const RecordingMeta& meta) {
+  const std::vector<std::string>& agents = meta.agents;
   csv->ExpectHeader(
       {{"t", "agent", "anchor", "range", "cir_power", "preamble_count", "rx_power", "fp_power"}});
   std::vector<UwbRange> out;
@@ -157,15 +178,15 @@ std::vector<UwbRange> ReadUwb(CsvFile* csv,
   reader->ForEachRow(csv, [&](const CsvRow& row) {
     UwbRange r;
     r.t_ns = row.TimeNs(0);
-    r.agent = row.Id(1);
+    r.agent = ReadAgent(row, 1, agents);
     r.anchor = ReadKnownAnchor(row, 2, anchors);
     r.range_m = ReadRange(row, 3, reader->options());
     r.cir_power = ReadPositive(row, 4);
     r.preamble_count = ReadPositive(row, 5);
-    r.rx_power_dbm = row.OptionalDouble(6);
-    r.fp_power_dbm = row.OptionalDouble(7);
+    r.rx_power_dbm = ReadPower(row, 6);
+    r.fp_power_dbm = ReadPower(row, 7);
     if (!r.rx_power_dbm && r.cir_power && r.preamble_count) {
-      r.rx_power_dbm = RxPowerDbm(*r.cir_power, *r.preamble_count, prf_mhz);
+      r.rx_power_dbm = RxPowerDbm(*r.cir_power, *r.preamble_count, meta.prf_mhz);
       r.rx_power_derived = true;
     }
     order.Accept(row, r.agent, r.t_ns, r.anchor, "anchor");
@@ -174,17 +195,19 @@ std::vector<UwbRange> ReadUwb(CsvFile* csv,
   return out;
 }
 
-std::vector<VoSample> ReadVo(CsvFile* csv, FileReader* reader) {
+std::vector<VoSample> ReadVo(CsvFile* csv,
+                             FileReader* reader,
+                             const std::vector<std::string>& agents) {
   csv->ExpectHeader({{"t", "agent", "x", "y", "yaw", "keypoints"}});
   std::vector<VoSample> out;
   OrderCheck order;
   reader->ForEachRow(csv, [&](const CsvRow& row) {
     VoSample s;
     s.t_ns = row.TimeNs(0);
-    s.agent = row.Id(1);
-    s.x = row.Double(2);
-    s.y = row.Double(3);
-    s.yaw = row.Double(4);
+    s.agent = ReadAgent(row, 1, agents);
+    s.x = row.Coordinate(2);
+    s.y = row.Coordinate(3);
+    s.yaw = row.Bounded(4, -limits::kMaxYawRad, limits::kMaxYawRad);
     s.keypoints = row.NonNegativeInt(5);
     order.Accept(row, s.agent, s.t_ns, "", "");
     out.push_back(std::move(s));
@@ -192,31 +215,41 @@ std::vector<VoSample> ReadVo(CsvFile* csv, FileReader* reader) {
   return out;
 }
 
-std::vector<ImuSample> ReadImu(CsvFile* csv, FileReader* reader) {
+std::vector<ImuSample> ReadImu(CsvFile* csv,
+                               FileReader* reader,
+                               const std::vector<std::string>& agents) {
   csv->ExpectHeader({{"t", "agent", "ax", "ay", "az", "gx", "gy", "gz"}});
   std::vector<ImuSample> out;
   OrderCheck order;
   reader->ForEachRow(csv, [&](const CsvRow& row) {
     ImuSample s;
     s.t_ns = row.TimeNs(0);
-    s.agent = row.Id(1);
-    s.acc = {row.Double(2), row.Double(3), row.Double(4)};
-    s.gyro = {row.Double(5), row.Double(6), row.Double(7)};
+    s.agent = ReadAgent(row, 1, agents);
+    const auto acc = [&](int c) {
+      return row.Bounded(c, -limits::kMaxAccelerationMps2, limits::kMaxAccelerationMps2);
+    };
+    const auto gyro = [&](int c) {
+      return row.Bounded(c, -limits::kMaxAngularRateRadps, limits::kMaxAngularRateRadps);
+    };
+    s.acc = {acc(2), acc(3), acc(4)};
+    s.gyro = {gyro(5), gyro(6), gyro(7)};
     order.Accept(row, s.agent, s.t_ns, "", "");
     out.push_back(std::move(s));
   });
   return out;
 }
 
-std::vector<InterAgentRange> ReadInterAgent(CsvFile* csv, FileReader* reader) {
+std::vector<InterAgentRange> ReadInterAgent(CsvFile* csv,
+                                            FileReader* reader,
+                                            const std::vector<std::string>& agents) {
   csv->ExpectHeader({{"t", "agent", "peer", "range"}});
   std::vector<InterAgentRange> out;
   OrderCheck order;
   reader->ForEachRow(csv, [&](const CsvRow& row) {
     InterAgentRange r;
     r.t_ns = row.TimeNs(0);
-    r.agent = row.Id(1);
-    r.peer = row.Id(2);
+    r.agent = ReadAgent(row, 1, agents);
+    r.peer = ReadAgent(row, 2, agents);
     if (r.peer == r.agent) throw row.Error(2, "peer equals agent '" + r.agent + "'");
     r.range_m = ReadRange(row, 3, reader->options());
     order.Accept(row, r.agent, r.t_ns, r.peer, "peer");
@@ -225,7 +258,9 @@ std::vector<InterAgentRange> ReadInterAgent(CsvFile* csv, FileReader* reader) {
   return out;
 }
 
-std::vector<GtSample> ReadGt(CsvFile* csv, FileReader* reader) {
+std::vector<GtSample> ReadGt(CsvFile* csv,
+                             FileReader* reader,
+                             const std::vector<std::string>& agents) {
   const bool has_z =
       csv->ExpectHeader({{"t", "agent", "x", "y"}, {"t", "agent", "x", "y", "z"}}) == 1;
   std::vector<GtSample> out;
@@ -233,10 +268,10 @@ std::vector<GtSample> ReadGt(CsvFile* csv, FileReader* reader) {
   reader->ForEachRow(csv, [&](const CsvRow& row) {
     GtSample s;
     s.t_ns = row.TimeNs(0);
-    s.agent = row.Id(1);
-    s.x = row.Double(2);
-    s.y = row.Double(3);
-    if (has_z) s.z = row.OptionalDouble(4);
+    s.agent = ReadAgent(row, 1, agents);
+    s.x = row.Coordinate(2);
+    s.y = row.Coordinate(3);
+    if (has_z) s.z = row.OptionalBounded(4, -limits::kMaxCoordinateM, limits::kMaxCoordinateM);
     order.Accept(row, s.agent, s.t_ns, "", "");
     out.push_back(std::move(s));
   });
@@ -245,20 +280,20 @@ std::vector<GtSample> ReadGt(CsvFile* csv, FileReader* reader) {
 
 std::vector<UwbRangeTruth> ReadUwbTruth(CsvFile* csv,
                                         FileReader* reader,
-                                        const std::set<std::string>& anchors) {
+                                        const std::set<std::string>& anchors,
+                                        const std::vector<std::string>& agents) {
   csv->ExpectHeader({{"t", "agent", "anchor", "nlos", "walls_crossed", "true_range"}});
   std::vector<UwbRangeTruth> out;
   OrderCheck order;
   reader->ForEachRow(csv, [&](const CsvRow& row) {
     UwbRangeTruth r;
     r.t_ns = row.TimeNs(0);
-    r.agent = row.Id(1);
+    r.agent = ReadAgent(row, 1, agents);
     r.anchor = ReadKnownAnchor(row, 2, anchors);
     if (row.Raw(3) != "0" && row.Raw(3) != "1") throw row.Error(3, "expected 0 or 1");
     r.nlos = row.Raw(3) == "1";
     r.walls_crossed = row.NonNegativeInt(4);
-    r.true_range_m = row.Double(5);
-    if (r.true_range_m < 0.0) throw row.Error(5, "negative range");
+    r.true_range_m = row.Bounded(5, 0.0, limits::kMaxCoordinateM);
     order.Accept(row, r.agent, r.t_ns, r.anchor, "anchor");
     out.push_back(std::move(r));
   });
@@ -289,7 +324,12 @@ Recording ReadRecording(const std::string& dir, const ReadOptions& options, Read
   ReadReport local_report;
   ReadReport* rep = report ? report : &local_report;
   *rep = ReadReport{};
-  if (!fs::is_directory(dir)) throw DataError(dir, 0, 0, "", "not a recording folder");
+  std::error_code dir_ec;
+  const fs::file_status dir_status = fs::status(dir, dir_ec);
+  if (dir_ec && dir_ec != std::errc::no_such_file_or_directory) {
+    throw DataError(dir, 0, 0, "", "cannot access: " + dir_ec.message());
+  }
+  if (!fs::is_directory(dir_status)) throw DataError(dir, 0, 0, "", "not a recording folder");
 
   const auto path_of = [&](const std::string& name) { return (fs::path(dir) / name).string(); };
   // Returns false for an absent optional file; throws for a missing required one.
@@ -297,6 +337,10 @@ Recording ReadRecording(const std::string& dir, const ReadOptions& options, Read
     const std::string path = path_of(name);
     std::error_code ec;
     const fs::file_status status = fs::status(path, ec);
+    // A symlink loop or an unreadable folder is an error, never an absent file.
+    if (ec && ec != std::errc::no_such_file_or_directory) {
+      throw DataError(path, 0, 0, "", "cannot access: " + ec.message());
+    }
     if (!fs::exists(status)) {
       if (required) throw DataError(path, 0, 0, "", "missing required file " + name);
       return false;
@@ -328,7 +372,7 @@ Recording ReadRecording(const std::string& dir, const ReadOptions& options, Read
   {
     CsvFile csv = io::OpenCsv(path_of("uwb.csv"));
     FileReader reader(options, rep, "uwb.csv");
-    rec.uwb = ReadUwb(&csv, &reader, anchor_ids, rec.meta.prf_mhz);
+    rec.uwb = ReadUwb(&csv, &reader, anchor_ids, rec.meta);
   }
   // Reads an optional file with `read(csv, reader)` when it exists.
   const auto optional_file = [&](const std::string& name, auto read) {
@@ -337,13 +381,15 @@ Recording ReadRecording(const std::string& dir, const ReadOptions& options, Read
     FileReader reader(options, rep, name);
     read(&csv, &reader);
   };
-  optional_file("vo.csv", [&](CsvFile* c, FileReader* r) { rec.vo = ReadVo(c, r); });
-  optional_file("imu.csv", [&](CsvFile* c, FileReader* r) { rec.imu = ReadImu(c, r); });
+  const std::vector<std::string>& agents = rec.meta.agents;
+  optional_file("vo.csv", [&](CsvFile* c, FileReader* r) { rec.vo = ReadVo(c, r, agents); });
+  optional_file("imu.csv", [&](CsvFile* c, FileReader* r) { rec.imu = ReadImu(c, r, agents); });
   optional_file("inter_agent_uwb.csv",
-                [&](CsvFile* c, FileReader* r) { rec.inter_agent = ReadInterAgent(c, r); });
-  optional_file("gt.csv", [&](CsvFile* c, FileReader* r) { rec.gt = ReadGt(c, r); });
-  optional_file("uwb_truth.csv",
-                [&](CsvFile* c, FileReader* r) { rec.uwb_truth = ReadUwbTruth(c, r, anchor_ids); });
+                [&](CsvFile* c, FileReader* r) { rec.inter_agent = ReadInterAgent(c, r, agents); });
+  optional_file("gt.csv", [&](CsvFile* c, FileReader* r) { rec.gt = ReadGt(c, r, agents); });
+  optional_file("uwb_truth.csv", [&](CsvFile* c, FileReader* r) {
+    rec.uwb_truth = ReadUwbTruth(c, r, anchor_ids, agents);
+  });
 
   SortBy(&rec.uwb, [](const UwbRange& r) { return std::tie(r.t_ns, r.agent, r.anchor); });
   SortBy(&rec.vo, [](const VoSample& s) { return std::tie(s.t_ns, s.agent); });

@@ -148,7 +148,10 @@ void WriteRecording(const Recording& recording, const std::string& dir) {
     throw DataError(dir, 0, 0, "", "cannot create recording folder: " + ec.message());
   }
   const auto path_of = [&](const std::string& name) { return (fs::path(dir) / name).string(); };
-  io::WriteRecordingMeta(recording.meta, path_of("meta.yaml"));
+  // meta.yaml (required) goes first and comes back last: a write cut short in between
+  // leaves a folder no reader takes for a recording, never a mix of old and new files.
+  fs::remove(path_of("meta.yaml"), ec);
+  if (ec) throw DataError(path_of("meta.yaml"), 0, 0, "", "cannot remove: " + ec.message());
   io::WriteWholeFile(path_of("anchors.csv"), AnchorsCsv(recording.anchors));
   io::WriteWholeFile(path_of("uwb.csv"), UwbCsv(recording.uwb));
 
@@ -171,6 +174,7 @@ void WriteRecording(const Recording& recording, const std::string& dir) {
   optional_file("gt.csv", recording.gt.empty(), [&] { return GtCsv(recording.gt); });
   optional_file("uwb_truth.csv", recording.uwb_truth.empty(),
                 [&] { return UwbTruthCsv(recording.uwb_truth); });
+  io::WriteRecordingMeta(recording.meta, path_of("meta.yaml"));
 }
 
 }  // namespace rovar

@@ -18,6 +18,7 @@
 
 #include "io/csv.hpp"
 #include "rovar/error.hpp"
+#include "rovar/limits.hpp"
 #include "rovar/trajectory.hpp"
 
 namespace rovar {
@@ -89,6 +90,9 @@ Trajectory ReadTum(const std::string& path,
     double v[8] = {};
     for (int c = 1; c < 8; ++c) {
       if (!io::ParseFiniteDouble(fields[c], &v[c], &message)) throw error(c, message);
+      if (c <= 3 && std::abs(v[c]) > limits::kMaxCoordinateM) {
+        throw error(c, io::OutsideBounds(v[c], -limits::kMaxCoordinateM, limits::kMaxCoordinateM));
+      }
     }
     point.p_w_b = {v[1], v[2], v[3]};
     Eigen::Quaterniond q(v[7], v[4], v[5], v[6]);

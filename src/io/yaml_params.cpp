@@ -5,6 +5,8 @@
 #include <cstdlib>
 #include <fstream>
 
+#include "rovar/io/output.hpp"
+
 namespace rovar::io {
 
 void FailAtYaml(const std::string& path,
@@ -66,10 +68,7 @@ std::string ExactText(double value) {
 }
 
 void WriteTextFile(const std::string& path, const std::string& text) {
-  std::ofstream file(path, std::ios::binary);
-  if (!file) throw DataError(path, 0, 0, "", "cannot open file for writing");
-  file << text;
-  if (!file.flush()) throw DataError(path, 0, 0, "", "write failed");
+  WriteFileAtomically(path, text);
 }
 
 }  // namespace rovar::io

@@ -2,7 +2,8 @@
 // For one link of true distance d (m) crossing walls w_1..w_k (k = walls crossed):
 //
 // Range (m):
-//   r = max(0, d + e0 + sum_i b_i + s),  e0 ~ N(los_bias_m, los_sigma_m)
+//   r = d + e0 + sum_i b_i + s,  e0 ~ N(los_bias_m, los_sigma_m); r <= 0 is not reported
+//   (as a DW1000 reports no range; readers take ranges > 0 only)
 //   b_i = nlos_bias_per_wall_m * bias_scale(w_i) * exp(nlos_bias_log_sigma * n_i)
 //         (log-normal, median nlos_bias_per_wall_m * bias_scale, always positive)
 //   s ~ N(0, nlos_sigma_per_wall_m * sqrt(k))        (only when k > 0)
@@ -318,10 +319,10 @@ std::optional<UwbObservation> UwbChannelModel::Sample(const LinkGeometry& link,
   const double preamble = std::clamp(
       std::round(p.preamble_count_mean + p.preamble_count_sigma * normal(rng)), n_lo, n_hi);
 
-  if (link_dbm < p.sensitivity_dbm) return std::nullopt;
+  if (link_dbm < p.sensitivity_dbm || !(link.distance_m + error_m > 0.0)) return std::nullopt;
 
   UwbObservation obs;
-  obs.range_m = std::max(0.0, link.distance_m + error_m);
+  obs.range_m = link.distance_m + error_m;
   obs.preamble_count = preamble;
   obs.cir_power = std::pow(10.0, (rx_dbm + RxPowerConstantA(p.prf_mhz)) / 10.0) * preamble *
                   preamble / 131072.0;

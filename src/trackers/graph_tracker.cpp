@@ -86,6 +86,7 @@ Trajectories GraphTracker::Track(const Recording& recording) {
   input_options.select = selection_.Select();
   input_options.wall_map = selection_.map();
   input_options.fill_rate_hz = config_.fill_rate_hz;
+  input_options.horizon_s = config_.horizon_s;
   graph::GraphInputReport input_report;
   std::vector<graph::NodeInput> inputs =
       graph::BuildNodeInputs(recording, input_options, &input_report);
@@ -181,6 +182,12 @@ std::vector<std::string> GraphTracker::ReportLines() const {
     }
     lines.push_back("rejected: " + std::to_string(report_.stats.rejected_inputs) +
                     " late/duplicate inputs" + (rejected.empty() ? "" : "; gated: " + rejected));
+  }
+  if (report_.stats.restarts > 0 || report_.stats.withheld > 0) {
+    lines.push_back(std::to_string(report_.stats.restarts) +
+                    " restart(s) after a gap past the dead-reckoning horizon; " +
+                    std::to_string(report_.stats.withheld) +
+                    " estimate(s) withheld as undetermined (window max_output_sigma_m)");
   }
   char buffer[160];
   if (!report_.update_ms.empty()) {

@@ -1,5 +1,8 @@
 #include <glog/logging.h>
 
+#include <algorithm>
+#include <cmath>
+
 #include "rovar/error.hpp"
 #include "rovar/trackers/tracker.hpp"
 
@@ -40,6 +43,28 @@ std::string TrackerRegistry::Description(const std::string& name) const {
     if (entry.name == name) return entry.description;
   }
   return "";
+}
+
+bool WithinReach(double x, double y, const std::vector<Anchor>& anchors, double max_range_m) {
+  if (!std::isfinite(x) || !std::isfinite(y)) return false;
+  return std::any_of(anchors.begin(), anchors.end(), [&](const Anchor& a) {
+    return std::hypot(x - a.p_w_anchor.x(), y - a.p_w_anchor.y()) <= max_range_m;
+  });
+}
+
+int WithholdUnreachable(const std::vector<Anchor>& anchors,
+                        double max_range_m,
+                        Trajectories* trajectories) {
+  int withheld = 0;
+  for (auto& [agent, trajectory] : *trajectories) {
+    std::vector<TrajectoryPoint>& points = trajectory.points;
+    const auto end = std::remove_if(points.begin(), points.end(), [&](const TrajectoryPoint& p) {
+      return !WithinReach(p.p_w_b.x(), p.p_w_b.y(), anchors, max_range_m);
+    });
+    withheld += static_cast<int>(points.end() - end);
+    points.erase(end, points.end());
+  }
+  return withheld;
 }
 
 }  // namespace rovar

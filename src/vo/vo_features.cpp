@@ -52,6 +52,15 @@ std::vector<VoSample> VoOfAgent(const std::vector<VoSample>& vo, const std::stri
   return out;
 }
 
+int64_t VoResumeTime(const std::vector<VoSample>& stream, int64_t t_ns, int64_t max_gap_ns) {
+  const auto after = std::lower_bound(stream.begin(), stream.end(), t_ns,
+                                      [](const VoSample& s, int64_t t) { return s.t_ns < t; });
+  if (after == stream.end()) return std::numeric_limits<int64_t>::max();
+  if (after->t_ns == t_ns) return t_ns;
+  if (after == stream.begin()) return after->t_ns;
+  return after->t_ns - std::prev(after)->t_ns <= max_gap_ns ? t_ns : after->t_ns;
+}
+
 std::vector<VoFeatures> ComputeVoFeatures(const std::vector<VoSample>& stream,
                                           const std::vector<int64_t>& times,
                                           const VoFeatureOptions& options) {

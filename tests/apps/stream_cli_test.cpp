@@ -196,5 +196,91 @@ TEST(StreamCli, AMalformedLineIsReportedWithItsNumberAndSkipped) {
   EXPECT_NE(missing.err.find("--anchors"), std::string::npos) << missing.err;
 }
 
+// Per estimate line, its time and its error against gt.csv at (t - shift for t > from).
+struct Scored {
+  double t = 0.0;
+  std::string agent;
+  double error = -1.0;  // -1: no GT at that time
+};
+std::vector<Scored> ScoreAgainstGt(const std::string& out, double from = 1e300, double shift = 0) {
+  const Recording rec = ReadRecording(testing::SourcePath(kSample));
+  std::vector<Scored> scored;
+  for (const std::string& line : Lines(out)) {
+    const std::vector<std::string> f = Split(line);
+    Scored s;
+    s.t = std::stod(f[0]);
+    s.agent = f[1];
+    Eigen::Vector2d p;
+    std::optional<double> z;
+    const double t_gt = s.t > from ? s.t - shift : s.t;
+    if (eval::InterpolateGt(eval::GtOfAgent(rec, s.agent), SecondsToNs(t_gt), 0.1, &p, &z)) {
+      s.error = std::hypot(std::stod(f[2]) - p.x(), std::stod(f[3]) - p.y());
+    }
+    scored.push_back(s);
+  }
+  return scored;
+}
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return 1e300;
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+TEST(StreamCli, AFarFutureTimestampIsRejectedAndStopsNoAgent) {
+  testing::TempDir tmp;
+  std::vector<std::string> input = SampleStream(20.0);
+  const size_t at = input.size() / 4;  // about 5 s in
+  input.insert(input.begin() + static_cast<long>(at), "uwb,1000000.0,a0,H0,3.0");
+  input.insert(input.begin() + static_cast<long>(at) + 1, std::string(100000, 'x'));
+  testing::WriteFile(tmp.File("in.txt"), Joined(input));
+  const StreamResult r = RunStream(Flags(), tmp.File("in.txt"), tmp);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.err.find("ahead of the clock"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("line longer than 4096 bytes"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("0 clock jumps"), std::string::npos) << r.err;
+  std::map<std::string, std::vector<double>> late_errors;  // after 10 s, per agent
+  for (const Scored& s : ScoreAgainstGt(r.out)) {
+    EXPECT_LT(s.t, 100.0) << "an estimate at the bad line's time";
+    if (s.t > 10.0 && s.error >= 0) late_errors[s.agent].push_back(s.error);
+  }
+  ASSERT_EQ(late_errors.size(), 2u) << "an agent stopped: " << r.err;
+  for (const auto& [agent, errors] : late_errors) {
+    EXPECT_GT(errors.size(), 100u) << agent;
+    EXPECT_LT(Median(errors), 0.3) << agent;
+  }
+}
+
+TEST(StreamCli, APauseMakesNoPosesAndTheAgentsRestartFromTheirRanges) {
+  testing::TempDir tmp;
+  // The first 15 s, then a 60 s pause of every stream, then the rest (shifted by 60 s).
+  std::vector<std::string> input;
+  for (const std::string& line : SampleStream(43.0)) {
+    const size_t a = line.find(',') + 1, b = line.find(',', a);
+    const double t = std::stod(line.substr(a, b - a));
+    if (t < 15.0) {
+      input.push_back(line);
+    } else {
+      char time[32];
+      std::snprintf(time, sizeof(time), "%.9f", t + 60.0);
+      input.push_back(line.substr(0, a) + time + line.substr(b));
+    }
+  }
+  testing::WriteFile(tmp.File("in.txt"), Joined(input));
+  const StreamResult r = RunStream(Flags(), tmp.File("in.txt"), tmp);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.err.find("1 clock jumps"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("2 restarts after a gap"), std::string::npos) << r.err;
+  std::vector<double> after;
+  for (const Scored& s : ScoreAgainstGt(r.out, 74.0, 60.0)) {
+    EXPECT_FALSE(s.t > 15.5 && s.t < 75.0) << "a made-up pose inside the pause at " << s.t;
+    ASSERT_GE(s.error, 0.0) << s.t;
+    EXPECT_LT(s.error, 3.0) << s.agent << " at " << s.t << " (a jump)";
+    if (s.t > 76.0) after.push_back(s.error);
+  }
+  EXPECT_GT(after.size(), 300u) << r.err;
+  EXPECT_LT(Median(after), 0.3) << r.err;
+}
+
 }  // namespace
 }  // namespace rovar

@@ -351,9 +351,9 @@ TEST(GraphConfig, StrictErrorsNameTheKey) {
       "mode: batch\nwindow: {lag_s: 2, max_nodes: 0, init_yaw_sigma_rad: 0.1, init_max_s: 30, "
       "init_max_iterations: 10, "
       "max_iterations: 3, max_solve_time_s: 0, "
-      "newest_covariance: true, covariance_scale: 5.5}\nbatch: {max_iterations: 50, covariances: "
-      "false, threads: 1}\n"
-      "nodes: {fill_rate_hz: 5, first_position_sigma_m: 5, first_yaw_sigma_rad: 3, "
+      "newest_covariance: true, covariance_scale: 5.5, max_output_sigma_m: 5}\nbatch: "
+      "{max_iterations: 50, covariances: false, threads: 1}\n"
+      "nodes: {fill_rate_hz: 5, horizon_s: 30, first_position_sigma_m: 5, first_yaw_sigma_rad: 3, "
       "no_vo_sigma_mps: 1.5}\n";
   testing::TempDir dir;
   testing::WriteFile(dir.File("ok.yaml"),

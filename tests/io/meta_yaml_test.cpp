@@ -60,7 +60,7 @@ TEST(MetaYaml, SaveIsCanonicalAndRoundTrips) {
   odd.uwb_rate_hz = 0.1 + 0.2;  // needs 17 digits
   odd.tag_height_m = -0.0;
   odd.prf_mhz = 16.0;
-  odd.p_b_tag = {1e-7, -3.5, 1e21};
+  odd.p_b_tag = {1e-7, -3.5, 9.999999999999998};
   odd.lighting_zones.push_back({"zone: a #1", {-1, -2}, {3, 4}, 1.0});
   odd.agents = {"a:1", "-b", "3"};
   TempDir dir;

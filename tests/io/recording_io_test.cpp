@@ -182,12 +182,15 @@ TEST(RecordingIo, NegativeAndAbsurdRanges) {
   FixtureCopy negative;
   negative.ReplaceLine("uwb.csv", 4, "0.020000000,p1,A2,-0.200000,,,,");
   EXPECT_TRUE(Has(negative.ReadError(), "uwb.csv:4:4 (range): negative range"));
+  FixtureCopy zero;  // a DW1000's "no measurement"
+  zero.ReplaceLine("uwb.csv", 4, "0.020000000,p1,A2,0,,,,");
+  EXPECT_TRUE(Has(zero.ReadError(), "uwb.csv:4:4 (range): range 0 (no measurement"));
 
   FixtureCopy absurd;
-  absurd.ReplaceLine("inter_agent_uwb.csv", 2, "0.050000000,p1,p2,250.000000");
-  EXPECT_TRUE(Has(absurd.ReadError(), "inter_agent_uwb.csv:2:4 (range): absurd range 250.000 m"));
+  absurd.ReplaceLine("inter_agent_uwb.csv", 2, "0.050000000,p1,p2,350.000000");
+  EXPECT_TRUE(Has(absurd.ReadError(), "inter_agent_uwb.csv:2:4 (range): absurd range 350.000 m"));
   ReadOptions wide;
-  wide.max_range_m = 300.0;
+  wide.max_range_m = 400.0;
   EXPECT_NO_THROW(ReadRecording(absurd.path(), wide));
 }
 

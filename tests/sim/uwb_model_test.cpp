@@ -251,20 +251,22 @@ TEST(UwbModelTest, NlosRxMinusFpLargerThanLos) {
   EXPECT_GT(two, one + 2.0);
 }
 
-TEST(UwbModelTest, RangeIsNeverNegative) {
+TEST(UwbModelTest, ARangeAtOrBelowZeroIsNotReported) {
   UwbModelParams p = TestParams();
   p.los_bias_m = -0.3;
   p.los_sigma_m = 0.3;
   const UwbChannelModel model(p);
   std::mt19937_64 rng(1);
-  int zeros = 0;
+  int lost = 0;
   for (int i = 0; i < 1000; ++i) {
     const auto obs = model.Sample(Link(0.05), rng);
-    ASSERT_TRUE(obs.has_value());
-    EXPECT_GE(obs->range_m, 0.0);
-    zeros += obs->range_m == 0.0 ? 1 : 0;
+    if (!obs) {
+      ++lost;
+      continue;
+    }
+    EXPECT_GT(obs->range_m, 0.0);  // the readers take ranges > 0 only
   }
-  EXPECT_GT(zeros, 500);
+  EXPECT_GT(lost, 500);
 }
 
 TEST(UwbModelTest, UnknownMaterialIsADataErrorNamingIt) {

@@ -4,9 +4,9 @@
 //
 //   mode: batch                      # batch | online (rovar track --online / --batch override)
 //   window: {lag_s: 2, max_nodes: 0, max_iterations: 5, max_solve_time_s: 0,
-//            newest_covariance: true}
+//            newest_covariance: true, max_output_sigma_m: 5}
 //   batch: {max_iterations: 50, covariances: false, threads: 1}
-//   nodes: {fill_rate_hz: 5, first_position_sigma_m: 5, first_yaw_sigma_rad: 3,
+//   nodes: {fill_rate_hz: 5, horizon_s: 30, first_position_sigma_m: 5, first_yaw_sigma_rad: 3,
 //           no_vo_sigma_mps: 1.5}
 //   factors:                         # NAME: {param: value} (factors/registry.hpp)
 //     uwb_range: {sigma_m: 0.1, loss: huber}
@@ -25,6 +25,7 @@ struct GraphConfig {
   std::string mode = "batch";  // "batch" | "online"
   SmootherOptions smoother;
   double fill_rate_hz = 5.0;
+  double horizon_s = 30.0;  // GraphInputOptions::horizon_s
   FactorConfig factors = FactorConfig::Default();
 
   bool IsValid(std::string* error) const;

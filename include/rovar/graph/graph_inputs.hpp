@@ -6,7 +6,12 @@
 // Per agent: the UWB ranges are grouped into epochs (rf/epochs.hpp) with the tag's
 // motion inside an epoch propagated from the previous fixes; the anchor selection picks
 // the anchors of each epoch (unselected ranges give no factor); each epoch is a node.
-// While UWB is silent (an outage) fixed-rate nodes at fill_rate_hz keep the VO going.
+// While UWB is silent (an outage) fixed-rate nodes at fill_rate_hz keep the VO going,
+// where VO runs (never across a gap in the VO stream) and for at most horizon_s after
+// the agent's last epoch: past that the position rests on dead reckoning alone and is no
+// longer determined. A node more than horizon_s after the agent's previous node (an
+// outage of both streams, a pause) restarts the agent (NodeInput::restart) from its
+// ranges, as a first node, instead of extrapolating across the gap.
 // Between consecutive nodes the VO features (vo::ComputeVoFeatures) give the relative
 // motion; inter-agent ranges go to the node whose interval (previous node, node] holds
 // their time. Inputs of all agents are merged in time order.
@@ -38,12 +43,17 @@ struct GraphInputOptions {
   // Fixed-rate nodes while no epoch arrives for longer than 1.5 / fill_rate_hz (and VO
   // covers the time); 0: nodes at epochs only.
   double fill_rate_hz = 5.0;
+  // The dead-reckoning horizon, s: fixed-rate nodes stop this long after an agent's last
+  // epoch, and a node this long after the agent's previous one restarts it.
+  double horizon_s = 30.0;
 
   bool IsValid(std::string* error) const;
 };
 
 struct GraphInputReport {
   int epochs = 0, fill_nodes = 0;
+  int fill_horizon_stops = 0;  // outages whose fixed-rate nodes stopped at horizon_s
+  int restarts = 0;            // nodes that restart their agent (NodeInput::restart)
   int ranges_selected = 0, ranges_unselected = 0;
   int vo_intervals = 0, vo_resets = 0;
   int peer_ranges = 0, peer_ranges_unused = 0;  // unused: before an agent's first node

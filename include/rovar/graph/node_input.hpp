@@ -48,6 +48,10 @@ struct PeerRange {
 struct NodeInput {
   std::string agent;
   int64_t t_ns = 0;
+  // The agent's previous node is more than the dead-reckoning horizon earlier
+  // (GraphInputOptions::horizon_s): the smoothers start the agent afresh here, from this
+  // node's fix, as at its first node, instead of extrapolating across the gap.
+  bool restart = false;
   // The epoch's ranges that passed anchor selection (unselected anchors give no factor),
   // each with its anchor position and the tag's offset between the range time and t_ns
   // (rf::RangeObs::offset_w). Empty for a fixed-rate node.

@@ -43,6 +43,14 @@
 //    inter-agent range at or before the agent's last node) and a range to an unknown
 //    anchor are rejected and counted (batch: the reader or BuildNodeInputs throws).
 //
+// Trusted time and bounded work: a measurement more than max_ahead_s ahead of the clock
+// is rejected and counted (ahead), not adopted, unless jump_confirmations of them in a row
+// confirm the jump (every stream resumed later: a pause, a clock reset); fixed-rate nodes
+// stop at the dead-reckoning horizon and never fill a VO gap (GraphInputOptions::
+// horizon_s, as the batch path), a node past the horizon restarts its agent
+// (NodeInput::restart); at most max_agents agents are tracked. Values outside the
+// physical bounds (rovar/limits.hpp) are rejected as invalid.
+//
 // Push() and Pop() never throw on data; a rejected measurement returns false with the
 // reason. Not thread-safe: one thread pushes and pops. Times are int64 ns; world frame, metres,
 // radians.
@@ -56,6 +64,7 @@
 
 #include "rovar/graph/graph_inputs.hpp"
 #include "rovar/graph/node_input.hpp"
+#include "rovar/limits.hpp"
 #include "rovar/recording.hpp"
 #include "rovar/types.hpp"
 
@@ -75,8 +84,16 @@ struct OnlineInputSettings {
 struct OnlineInputOptions {
   // How long a node waits for its agent's VO to reach its time, on the measurement clock, s.
   double vo_wait_s = 0.25;
-  // Largest plausible range (UWB and inter-agent), m; as ReadOptions::max_range_m.
-  double max_range_m = 200.0;
+  // Largest range (UWB and inter-agent), m; as ReadOptions::max_range_m. Ranges must be > 0.
+  double max_range_m = limits::kDefaultMaxRangeM;
+  // A measurement more than this ahead of the clock is rejected (counted as ahead), not
+  // adopted: one bad timestamp must not stop an agent or move every agent's clock. When
+  // the streams really jump (a pause, a clock reset), jump_confirmations measurements in a
+  // row, each within max_ahead_s of the first of them, confirm it and the clock moves.
+  double max_ahead_s = 10.0;
+  int jump_confirmations = 5;
+  // Agents tracked at most; a measurement of a further agent is rejected (counted).
+  int max_agents = 64;
   // Rejection messages kept in the report.
   int max_messages = 20;
 
@@ -90,12 +107,18 @@ struct OnlineInputReport {
   // a range to an anchor not in the anchor list; a non-finite or out-of-range value or a
   // bad id (invalid).
   int late = 0, duplicate = 0, unknown_anchor = 0, invalid = 0;
+  // Far ahead of the clock (OnlineInputOptions::max_ahead_s); of a further agent than
+  // max_agents.
+  int ahead = 0, over_agent_cap = 0;
+  int clock_jumps = 0;                // confirmed jumps of the clock (a pause, a clock reset)
   int late_epochs = 0;                // closed epochs not after the agent's last node (stream skew)
   int vo_timeouts = 0;                // nodes that went out before VO reached their time
   int fill_skipped = 0;               // fixed-rate nodes given up for lack of VO
   std::vector<std::string> messages;  // the first max_messages rejection reasons
 
-  int Rejected() const { return late + duplicate + unknown_anchor + invalid; }
+  int Rejected() const {
+    return late + duplicate + unknown_anchor + invalid + ahead + over_agent_cap;
+  }
 };
 
 class OnlineInputs {
@@ -128,12 +151,15 @@ class OnlineInputs {
   // The latest measurement time pushed (accepted), ns; 0 before any.
   int64_t clock_ns() const { return clock_ns_; }
   const OnlineInputReport& report() const { return report_; }
+  const std::vector<Anchor>& anchors() const { return anchors_.anchors; }
 
  private:
   struct AgentState;
 
   AgentState& Agent(const std::string& id);
   bool Reject(int* counter, const std::string& message, std::string* why);
+  // The checks every push shares: an agent over the cap, a time far ahead of the clock.
+  bool Admit(const std::string& agent, int64_t t_ns, const std::string& what, std::string* why);
   void CloseEpoch(AgentState* agent);
   void Advance();
   void Release(AgentState* agent);
@@ -145,11 +171,14 @@ class OnlineInputs {
   OnlineInputOptions online_;
   rf::MultilaterationOptions multilateration_;
   double prf_mhz_ = 64.0;
-  int64_t max_span_ns_ = 0, vo_wait_ns_ = 0, fill_step_ns_ = 0;
+  int64_t max_span_ns_ = 0, vo_wait_ns_ = 0, fill_step_ns_ = 0, horizon_ns_ = 0, vo_gap_ns_ = 0;
   std::map<std::string, std::unique_ptr<AgentState>> agents_;
   std::vector<AgentState*> agent_order_;  // by first appearance
   int64_t clock_ns_ = 0;
   bool clock_set_ = false;
+  int64_t max_ahead_ns_ = 0;
+  int64_t jump_first_ns_ = 0;  // the first of the measurements ahead in a row
+  int jump_count_ = 0;
   bool finished_ = false;
   std::vector<NodeInput> ready_;
   std::vector<int> ready_order_;  // agent index of each ready node

@@ -65,6 +65,10 @@ struct SmootherOptions {
   double first_yaw_sigma_rad = 3.0;
   // Prediction (gating) without VO: the position std grows by this per second.
   double no_vo_sigma_mps = 1.5;
+  // The window withholds (and counts) a newest estimate whose reported (x, y) std, along
+  // its worst axis, is over this: the position is not determined (one range, no fix,
+  // dead reckoning gone on too long). 0: every estimate is returned.
+  double max_output_sigma_m = 5.0;
 
   bool IsValid(std::string* error) const;
 };
@@ -79,6 +83,8 @@ struct NodeEstimate {
 struct SmootherStats {
   int nodes = 0;
   int rejected_inputs = 0;  // late or duplicated (time <= the agent's newest node)
+  int restarts = 0;         // agents started afresh after a gap (NodeInput::restart)
+  int withheld = 0;         // estimates not returned: position std over max_output_sigma_m
   int marginalised = 0;
   std::map<std::string, int> factors;   // built, by type
   std::map<std::string, int> rejected;  // measurements gated out, by type
@@ -97,7 +103,8 @@ class WindowSmoother {
   ~WindowSmoother();
 
   // Adds the node, solves the window (warm start), marginalises what left the lag.
-  // Returns the agent's newest estimate, or nullopt when the input was rejected.
+  // Returns the agent's newest estimate, or nullopt when the input was rejected or the
+  // estimate withheld (SmootherOptions::max_output_sigma_m; both counted in stats()).
   std::optional<NodeEstimate> Update(const NodeInput& input);
   // The smoothed window, all agents, in time order.
   std::vector<NodeEstimate> Window() const;

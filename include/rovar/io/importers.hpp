@@ -71,7 +71,7 @@ struct ImportOptions {
   std::string run;
   // Ranges longer than this [m] are skipped and counted (ReadOptions::max_range_m, so
   // the written recording reads back). Ranges <= 0 are always skipped (no measurement).
-  double max_range_m = 200.0;
+  double max_range_m = limits::kDefaultMaxRangeM;
 
   // lias: added to the UWB times to put them on the mocap clock [s]: t_mocap = t_uwb +
   // offset. NOTES.md suggests -0.2 s, but that was found with the quaternion order

@@ -52,6 +52,16 @@ class TrackerRegistry {
   std::vector<Entry> entries_;
 };
 
+// Whether a position can have been heard by the anchors at all: within max_range_m
+// (horizontally) of the nearest one. What is not is nonsense, whatever produced it.
+bool WithinReach(double x, double y, const std::vector<Anchor>& anchors, double max_range_m);
+
+// Removes the poses out of the anchors' reach (WithinReach) from every trajectory and
+// returns how many: the CLI withholds them, and says so, rather than write them.
+int WithholdUnreachable(const std::vector<Anchor>& anchors,
+                        double max_range_m,
+                        Trajectories* trajectories);
+
 // Registers the built-in trackers once (explicit, so static-library linking never drops
 // a registration). Safe to call more than once.
 void RegisterBuiltinTrackers();

@@ -59,6 +59,11 @@ std::vector<VoFeatures> ComputeVoFeatures(const std::vector<VoSample>& stream,
                                           const std::vector<int64_t>& times,
                                           const VoFeatureOptions& options = {});
 
+// Where one agent's VO stream (time order) runs at t_ns: t_ns itself when a sample is at
+// it or the step around it spans at most max_gap_ns; else the time of the first sample
+// after t_ns (t_ns is before the stream or in a gap), INT64_MAX after the stream.
+int64_t VoResumeTime(const std::vector<VoSample>& stream, int64_t t_ns, int64_t max_gap_ns);
+
 // One agent's VO samples from a recording's vo stream, in time order.
 std::vector<VoSample> VoOfAgent(const std::vector<VoSample>& vo, const std::string& agent);
 
