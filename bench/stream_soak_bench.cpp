@@ -9,8 +9,8 @@
 // Counters: rss_start_mb (after the first simulated minute: the window and the sketches
 // are warm), rss_end_mb, rss_growth_pct, lines_per_s (throughput, wall clock),
 // update_p50_ms / update_p99_ms (per window update), estimates, rejected.
-// Run: build/bench/bench_stream_soak --benchmark_filter='BM_StreamSoak/1'
-//      build/bench/bench_stream_soak --benchmark_filter='BM_StreamSoak/10'   (~10x longer)
+// Run: build/bench/bench_stream_soak --benchmark_filter='BM_StreamSoak/1/'
+//      build/bench/bench_stream_soak --benchmark_filter='BM_StreamSoak/10/'   (~10x longer)
 #include <benchmark/benchmark.h>
 #include <glog/logging.h>
 #include <malloc.h>

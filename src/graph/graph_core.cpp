@@ -189,6 +189,10 @@ void GraphCore::MarginalizeOld(double lag_s,
       agent.node_times.pop_front();
       ++stats_.marginalised;
     }
+    while (!agent.fixes.empty() && !agent.node_times.empty() &&
+           agent.fixes.front().first < agent.node_times.front()) {
+      agent.fixes.pop_front();
+    }
   }
 }
 

@@ -76,7 +76,9 @@ class GraphCore : public factors::FactorContext {
     int64_t first_t_ns = 0;
     bool initialised = false;                   // heading observed (or init_max_s passed)
     std::optional<Eigen::Matrix3d> newest_cov;  // at node_times.back()
-    std::vector<std::pair<int64_t, Eigen::Vector2d>> fixes;  // the nodes' fixes (batch)
+    // The fixes of the nodes in the graph (AlignInitialGuesses), oldest first; those of
+    // marginalised nodes are dropped with them, so a window's memory stays flat.
+    std::deque<std::pair<int64_t, Eigen::Vector2d>> fixes;
   };
   // From the fix (or prior, or nearest range) when `fresh`, else from the previous node.
   std::array<double, 3> InitialGuess(const NodeInput& input,

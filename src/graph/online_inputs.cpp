@@ -443,9 +443,13 @@ void OnlineInputs::Release(AgentState* agent) {
 
 // A complete node: its VO interval from the agent's previous node, its inter-agent ranges.
 void OnlineInputs::Emit(AgentState* agent, NodeInput node) {
-  CHECK(!agent->last_node_ns || node.t_ns > *agent->last_node_ns)
-      << "online inputs: node of " << agent->id << " at " << node.t_ns << " ns not after "
-      << *agent->last_node_ns;
+  if (agent->last_node_ns && node.t_ns <= *agent->last_node_ns) {
+    // Not reachable by the rules above; never an abort on data: dropped and counted.
+    ++report_.late_epochs;
+    LOG(ERROR) << "online inputs: node of " << agent->id << " at " << Seconds(node.t_ns)
+               << " not after its last at " << Seconds(*agent->last_node_ns) << "; dropped";
+    return;
+  }
   if (agent->last_node_ns && node.t_ns - *agent->last_node_ns > horizon_ns_) {
     node.restart = true;  // as MarkRestarts (graph_inputs.cpp)
     ++report_.inputs.restarts;

@@ -53,7 +53,9 @@ std::string DescribeHeaderDiff(const std::vector<std::string>& got,
   }
   std::string out;
   if (missing.size() == 1 && extra.size() == 1) {
-    return "column '" + Shown(extra[0]) + "' should be '" + missing[0] + "'";
+    const std::string shown = Shown(extra[0]);
+    return "column " + (shown == extra[0] ? "'" + shown + "'" : shown) + " should be '" +
+           missing[0] + "'";
   }
   if (!missing.empty()) out += "missing column(s) " + Join(missing);
   if (!extra.empty())

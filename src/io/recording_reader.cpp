@@ -300,10 +300,12 @@ std::vector<UwbRangeTruth> ReadUwbTruth(CsvFile* csv,
   return out;
 }
 
+// Sorts, and gives back the growth headroom (up to half the memory of a long stream).
 template <typename T, typename Key>
 void SortBy(std::vector<T>* items, Key key) {
   std::stable_sort(items->begin(), items->end(),
                    [&](const T& a, const T& b) { return key(a) < key(b); });
+  items->shrink_to_fit();
 }
 
 }  // namespace

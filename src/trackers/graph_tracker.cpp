@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <thread>
+#include <utility>
 
 #include "rovar/error.hpp"
 #include "rovar/eval/metrics.hpp"
@@ -134,14 +135,16 @@ Trajectories GraphTracker::Track(const Recording& recording) {
     // per agent in parallel threads.
     std::vector<std::vector<graph::NodeInput>> groups;
     if (!recording.inter_agent.empty()) {
-      groups.push_back(inputs);
+      groups.push_back(std::move(inputs));
     } else {
       std::map<std::string, size_t> index;
-      for (const graph::NodeInput& input : inputs) {
+      for (graph::NodeInput& input : inputs) {  // moved: the batch holds each input once
         const auto [it, added] = index.emplace(input.agent, groups.size());
         if (added) groups.emplace_back();
-        groups[it->second].push_back(input);
+        groups[it->second].push_back(std::move(input));
       }
+      inputs.clear();
+      inputs.shrink_to_fit();
     }
     std::vector<std::vector<graph::NodeEstimate>> results(groups.size());
     std::vector<graph::SmootherStats> group_stats(groups.size());
