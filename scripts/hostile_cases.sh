@@ -19,10 +19,15 @@ run() {
   read -r _ s kb < <(grep __T t.txt)
   msg=$(grep -m1 -E "error|warning|withheld" out.txt | sed -E 's/^[IWE][0-9]{4} [^]]*\] //')
   [ -z "$msg" ] && msg=$(grep -m1 -E "wrote|lines:" out.txt)
-  printf '| %s | %s | %s | %d | %s |\n' "$name" "$rc" "$s" $((kb / 1024)) "${msg:0:260}"
+  printf '| %s | %s | %s | %d | %s |\n' "$name" "$rc" "$s" $((kb / 1024)) "${msg:0:520}"
 }
 fresh() { rm -rf "$1" o; cp -r "$S" "$1"; }
-stream() { "$R" stream --anchors "${2:-$S/anchors.csv}" --meta "${3:-$S/meta.yaml}" <"$1" >/dev/null; }
+# stream LINES [ANCHORS [META]]: rovar stream on a file of lines, estimates discarded.
+cat >stream <<EOS
+#!/usr/bin/env bash
+exec "$R" stream --anchors "\${2:-$S/anchors.csv}" --meta "\${3:-$S/meta.yaml}" <"\$1" >/dev/null
+EOS
+chmod +x stream
 
 # The sample's uwb.csv and vo.csv as stream lines, in time order.
 { tail -n +2 "$S/uwb.csv" | sed 's/^/uwb,/'; tail -n +2 "$S/vo.csv" | sed 's/^/vo,/'; } |
@@ -33,19 +38,34 @@ echo "| --- | --- | --- | --- | --- |"
 fresh r1; echo "1000000,a0,0,0,0,100" >>r1/vo.csv
 run "vo.csv row at t = 1e6 s: track rovar-graph" "$R" track --method rovar-graph --data r1 --out o
 (cat lines.txt; echo "vo,1000000.0,a0,1.0,1.0,0.0,300") >s1.txt
-run "stream + vo,1000000.0,a0,1.0,1.0,0.0,300" stream s1.txt
+run "stream + vo,1000000.0,a0,1.0,1.0,0.0,300" ./stream s1.txt
 head -n 2000 lines.txt >s2.txt; echo "uwb,1000000.0,a0,H0,3.0" >>s2.txt; tail -n +2001 lines.txt >>s2.txt
-run "stream + uwb,1000000.0,a0,H0,3.0" stream s2.txt
+run "stream + uwb,1000000.0,a0,H0,3.0" ./stream s2.txt
 awk -F, 'BEGIN{OFS=","} {if ($2 + 0 >= 15) $2 = sprintf("%.9f", $2 + 60); print}' lines.txt >s3.txt
-run "stream with a 60 s pause of every stream" stream s3.txt
+run "stream with a 60 s pause of every stream" ./stream s3.txt
+# The streams' estimates against gt.csv (the pause's second part shifted back by 60 s).
+ate() {
+  rm -rf est && mkdir est
+  "$R" stream --anchors "$S/anchors.csv" --meta "$S/meta.yaml" <"$1" 2>/dev/null |
+    awk -F, -v shift="$2" '{t = $1 + 0; if (shift > 0 && t > 15.5 && t < 75) print "made-up pose in the pause at " $1;
+      if (shift > 0 && t >= 75) t -= shift;
+      printf "%.9f %s %s 1.2 0 0 %.9f %.9f\n", t, $3, $4, sin($5 / 2), cos($5 / 2) > ("est/" $2 ".tum")}'
+  "$R" eval --gt "$S" --est est | grep -E "^(tracker|estimate)"
+}
+echo "  ATE of the clean stream, per agent:"
+ate lines.txt 0 | sed 's/^/    /'
+echo "  ATE of the stream with the far-future line, per agent:"
+ate s2.txt 0 | sed 's/^/    /'
+echo "  ATE of the stream with the 60 s pause (estimates after it compared 60 s back):"
+ate s3.txt 60 | sed 's/^/    /'
 fresh r2; echo "H5,1e160,4.94,2.3" >>r2/anchors.csv
 for v in "inspect r2" "track --method rovar-graph --online --data r2 --out o" "compare --data r2"; do
   run "anchor x = 1e160: $v" "$R" $v
 done
-run "anchor x = 1e160: stream" stream lines.txt r2/anchors.csv
+run "anchor x = 1e160: stream" ./stream lines.txt r2/anchors.csv
 fresh r3; sed -i 's/tag_height_m: 1.2/tag_height_m: 1e300/' r3/meta.yaml
 run "tag_height_m: 1e300: track --batch" "$R" track --method rovar-graph --batch --data r3 --out o
-run "tag_height_m: 1e300: stream" stream lines.txt "$S/anchors.csv" r3/meta.yaml
+run "tag_height_m: 1e300: stream" ./stream lines.txt "$S/anchors.csv" r3/meta.yaml
 fresh r4; sed -i '2s/,1.980622,/,1e200,/' r4/gt.csv; mkdir -p e4; echo "0 0 0 0 0 0 0 1" >e4/a0.tum
 run "GT x = 1e200: eval" "$R" eval --gt r4 --est e4
 fresh r5; awk -F, 'BEGIN{OFS=","} NR>1{$4="0"} {print}' "$S/uwb.csv" >r5/uwb.csv
@@ -87,9 +107,9 @@ mkdir -p o20; echo precious >victim.txt; ln -s ../victim.txt o20/a0.tum
 run "o/a0.tum -> ../victim.txt: track --force" "$R" track --method vo --data "$S" --out o20 --force
 echo "  (victim.txt: $(cat victim.txt); o20/a0.tum a symlink: $(test -L o20/a0.tum && echo yes || echo no))"
 yes "uwb,1.0,a0,H99,2.0" | head -n 3000000 >rejected.txt
-run "stream: 3 M rejected lines" stream rejected.txt
+run "stream: 3 M rejected lines" ./stream rejected.txt
 { printf 'uwb,1.0,a0,H0,'; head -c 300000000 /dev/zero | tr '\0' 'x'; echo; } >long.txt
-run "stream: one 300 MB line" stream long.txt
+run "stream: one 300 MB line" ./stream long.txt
 rm -f rejected.txt long.txt
 awk 'BEGIN{for (k = 0; k < 20000; ++k) printf "uwb,%.3f,ag%d,H0,2.0\n", 1 + k * 0.001, k}' >agents.txt
 run "stream: 20,000 agent ids (no --meta)" "$R" stream --anchors "$S/anchors.csv" <agents.txt
