@@ -321,13 +321,10 @@ std::string CsvRow::Id(int column) const {
 
 // ---- file -------------------------------------------------------------------------
 
-CsvFile::CsvFile(std::string text, std::string file)
-    : CsvFile(std::make_unique<std::istringstream>(std::move(text)), std::move(file)) {}
-
-CsvFile::CsvFile(std::unique_ptr<std::istream> in, std::string file)
+LineReader::LineReader(std::unique_ptr<std::istream> in, std::string file)
     : in_(std::move(in)), file_(std::move(file)) {}
 
-bool CsvFile::ReadLine(std::string* line) {
+bool LineReader::Next(std::string* line) {
   line->clear();
   std::streambuf* buffer = in_->rdbuf();
   bool any = false;
@@ -337,7 +334,7 @@ bool CsvFile::ReadLine(std::string* line) {
     if (line->size() >= kMaxLineBytes) {
       throw DataError(file_, line_number_ + 1, 0, "",
                       "line longer than " + std::to_string(kMaxLineBytes) +
-                          " bytes (not a CSV row of this format)");
+                          " bytes (not a file of this format)");
     }
     line->push_back(static_cast<char>(c));
   }
@@ -348,14 +345,25 @@ bool CsvFile::ReadLine(std::string* line) {
   return true;
 }
 
+LineReader OpenLines(const std::string& path) {
+  auto in = std::make_unique<std::ifstream>(path, std::ios::binary);
+  if (!*in) throw DataError(path, 0, 0, "", "cannot read file");
+  return LineReader(std::move(in), path);
+}
+
+CsvFile::CsvFile(std::string text, std::string file)
+    : CsvFile(LineReader(std::make_unique<std::istringstream>(std::move(text)), std::move(file))) {}
+
+CsvFile::CsvFile(LineReader lines) : lines_(std::move(lines)) {}
+
 int CsvFile::ExpectHeader(const std::vector<std::vector<std::string>>& candidates) {
   std::string expected_text;
   for (size_t i = 0; i < candidates.size(); ++i) {
     expected_text += (i ? "' or '" : "'") + Join(candidates[i]);
   }
   expected_text += "'";
-  if (!ReadLine(&line_)) {
-    throw DataError(file_, 1, 0, "", "empty file, expected header " + expected_text);
+  if (!lines_.Next(&line_)) {
+    throw DataError(file(), 1, 0, "", "empty file, expected header " + expected_text);
   }
   const std::string_view line = line_;
   std::vector<std::string> got;
@@ -381,7 +389,7 @@ int CsvFile::ExpectHeader(const std::vector<std::vector<std::string>>& candidate
     };
     if (diff(i) < diff(best)) best = i;
   }
-  throw DataError(file_, 1, 0, "",
+  throw DataError(file(), 1, 0, "",
                   "bad header " + QuoteForError(line) + ", expected " + expected_text + " (" +
                       DescribeHeaderDiff(got, candidates[best]) + ")");
 }
@@ -396,19 +404,19 @@ bool CsvFile::Next(CsvRow* row) {
     number = held_line_number_;
     has_held_ = false;
   } else {
-    if (!ReadLine(&line_)) return false;
-    number = line_number_;
+    if (!lines_.Next(&line_)) return false;
+    number = lines_.line_number();
     if (line_.empty()) {
       // Empty lines at the end of the file are tolerated; elsewhere they are rows.
       int empties = 1;
-      while (ReadLine(&held_) && held_.empty()) ++empties;
+      while (lines_.Next(&held_) && held_.empty()) ++empties;
       if (held_.empty()) return false;
       has_held_ = true;
-      held_line_number_ = line_number_;
+      held_line_number_ = lines_.line_number();
       pending_empty_ = empties - 1;
     }
   }
-  row->file_ = &file_;
+  row->file_ = &lines_.file();
   row->header_ = &header_;
   row->line_ = number;
   row->fields_.clear();
@@ -424,11 +432,7 @@ bool CsvFile::Next(CsvRow* row) {
   return true;
 }
 
-CsvFile OpenCsv(const std::string& path) {
-  auto in = std::make_unique<std::ifstream>(path, std::ios::binary);
-  if (!*in) throw DataError(path, 0, 0, "", "cannot read file");
-  return CsvFile(std::move(in), path);
-}
+CsvFile OpenCsv(const std::string& path) { return CsvFile(OpenLines(path)); }
 
 // Splits a data line into fields at runs of spaces/tabs and at single commas.
 // Returns false (and the 0-based index of the bad field) for an empty comma field.

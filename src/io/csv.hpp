@@ -104,17 +104,34 @@ class CsvRow {
   std::vector<std::string_view> fields_;
 };
 
-// Reads line by line (never the whole file: memory stays at one line), so a file of any
-// size is checked as it is read and a non-CSV file fails at its first line.
-class CsvFile {
+// A text file read line by line (never whole: memory stays at one line), at most
+// kMaxLineBytes a line; a longer line is a DataError naming it (not a file of ours). Lines
+// come without their newline and a CR before it; a UTF-8 BOM on line 1 is dropped.
+class LineReader {
  public:
-  // The longest line accepted; a longer one is a DataError naming the line.
   static constexpr size_t kMaxLineBytes = 1 << 20;
 
+  LineReader(std::unique_ptr<std::istream> in, std::string file);
+  bool Next(std::string* line);                     // false at the end
+  int line_number() const { return line_number_; }  // of the last line read
+  const std::string& file() const { return file_; }
+
+ private:
+  std::unique_ptr<std::istream> in_;
+  std::string file_;
+  int line_number_ = 0;
+};
+
+// Opens `path` for a LineReader; throws DataError when the file cannot be read.
+LineReader OpenLines(const std::string& path);
+
+// A CSV file read through a LineReader, so a file of any size is checked as it is read
+// and a non-CSV file fails at its first line.
+class CsvFile {
+ public:
   // Takes the file's text; `file` names it in errors.
   CsvFile(std::string text, std::string file);
-  // Reads from `in` (e.g. an open std::ifstream).
-  CsvFile(std::unique_ptr<std::istream> in, std::string file);
+  explicit CsvFile(LineReader lines);
 
   // Reads line 1 and checks it equals one of `candidates` (column names in order).
   // Returns the index of the matching candidate; throws DataError naming the file,
@@ -125,22 +142,16 @@ class CsvFile {
   // fields stay valid until the next call.
   bool Next(CsvRow* row);
 
-  const std::string& file() const { return file_; }
+  const std::string& file() const { return lines_.file(); }
 
  private:
-  std::unique_ptr<std::istream> in_;
-  std::string file_;
+  LineReader lines_;
   std::vector<std::string> header_;
-  std::string line_;     // the current line
-  std::string held_;     // a line read ahead past empty lines
-  int line_number_ = 0;  // of the last line read from the stream
+  std::string line_;  // the current line
+  std::string held_;  // a line read ahead past empty lines
   int held_line_number_ = 0;
   int pending_empty_ = 0;  // empty lines before held_ still to be returned as rows
   bool has_held_ = false;
-
-  // The next line from the stream (without its newline / CR; the BOM stripped on line
-  // 1); false at the end.
-  bool ReadLine(std::string* line);
 };
 
 // Reads `path` into a CsvFile; throws DataError when the file cannot be read.

@@ -56,20 +56,13 @@ Trajectory ReadTum(const std::string& path,
   TumReadReport local_report;
   TumReadReport& out_report = report != nullptr ? *report : local_report;
   out_report = TumReadReport{};
-  std::string text;
-  if (!io::ReadWholeFile(path, &text)) throw DataError(path, 0, 0, "", "cannot read file");
+  io::LineReader lines = io::OpenLines(path);  // line by line: memory stays at one line
   Trajectory trajectory;
   trajectory.agent = agent;
-  size_t pos = text.compare(0, 3, "\xEF\xBB\xBF") == 0 ? 3 : 0;
-  int line_number = 0;
   std::vector<std::string_view> fields;
-  while (pos < text.size()) {
-    size_t end = text.find('\n', pos);
-    if (end == std::string::npos) end = text.size();
-    std::string_view line(text.data() + pos, end - pos);
-    pos = end + 1;
-    ++line_number;
-    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+  std::string line;
+  while (lines.Next(&line)) {
+    const int line_number = lines.line_number();
     const std::string_view trimmed = io::Trim(line);
     if (trimmed.empty() || trimmed.front() == '#') continue;
 
