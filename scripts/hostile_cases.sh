@@ -2,6 +2,8 @@
 # Reruns issue 13's hostile and invalid inputs against the built rovar and prints one
 # table row each: | case | exit | seconds | peak RSS MB | first error / warning / summary |
 # (the stream cases print the stream's summary). Scratch files in a temporary folder.
+# Needs a built rovar (scripts/demo.sh or scripts/test.sh builds it) and /usr/bin/time
+# (scripts/bootstrap.sh installs it).
 # Usage: scripts/hostile_cases.sh [ROVAR]   (default build/src/apps/rovar)
 set -uo pipefail
 cd "$(dirname "$0")/.."
