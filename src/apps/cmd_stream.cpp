@@ -138,6 +138,109 @@ std::string Summary(const StreamCounts& counts,
   return out.str();
 }
 
+// Lines in, estimates out: parse, route to the node inputs, update the windows, write what
+// is determined and within the anchors' reach; everything else reported and counted.
+struct StreamLoop {
+  StreamLoop(graph::OnlineInputs& inputs_in,
+             graph::AgentWindows& windows_in,
+             const std::set<std::string>& listed_in,
+             bool joint_in,
+             size_t max_line_bytes_in,
+             double max_range_m_in)
+      : inputs(inputs_in),
+        windows(windows_in),
+        listed(listed_in),
+        joint(joint_in),
+        max_line_bytes(max_line_bytes_in),
+        max_range_m(max_range_m_in) {}
+
+  graph::OnlineInputs& inputs;
+  graph::AgentWindows& windows;
+  const std::set<std::string>& listed;  // empty: any agent
+  bool joint = false;
+  size_t max_line_bytes = 0;
+  double max_range_m = 0.0;
+  StreamCounts counts;
+  eval::QuantileSketch line_ms, update_ms;
+
+  void Run(std::istream& in) {
+    std::string line;
+    bool overlong = false;
+    while (ReadBoundedLine(in, max_line_bytes, &line, &overlong)) {
+      ++counts.lines;
+      if (overlong) {
+        ++counts.malformed;
+        std::cerr << "rovar stream: stdin:" << counts.lines << ": line longer than "
+                  << max_line_bytes << " bytes (--max-line); line skipped\n";
+        continue;
+      }
+      const std::string_view text = io::Trim(line);
+      if (text.empty() || text.front() == '#') continue;
+      const auto start = std::chrono::steady_clock::now();
+      Take(text);
+      line_ms.Add(MillisecondsSince(start));
+    }
+    inputs.Finish();
+    for (const graph::NodeInput& node : inputs.Pop()) Update(node);
+  }
+
+  void Take(std::string_view text) {
+    io::StreamMeasurement m;
+    io::StreamLineError error;
+    if (!io::ParseStreamLine(text, &m, &error)) {
+      ++counts.malformed;
+      if (counts.malformed <= kMaxRejectionLines) {
+        std::cerr << "rovar stream: stdin:" << counts.lines << ": field " << error.field
+                  << " (column " << error.column << "): " << error.message << "; line skipped"
+                  << (counts.malformed == kMaxRejectionLines ? " (further ones only counted)" : "")
+                  << "\n";
+      }
+      return;
+    }
+    if (!listed.empty() && listed.count(m.agent()) == 0) {
+      ++counts.unlisted;
+      Reject("agent " + io::QuoteForError(m.agent()) + " is not listed (--agents / meta.yaml)");
+      return;
+    }
+    if (m.kind == io::StreamMeasurement::Kind::kPeer && !joint) {
+      ++counts.without_joint;
+      Reject("inter-agent ranges need --joint (one window for all agents)");
+      return;
+    }
+    std::string why;
+    const bool accepted = m.kind == io::StreamMeasurement::Kind::kUwb  ? inputs.Push(m.uwb, &why)
+                          : m.kind == io::StreamMeasurement::Kind::kVo ? inputs.Push(m.vo, &why)
+                                                                       : inputs.Push(m.peer, &why);
+    if (!accepted) Reject(why);
+    for (const graph::NodeInput& node : inputs.Pop()) Update(node);
+  }
+
+  void Update(const graph::NodeInput& node) {
+    const auto start = std::chrono::steady_clock::now();
+    const std::optional<graph::NodeEstimate> e = windows.Update(node);
+    update_ms.Add(MillisecondsSince(start));
+    if (!e) return;
+    if (!WithinReach(e->x, e->y, inputs.anchors(), max_range_m)) {
+      ++counts.unreachable;  // nonsense, whatever made it: withheld
+      return;
+    }
+    const std::string out = FormatEstimate(*e);
+    std::fwrite(out.data(), 1, out.size(), stdout);
+    std::fflush(stdout);
+    ++counts.estimates;
+  }
+
+  void Reject(const std::string& message) {
+    ++counts.rejected;
+    if (counts.rejected <= kMaxRejectionLines) {
+      std::cerr << "rovar stream: stdin:" << counts.lines << ": rejected: " << message
+                << (counts.rejected == kMaxRejectionLines ? " (further rejections only counted)"
+                                                          : "")
+                << "\n";
+    }
+  }
+};
+
 }  // namespace
 
 int RunStream(const Flags& flags) {
@@ -204,79 +307,10 @@ int RunStream(const Flags& flags) {
             << (joint ? "one window for all agents" : "a window per agent") << "\n";
 
   // --- the loop: never throws on data; memory bounded whatever the input -------------
-  StreamCounts counts;
-  eval::QuantileSketch line_ms, update_ms;
-  const std::vector<Anchor>& anchor_list = inputs.anchors();
-  const auto update = [&](const graph::NodeInput& node) {
-    const auto start = std::chrono::steady_clock::now();
-    const std::optional<graph::NodeEstimate> e = windows.Update(node);
-    update_ms.Add(MillisecondsSince(start));
-    if (!e) return;
-    if (!WithinReach(e->x, e->y, anchor_list, online_options.max_range_m)) {
-      ++counts.unreachable;  // nonsense, whatever made it: withheld
-      return;
-    }
-    const std::string out = FormatEstimate(*e);
-    std::fwrite(out.data(), 1, out.size(), stdout);
-    std::fflush(stdout);
-    ++counts.estimates;
-  };
-  const auto report_rejection = [&](const std::string& message) {
-    ++counts.rejected;
-    if (counts.rejected <= kMaxRejectionLines) {
-      std::cerr << "rovar stream: stdin:" << counts.lines << ": rejected: " << message
-                << (counts.rejected == kMaxRejectionLines ? " (further rejections only counted)"
-                                                          : "")
-                << "\n";
-    }
-  };
-  std::string line;
-  bool overlong = false;
-  while (ReadBoundedLine(std::cin, max_line_bytes, &line, &overlong)) {
-    ++counts.lines;
-    const auto start = std::chrono::steady_clock::now();
-    if (overlong) {
-      ++counts.malformed;
-      std::cerr << "rovar stream: stdin:" << counts.lines << ": line longer than " << max_line_bytes
-                << " bytes (--max-line); line skipped\n";
-      continue;
-    }
-    const std::string_view text = io::Trim(line);
-    if (text.empty() || text.front() == '#') continue;
-    io::StreamMeasurement m;
-    io::StreamLineError error;
-    if (!io::ParseStreamLine(text, &m, &error)) {
-      ++counts.malformed;
-      if (counts.malformed <= kMaxRejectionLines) {
-        std::cerr << "rovar stream: stdin:" << counts.lines << ": field " << error.field
-                  << " (column " << error.column << "): " << error.message << "; line skipped"
-                  << (counts.malformed == kMaxRejectionLines ? " (further ones only counted)" : "")
-                  << "\n";
-      }
-      continue;
-    }
-    if (!listed.empty() && listed.count(m.agent()) == 0) {
-      ++counts.unlisted;
-      report_rejection("agent " + io::QuoteForError(m.agent()) +
-                       " is not listed (--agents / meta.yaml)");
-      continue;
-    }
-    if (m.kind == io::StreamMeasurement::Kind::kPeer && !joint) {
-      ++counts.without_joint;
-      report_rejection("inter-agent ranges need --joint (one window for all agents)");
-      continue;
-    }
-    std::string why;
-    const bool accepted = m.kind == io::StreamMeasurement::Kind::kUwb  ? inputs.Push(m.uwb, &why)
-                          : m.kind == io::StreamMeasurement::Kind::kVo ? inputs.Push(m.vo, &why)
-                                                                       : inputs.Push(m.peer, &why);
-    if (!accepted) report_rejection(why);
-    for (const graph::NodeInput& node : inputs.Pop()) update(node);
-    line_ms.Add(MillisecondsSince(start));
-  }
-  inputs.Finish();
-  for (const graph::NodeInput& node : inputs.Pop()) update(node);
-  std::cerr << Summary(counts, inputs.report(), windows.stats(), line_ms, update_ms) << "\n";
+  StreamLoop loop(inputs, windows, listed, joint, max_line_bytes, online_options.max_range_m);
+  loop.Run(std::cin);
+  std::cerr << Summary(loop.counts, inputs.report(), windows.stats(), loop.line_ms, loop.update_ms)
+            << "\n";
   return 0;
 }
 
