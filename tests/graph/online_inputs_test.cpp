@@ -430,5 +430,47 @@ TEST(OnlineInputs, AVoGapChangesOnlyTheVoOfTheNodesAtTheGap) {
   EXPECT_GT(online.report.vo_timeouts, 10);
 }
 
+TEST(OnlineInputs, TheDeadReckoningHorizonAndRestartsMatchTheBatchPath) {
+  Recording rec = Office("practical", 2, 1, false);
+  const int64_t t0 = rec.uwb.front().t_ns, s = kNsPerSecond;
+  // UWB silent 5-17 s (past a 5 s horizon) and 20-24 s, VO silent 21-22.5 s.
+  rec.uwb.erase(std::remove_if(rec.uwb.begin(), rec.uwb.end(),
+                               [&](const UwbRange& r) {
+                                 return (r.t_ns > t0 + 5 * s && r.t_ns < t0 + 17 * s) ||
+                                        (r.t_ns > t0 + 20 * s && r.t_ns < t0 + 24 * s);
+                               }),
+                rec.uwb.end());
+  const int64_t gap_begin = t0 + 21 * s, gap_end = t0 + 22 * s + s / 2;
+  rec.vo.erase(
+      std::remove_if(rec.vo.begin(), rec.vo.end(),
+                     [&](const VoSample& v) { return v.t_ns > gap_begin && v.t_ns < gap_end; }),
+      rec.vo.end());
+  GraphInputOptions options;
+  options.horizon_s = 5.0;
+  GraphInputReport batch_report;
+  const std::vector<NodeInput> batch = BuildNodeInputs(rec, options, &batch_report);
+  const Replay online = ReplayRecording(rec, options);
+  ExpectSameNodes(batch, online.nodes, 1e-12, [&](const NodeInput& n) {
+    return n.t_ns > gap_begin - s / 10 && n.t_ns < gap_end + s / 2;
+  });
+  EXPECT_EQ(batch_report.fill_horizon_stops, 1);
+  EXPECT_EQ(online.report.inputs.fill_horizon_stops, 1);
+  EXPECT_EQ(batch_report.restarts, 1);
+  EXPECT_EQ(online.report.inputs.restarts, 1);
+  const std::vector<NodeInput> b = ByAgentAndTime(batch), o = ByAgentAndTime(online.nodes);
+  ASSERT_EQ(b.size(), o.size());
+  for (size_t i = 0; i < b.size(); ++i) {
+    EXPECT_EQ(b[i].restart, o[i].restart) << NsToSeconds(b[i].t_ns - t0) << " s";
+    const bool fill = b[i].ranges.empty();
+    EXPECT_FALSE(fill && b[i].t_ns > t0 + 10 * s + s / 10 && b[i].t_ns < t0 + 17 * s)
+        << "a fixed-rate node past the horizon at " << NsToSeconds(b[i].t_ns - t0) << " s";
+    EXPECT_FALSE(fill && b[i].t_ns > gap_begin && b[i].t_ns < gap_end)
+        << "a fixed-rate node in the VO gap at " << NsToSeconds(b[i].t_ns - t0) << " s";
+    if (b[i].restart) {
+      EXPECT_GT(b[i].t_ns, t0 + 16 * s);
+    }
+  }
+}
+
 }  // namespace
 }  // namespace rovar::graph
