@@ -28,7 +28,7 @@ int RunImport(const Flags& flags) {
   io::ImportReport report;
   const Recording recording = io::ImportDataset(kind, src, options, &report);
   io::OutputFiles own = io::RecordingOutputFiles();
-  own.patterns.insert(own.patterns.end(), {"baselines/", "*/", "*.tum"});
+  own.patterns.insert(own.patterns.end(), {"*/", "*.tum"});  // baselines/NAME/*.tum
   io::PrepareOutputFolder(out, flags.Has("force"), own);
   WriteRecording(recording, out);
   std::cout << io::FormatImportReport(report);

@@ -92,25 +92,6 @@ std::string FormatEstimate(const graph::NodeEstimate& e) {
   return out + "\n";
 }
 
-// The next line (without its newline) into *line, keeping at most max_bytes of it: a
-// longer line is read to its end, and *overlong set. False at the end of the input.
-bool ReadBoundedLine(std::istream& in, size_t max_bytes, std::string* line, bool* overlong) {
-  line->clear();
-  *overlong = false;
-  std::streambuf* buffer = in.rdbuf();
-  bool any = false;
-  for (int c = buffer->sbumpc(); c != std::char_traits<char>::eof(); c = buffer->sbumpc()) {
-    any = true;
-    if (c == '\n') return true;
-    if (line->size() < max_bytes) {
-      line->push_back(static_cast<char>(c));
-    } else {
-      *overlong = true;
-    }
-  }
-  return any;
-}
-
 std::string Summary(const StreamCounts& counts,
                     const graph::OnlineInputReport& report,
                     const graph::SmootherStats& stats,
@@ -164,9 +145,10 @@ struct StreamLoop {
   eval::QuantileSketch line_ms, update_ms;
 
   void Run(std::istream& in) {
+    io::LineReader lines(in, "stdin", max_line_bytes);
     std::string line;
     bool overlong = false;
-    while (ReadBoundedLine(in, max_line_bytes, &line, &overlong)) {
+    while (lines.Next(&line, &overlong)) {
       ++counts.lines;
       if (overlong) {
         ++counts.malformed;

@@ -137,8 +137,8 @@ bool GraphCore::AddNode(const NodeInput& input) {
     agent.newest_cov.reset();
     ++stats_.restarts;
   }
-  const bool first = (agent.node_times.empty() && !agent.started) || restart;
-  const std::array<double, 3> x0 = InitialGuess(input, agent, agent.node_times.empty() || restart);
+  const bool first = !agent.started || restart;  // (node_times empty exactly when not started)
+  const std::array<double, 3> x0 = InitialGuess(input, agent, first);
   const StateKey key = StateKey::Pose(input.agent, input.t_ns);
   predicted_cov_.reset();
   if (agent.newest_cov && !agent.node_times.empty()) {

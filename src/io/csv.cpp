@@ -24,18 +24,9 @@ std::string Join(const std::vector<std::string>& names) {
   return out;
 }
 
-// A name from a file's header for a message: as it is when printable, else quoted with
-// its bytes escaped (no raw control bytes on a terminal).
-std::string Shown(const std::string& name) {
-  const bool printable = std::all_of(name.begin(), name.end(), [](char c) {
-    return static_cast<unsigned char>(c) >= 0x20 && static_cast<unsigned char>(c) < 0x7f;
-  });
-  return printable ? name : QuoteForError(name);
-}
-
-std::string JoinShown(const std::vector<std::string>& names) {
+std::string JoinEscaped(const std::vector<std::string>& names) {
   std::string out;
-  for (size_t i = 0; i < names.size(); ++i) out += (i ? "," : "") + Shown(names[i]);
+  for (size_t i = 0; i < names.size(); ++i) out += (i ? "," : "") + Escaped(names[i]);
   return out;
 }
 
@@ -53,13 +44,11 @@ std::string DescribeHeaderDiff(const std::vector<std::string>& got,
   }
   std::string out;
   if (missing.size() == 1 && extra.size() == 1) {
-    const std::string shown = Shown(extra[0]);
-    return "column " + (shown == extra[0] ? "'" + shown + "'" : shown) + " should be '" +
-           missing[0] + "'";
+    return "column '" + Escaped(extra[0]) + "' should be '" + missing[0] + "'";
   }
   if (!missing.empty()) out += "missing column(s) " + Join(missing);
   if (!extra.empty())
-    out += std::string(out.empty() ? "" : "; ") + "unexpected column(s) " + JoinShown(extra);
+    out += std::string(out.empty() ? "" : "; ") + "unexpected column(s) " + JoinEscaped(extra);
   if (out.empty())
     out = got.size() == expected.size() ? "columns out of order" : "duplicate columns";
   return out;
@@ -204,9 +193,11 @@ bool IsValidId(std::string_view id) {
   return true;
 }
 
-std::string QuoteForError(std::string_view text) {
+std::string QuoteForError(std::string_view text) { return "'" + Escaped(text) + "'"; }
+
+std::string Escaped(std::string_view text) {
   constexpr size_t kMaxShown = 40;
-  std::string out = "'";
+  std::string out;
   for (size_t i = 0; i < text.size() && i < kMaxShown; ++i) {
     const unsigned char c = static_cast<unsigned char>(text[i]);
     if (c >= 0x20 && c < 0x7f) {
@@ -218,7 +209,7 @@ std::string QuoteForError(std::string_view text) {
     }
   }
   if (text.size() > kMaxShown) out += "...";
-  return out + "'";
+  return out;
 }
 
 std::string_view Trim(std::string_view text) {
@@ -322,21 +313,28 @@ std::string CsvRow::Id(int column) const {
 // ---- file -------------------------------------------------------------------------
 
 LineReader::LineReader(std::unique_ptr<std::istream> in, std::string file)
-    : in_(std::move(in)), file_(std::move(file)) {}
+    : owned_(std::move(in)), in_(owned_.get()), file_(std::move(file)) {}
 
-bool LineReader::Next(std::string* line) {
+LineReader::LineReader(std::istream& in, std::string file, size_t max_bytes)
+    : in_(&in), file_(std::move(file)), max_bytes_(max_bytes) {}
+
+bool LineReader::Next(std::string* line, bool* overlong) {
   line->clear();
+  if (overlong) *overlong = false;
   std::streambuf* buffer = in_->rdbuf();
   bool any = false;
   for (int c = buffer->sbumpc(); c != std::char_traits<char>::eof(); c = buffer->sbumpc()) {
     any = true;
     if (c == '\n') break;
-    if (line->size() >= kMaxLineBytes) {
-      throw DataError(file_, line_number_ + 1, 0, "",
-                      "line longer than " + std::to_string(kMaxLineBytes) +
-                          " bytes (not a file of this format)");
+    if (line->size() < max_bytes_) {
+      line->push_back(static_cast<char>(c));
+    } else if (overlong) {
+      *overlong = true;
+    } else {
+      throw DataError(
+          file_, line_number_ + 1, 0, "",
+          "line longer than " + std::to_string(max_bytes_) + " bytes (not a file of this format)");
     }
-    line->push_back(static_cast<char>(c));
   }
   if (!any) return false;
   ++line_number_;

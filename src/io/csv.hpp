@@ -57,6 +57,8 @@ std::string_view Trim(std::string_view text);
 // `text` in single quotes for an error message: at most 40 characters, non-printable
 // bytes as \xNN.
 std::string QuoteForError(std::string_view text);
+// The same without the quotes (printable text comes back as it is).
+std::string Escaped(std::string_view text);
 
 // Splits a line of a whitespace table (TUM, KITTI, keypoint files) into fields at runs
 // of spaces/tabs and at single commas. Returns false (and the 0-based index of the bad
@@ -105,20 +107,29 @@ class CsvRow {
 };
 
 // A text file read line by line (never whole: memory stays at one line), at most
-// kMaxLineBytes a line; a longer line is a DataError naming it (not a file of ours). Lines
-// come without their newline and a CR before it; a UTF-8 BOM on line 1 is dropped.
+// max_bytes a line. Lines come without their newline and a CR before it; a UTF-8 BOM on
+// line 1 is dropped.
 class LineReader {
  public:
   static constexpr size_t kMaxLineBytes = 1 << 20;
 
+  // Owns `in`; `file` names it in errors.
   LineReader(std::unique_ptr<std::istream> in, std::string file);
-  bool Next(std::string* line);                     // false at the end
+  // Reads `in` without owning it (e.g. std::cin), at most max_bytes a line.
+  LineReader(std::istream& in, std::string file, size_t max_bytes);
+
+  // The next line; false at the end. A longer line than max_bytes is a DataError naming
+  // it (not a file of ours), or with `overlong` given is read to its end, cut to
+  // max_bytes, and *overlong set.
+  bool Next(std::string* line, bool* overlong = nullptr);
   int line_number() const { return line_number_; }  // of the last line read
   const std::string& file() const { return file_; }
 
  private:
-  std::unique_ptr<std::istream> in_;
+  std::unique_ptr<std::istream> owned_;
+  std::istream* in_ = nullptr;
   std::string file_;
+  size_t max_bytes_ = kMaxLineBytes;
   int line_number_ = 0;
 };
 

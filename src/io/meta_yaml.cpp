@@ -108,8 +108,7 @@ void MetaParser::CheckMap(const YAML::Node& node,
     if (std::find(allowed.begin(), allowed.end(), name) == allowed.end()) {
       std::string list;
       for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
-      const std::string shown = QuoteForError(path);  // no raw control bytes on a terminal
-      throw Error(k, shown.substr(1, shown.size() - 2),
+      throw Error(k, Escaped(path),  // no raw control bytes on a terminal
                   "unknown key " + QuoteForError(name) + " (expected one of: " + list + ")");
     }
     if (!seen.insert(name).second) throw Error(k, path, "duplicate key '" + name + "'");

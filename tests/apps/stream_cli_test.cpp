@@ -100,6 +100,37 @@ std::string Flags() {
   return "stream --anchors " + sample + "/anchors.csv --meta " + sample + "/meta.yaml";
 }
 
+// Per estimate line, its time and its error against gt.csv at (t - shift for t > from).
+struct Scored {
+  double t = 0.0;
+  std::string agent;
+  double error = -1.0;  // -1: no GT at that time
+};
+std::vector<Scored> ScoreAgainstGt(const std::string& out, double from = 1e300, double shift = 0) {
+  const Recording rec = ReadRecording(testing::SourcePath(kSample));
+  std::vector<Scored> scored;
+  for (const std::string& line : Lines(out)) {
+    const std::vector<std::string> f = Split(line);
+    Scored s;
+    s.t = std::stod(f[0]);
+    s.agent = f[1];
+    Eigen::Vector2d p;
+    std::optional<double> z;
+    const double t_gt = s.t > from ? s.t - shift : s.t;
+    if (eval::InterpolateGt(eval::GtOfAgent(rec, s.agent), SecondsToNs(t_gt), 0.1, &p, &z)) {
+      s.error = std::hypot(std::stod(f[2]) - p.x(), std::stod(f[3]) - p.y());
+    }
+    scored.push_back(s);
+  }
+  return scored;
+}
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return 1e300;
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
 TEST(StreamCli, TheSampleStreamGivesEstimatesCloseToTheTruth) {
   testing::TempDir tmp;
   const std::vector<std::string> input = SampleStream(20.0);
@@ -111,10 +142,8 @@ TEST(StreamCli, TheSampleStreamGivesEstimatesCloseToTheTruth) {
   EXPECT_NE(r.err.find("per line: median"), std::string::npos) << r.err;
 
   const Recording rec = ReadRecording(testing::SourcePath(kSample));
-  std::map<std::string, std::vector<GtSample>> gt;
-  for (const std::string& agent : rec.Agents()) gt[agent] = eval::GtOfAgent(rec, agent);
+  const std::vector<std::string> agents = rec.Agents();
   std::map<std::string, double> last_t;
-  std::vector<double> errors;
   int with_cov = 0;
   const std::vector<std::string> out = Lines(r.out);
   ASSERT_GT(out.size(), 300u) << r.err;
@@ -122,7 +151,7 @@ TEST(StreamCli, TheSampleStreamGivesEstimatesCloseToTheTruth) {
     const std::vector<std::string> f = Split(line);
     ASSERT_EQ(f.size(), 8u) << line;
     const double t = std::stod(f[0]);
-    ASSERT_TRUE(gt.count(f[1])) << line;
+    ASSERT_NE(std::find(agents.begin(), agents.end(), f[1]), agents.end()) << line;
     if (last_t.count(f[1])) {
       EXPECT_GT(t, last_t[f[1]]) << line;
     }
@@ -136,11 +165,10 @@ TEST(StreamCli, TheSampleStreamGivesEstimatesCloseToTheTruth) {
       EXPECT_LE(cxy * cxy, cxx * cyy * (1 + 1e-6)) << line;
       ++with_cov;
     }
-    Eigen::Vector2d p;
-    std::optional<double> z;
-    if (eval::InterpolateGt(gt[f[1]], SecondsToNs(t), 0.1, &p, &z)) {
-      errors.push_back(std::hypot(x - p.x(), y - p.y()));
-    }
+  }
+  std::vector<double> errors;
+  for (const Scored& scored : ScoreAgainstGt(r.out)) {
+    if (scored.error >= 0) errors.push_back(scored.error);
   }
   EXPECT_EQ(last_t.size(), 2u);  // a0 and a1
   EXPECT_GT(with_cov, static_cast<int>(out.size()) / 2);
@@ -194,37 +222,6 @@ TEST(StreamCli, AMalformedLineIsReportedWithItsNumberAndSkipped) {
   const StreamResult missing = RunStream("stream", tmp.File("in.txt"), tmp);
   EXPECT_EQ(missing.status, 1);
   EXPECT_NE(missing.err.find("--anchors"), std::string::npos) << missing.err;
-}
-
-// Per estimate line, its time and its error against gt.csv at (t - shift for t > from).
-struct Scored {
-  double t = 0.0;
-  std::string agent;
-  double error = -1.0;  // -1: no GT at that time
-};
-std::vector<Scored> ScoreAgainstGt(const std::string& out, double from = 1e300, double shift = 0) {
-  const Recording rec = ReadRecording(testing::SourcePath(kSample));
-  std::vector<Scored> scored;
-  for (const std::string& line : Lines(out)) {
-    const std::vector<std::string> f = Split(line);
-    Scored s;
-    s.t = std::stod(f[0]);
-    s.agent = f[1];
-    Eigen::Vector2d p;
-    std::optional<double> z;
-    const double t_gt = s.t > from ? s.t - shift : s.t;
-    if (eval::InterpolateGt(eval::GtOfAgent(rec, s.agent), SecondsToNs(t_gt), 0.1, &p, &z)) {
-      s.error = std::hypot(std::stod(f[2]) - p.x(), std::stod(f[3]) - p.y());
-    }
-    scored.push_back(s);
-  }
-  return scored;
-}
-
-double Median(std::vector<double> v) {
-  if (v.empty()) return 1e300;
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
 }
 
 TEST(StreamCli, AFarFutureTimestampIsRejectedAndStopsNoAgent) {
