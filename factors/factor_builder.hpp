@@ -51,13 +51,13 @@ class FactorContext {
   // The range-bias variable of `anchor`, created on first use with a zero-mean prior of
   // std prior_sigma_m; kept in the window, never marginalised with a pose.
   virtual graph::StateKey RangeBias(const std::string& anchor, double prior_sigma_m) = 0;
-  // Adds a factor over `keys` (which must exist). Takes ownership of cost and loss (loss
-  // may be null). outlier_chi2 > 0: a smoother that re-solves after rejecting outliers
+  // Adds a factor over `keys` (which must exist). Takes ownership of cost and shares
+  // loss (may be null). outlier_chi2 > 0: a smoother that re-solves after rejecting outliers
   // (the batch) drops the factor when its whitened squared residual at the solution
   // exceeds it.
   virtual void Add(const std::string& type,
                    ceres::CostFunction* cost,
-                   ceres::LossFunction* loss,
+                   std::shared_ptr<ceres::LossFunction> loss,
                    const std::vector<graph::StateKey>& keys,
                    double outlier_chi2 = 0.0) = 0;
   // Counts a measurement a builder rejected (gated), by type, for the smoother's report.
@@ -153,10 +153,11 @@ std::unique_ptr<FactorBuilder> MakeBuilder(const FactorParams& params) {
 }
 
 // The robust loss a builder's params name ("loss": none | huber | cauchy, "loss_scale":
-// the residual (in sigmas) where it starts to bend). Null for none.
-inline ceres::LossFunction* MakeLoss(const std::string& name, double scale) {
-  if (name == "huber") return new ceres::HuberLoss(scale);
-  if (name == "cauchy") return new ceres::CauchyLoss(scale);
+// the residual (in sigmas) where it starts to bend). Null for none. Losses hold no state:
+// a builder makes one and shares it among its factors.
+inline std::shared_ptr<ceres::LossFunction> MakeLoss(const std::string& name, double scale) {
+  if (name == "huber") return std::make_shared<ceres::HuberLoss>(scale);
+  if (name == "cauchy") return std::make_shared<ceres::CauchyLoss>(scale);
   return nullptr;
 }
 

@@ -94,8 +94,8 @@ class InterAgentRangeBuilder : public FactorBuilder {
   explicit InterAgentRangeBuilder(const FactorParams& params)
       : sigma_m_(params.Positive("sigma_m", 0.1)),
         max_dt_ns_(static_cast<int64_t>(params.Positive("max_dt_s", 0.1) * 1e9)),
-        loss_(params.Choice("loss", "huber", {"none", "huber", "cauchy"})),
-        loss_scale_(params.Positive("loss_scale", 2.0)) {}
+        loss_(MakeLoss(params.Choice("loss", "huber", {"none", "huber", "cauchy"}),
+                       params.Positive("loss_scale", 2.0))) {}
 
   void Build(FactorContext& context) override {
     const graph::NodeInput& input = context.input();
@@ -112,15 +112,14 @@ class InterAgentRangeBuilder : public FactorBuilder {
       context.Add(
           "inter_agent_range",
           InterAgentRangeFactor::Create(z, context.Mount(input.agent), context.Mount(r.peer)),
-          MakeLoss(loss_, loss_scale_), {*own, *peer});
+          loss_, {*own, *peer});
     }
   }
 
  private:
   double sigma_m_;
   int64_t max_dt_ns_;
-  std::string loss_;
-  double loss_scale_;
+  std::shared_ptr<ceres::LossFunction> loss_;
 };
 
 }  // namespace rovar::factors

@@ -88,8 +88,8 @@ class LearnedPriorBuilder : public FactorBuilder {
  public:
   explicit LearnedPriorBuilder(const FactorParams& params)
       : cov_scale_(params.Positive("cov_scale", 1.0)),
-        loss_(params.Choice("loss", "none", {"none", "huber", "cauchy"})),
-        loss_scale_(params.Positive("loss_scale", 2.0)) {}
+        loss_(MakeLoss(params.Choice("loss", "none", {"none", "huber", "cauchy"}),
+                       params.Positive("loss_scale", 2.0))) {}
 
   void Build(FactorContext& context) override {
     const graph::NodeInput& input = context.input();
@@ -101,14 +101,12 @@ class LearnedPriorBuilder : public FactorBuilder {
       context.CountRejected("learned_prior");
       return;
     }
-    context.Add("learned_prior", LearnedPriorFactor::Create(prior), MakeLoss(loss_, loss_scale_),
-                {context.node()});
+    context.Add("learned_prior", LearnedPriorFactor::Create(prior), loss_, {context.node()});
   }
 
  private:
   double cov_scale_;
-  std::string loss_;
-  double loss_scale_;
+  std::shared_ptr<ceres::LossFunction> loss_;
 };
 
 }  // namespace rovar::factors

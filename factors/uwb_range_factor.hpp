@@ -134,8 +134,8 @@ class UwbRangeBuilder : public FactorBuilder {
  public:
   explicit UwbRangeBuilder(const FactorParams& params)
       : sigma_m_(params.Positive("sigma_m", 0.1)),
-        loss_(params.Choice("loss", "huber", {"none", "huber", "cauchy"})),
-        loss_scale_(params.Positive("loss_scale", 2.0)),
+        loss_(MakeLoss(params.Choice("loss", "huber", {"none", "huber", "cauchy"}),
+                       params.Positive("loss_scale", 2.0))),
         gate_chi2_(params.Positive("gate_chi2", 25.0, true)),
         gate_reset_ns_(
             static_cast<int64_t>(std::llround(1e9 * params.Positive("gate_reset_s", 2.0, true)))),
@@ -173,11 +173,10 @@ class UwbRangeBuilder : public FactorBuilder {
       }
       if (anchor_bias_) {
         const graph::StateKey bias = context.RangeBias(r.anchor, bias_prior_sigma_m_);
-        context.Add("uwb_range", UwbRangeFactor::CreateWithBias(z, mount),
-                    MakeLoss(loss_, loss_scale_), {node, bias}, Gate(z));
+        context.Add("uwb_range", UwbRangeFactor::CreateWithBias(z, mount), loss_, {node, bias},
+                    Gate(z));
       } else {
-        context.Add("uwb_range", UwbRangeFactor::Create(z, mount), MakeLoss(loss_, loss_scale_),
-                    {node}, Gate(z));
+        context.Add("uwb_range", UwbRangeFactor::Create(z, mount), loss_, {node}, Gate(z));
       }
     }
   }
@@ -208,8 +207,8 @@ class UwbRangeBuilder : public FactorBuilder {
   };
 
   double sigma_m_;
-  std::string loss_;
-  double loss_scale_, gate_chi2_;
+  std::shared_ptr<ceres::LossFunction> loss_;
+  double gate_chi2_;
   int64_t gate_reset_ns_;
   std::map<std::pair<std::string, std::string>, GateState> gate_;  // per (agent, anchor)
   bool anchor_bias_;

@@ -7,6 +7,7 @@
 # Usage: scripts/hostile_cases.sh [ROVAR]   (default build/src/apps/rovar)
 set -uo pipefail
 cd "$(dirname "$0")/.."
+ROOT=$PWD
 R=$(realpath "${1:-build/src/apps/rovar}")
 S=$(realpath data/sample/home-practical-walk)
 W=$(mktemp -d)
@@ -117,3 +118,15 @@ awk 'BEGIN{for (k = 0; k < 20000; ++k) printf "uwb,%.3f,ag%d,H0,2.0\n", 1 + k * 
 run "stream: 20,000 agent ids (no --meta)" "$R" stream --anchors "$S/anchors.csv" <agents.txt
 fresh r21; head -c 200000000 /dev/urandom >r21/uwb.csv
 run "uwb.csv: 200 MB of random bytes: inspect" "$R" inspect r21
+
+# Batch memory per agent-hour: one agent walking the home for ~1 hour (180 laps, 14 Hz
+# epochs of ~6 ranges), the batch's peak RSS less that of `rovar --help` (the libraries).
+"$R" simulate --env "$ROOT/config/environments/home.yaml" --conditions practical --laps 180 \
+  --seed 5 --out hour >/dev/null
+run "batch, 1 agent-hour: track --batch" "$R" track --method rovar-graph --batch --data hour --out o
+/usr/bin/time -f "%M" -o base.txt "$R" --help >/dev/null
+read -r _ _ peak_kb < <(grep __T t.txt)
+base_kb=$(cat base.txt)
+awk -F, -v peak="$peak_kb" -v base="$base_kb" 'NR > 1 {t = $1} END {
+  printf "  (peak %d MB less the libraries %d MB over %.3f h: %.0f MB per agent-hour)\n",
+    peak / 1024, base / 1024, t / 3600, (peak - base) / 1024 / (t / 3600) }' hour/gt.csv

@@ -78,6 +78,9 @@ struct ReadOptions {
   // Largest UWB / inter-agent range (the radio's reach); longer ranges are rejected.
   double max_range_m = limits::kDefaultMaxRangeM;
   int max_messages = 20;
+  // false: uwb_truth.csv is left unread (trackers never see it; a long recording's
+  // truth is as large as its ranges).
+  bool with_truth = true;
 };
 
 struct ReadReport {

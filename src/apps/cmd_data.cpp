@@ -37,9 +37,12 @@ std::vector<std::string> SplitComma(const std::string& text) {
 }
 
 // Reads a recording and checks it as a whole (io::CheckRecording): every finding goes to
-// stderr; an error (a meaningless result) stops the verb, unless --unchecked.
+// stderr; an error (a meaningless result) stops the verb, unless --unchecked. Without
+// uwb_truth.csv, which no tracker reads.
 Recording ReadCheckedRecording(const Flags& flags, const std::string& dir) {
-  Recording recording = ReadRecording(dir);
+  ReadOptions options;
+  options.with_truth = false;
+  Recording recording = ReadRecording(dir, options);
   const std::vector<io::RecordingFinding> findings = io::CheckRecording(recording, dir);
   for (const io::RecordingFinding& finding : findings) std::cerr << finding.Text() << "\n";
   if (io::HasError(findings) && !flags.Has("unchecked")) {
@@ -52,10 +55,9 @@ Recording ReadCheckedRecording(const Flags& flags, const std::string& dir) {
 
 // Removes (and reports) the poses out of the anchors' reach: nonsense, not written.
 void WithholdNonsense(const std::string& method,
-                      const Recording& recording,
+                      const std::vector<Anchor>& anchors,
                       Trajectories* trajectories) {
-  const int withheld =
-      WithholdUnreachable(recording.anchors, ReadOptions{}.max_range_m, trajectories);
+  const int withheld = WithholdUnreachable(anchors, ReadOptions{}.max_range_m, trajectories);
   if (withheld > 0) {
     std::cerr << method << ": withheld " << withheld << " pose(s) more than "
               << ReadOptions{}.max_range_m << " m from every anchor (out of the radio's reach)\n";
@@ -189,14 +191,15 @@ int RunTrack(const Flags& flags) {
   const std::vector<std::string> names = registry.Names();
   // An unknown name fails first, with the list of the known ones.
   if (std::find(names.begin(), names.end(), method) == names.end()) registry.Create(method);
-  const Recording recording = ReadCheckedRecording(flags, flags.Get("data"));
+  Recording recording = ReadCheckedRecording(flags, flags.Get("data"));
   const std::string out = flags.Get("out");
   io::PrepareOutputFolder(out, flags.Has("force"), io::TrajectoryOutputFiles());
   std::unique_ptr<Tracker> tracker =
       registry.Create(method, ConfigFor(method, flags, recording, flags.Get("data")));
-  Trajectories trajectories = tracker->Track(recording);
+  const std::vector<Anchor> anchors = recording.anchors;
+  Trajectories trajectories = tracker->TrackAndRelease(std::move(recording));
   for (const std::string& line : tracker->ReportLines()) std::cout << line << "\n";
-  WithholdNonsense(method, recording, &trajectories);
+  WithholdNonsense(method, anchors, &trajectories);
   WriteTrajectories(trajectories, out);
   std::cout << "wrote " << trajectories.size() << " trajectory(ies) to " << out << "\n";
   return 0;
@@ -243,7 +246,7 @@ int RunCompare(const Flags& flags) {
     std::unique_ptr<Tracker> tracker =
         registry.Create(method, ConfigFor(method, flags, recording, data));
     estimates[method] = tracker->Track(recording);
-    WithholdNonsense(method, recording, &estimates[method]);
+    WithholdNonsense(method, recording.anchors, &estimates[method]);
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     char line[160];

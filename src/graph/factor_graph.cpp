@@ -13,31 +13,35 @@
 namespace rovar::graph {
 namespace {
 
-ceres::Problem::Options ProblemOptions() {
+ceres::Problem::Options ProblemOptions(bool fast_removal) {
   ceres::Problem::Options options;
   options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-  options.enable_fast_removal = true;
+  options.enable_fast_removal = fast_removal;
   return options;
 }
 
 }  // namespace
 
-FactorGraph::FactorGraph() : problem_(std::make_unique<ceres::Problem>(ProblemOptions())) {}
+FactorGraph::FactorGraph(bool fast_removal)
+    : fast_removal_(fast_removal),
+      problem_(std::make_unique<ceres::Problem>(ProblemOptions(fast_removal))) {}
 
 FactorGraph::~FactorGraph() {
   problem_.reset();  // before the cost functions it points to
 }
 
 void FactorGraph::AddVariable(const StateKey& key, const double* initial) {
-  CHECK(!Has(key)) << "FactorGraph: variable " << key << " exists";
-  Variable& v = variables_[key];
-  v.size = key.Size();
-  for (int i = 0; i < v.size; ++i) {
-    v.value[i] = initial[i];
-    v.is_angle.push_back(key.IsAngle(i));
-  }
-  problem_->AddParameterBlock(v.value.data(), v.size);
+  const auto [it, added] = variables_.try_emplace(key);
+  CHECK(added) << "FactorGraph: variable " << key << " exists";
+  std::copy(initial, initial + key.Size(), it->second.value.begin());
+  problem_->AddParameterBlock(it->second.value.data(), key.Size());
+}
+
+FactorGraph::VariableMap::iterator FactorGraph::Find(const StateKey& key) {
+  const auto it = variables_.find(key);
+  CHECK(it != variables_.end()) << "FactorGraph: no variable " << key;
+  return it;
 }
 
 const double* FactorGraph::Value(const StateKey& key) const {
@@ -46,41 +50,36 @@ const double* FactorGraph::Value(const StateKey& key) const {
   return it->second.value.data();
 }
 
-double* FactorGraph::MutableValue(const StateKey& key) {
-  const auto it = variables_.find(key);
-  CHECK(it != variables_.end()) << "FactorGraph: no variable " << key;
-  return it->second.value.data();
-}
+double* FactorGraph::MutableValue(const StateKey& key) { return Find(key)->second.value.data(); }
 
 void FactorGraph::AddFactor(const std::string& type,
                             ceres::CostFunction* cost,
-                            ceres::LossFunction* loss,
+                            std::shared_ptr<ceres::LossFunction> loss,
                             const std::vector<StateKey>& keys,
                             double outlier_chi2) {
   CHECK(cost != nullptr) << "FactorGraph: null cost for " << type;
   Factor factor;
-  factor.type = type;
+  factor.type = &*types_.insert(type).first;
   factor.outlier_chi2 = outlier_chi2;
   factor.cost.reset(cost);
-  factor.loss.reset(loss);
-  factor.keys = keys;
+  factor.loss = std::move(loss);
   CHECK_EQ(cost->parameter_block_sizes().size(), keys.size()) << type;
   std::vector<double*> blocks;
   for (size_t i = 0; i < keys.size(); ++i) {
-    double* value = MutableValue(keys[i]);
     CHECK_EQ(cost->parameter_block_sizes()[i], keys[i].Size()) << type << " block " << i;
-    blocks.push_back(value);
+    factor.variables.push_back(Find(keys[i]));
+    blocks.push_back(factor.variables.back()->second.value.data());
   }
-  factor.id = problem_->AddResidualBlock(cost, loss, blocks);
+  factor.id = problem_->AddResidualBlock(cost, factor.loss.get(), blocks);
   factors_.push_back(std::move(factor));
   const auto it = std::prev(factors_.end());
-  for (const StateKey& key : keys) factors_of_[key].push_back(it);
+  for (const VariableMap::iterator& v : it->variables) v->second.factors.push_back(it);
 }
 
 void FactorGraph::RemoveFactor(FactorList::iterator it) {
-  problem_->RemoveResidualBlock(it->id);
-  for (const StateKey& key : it->keys) {
-    auto& list = factors_of_[key];
+  if (problem_ != nullptr) problem_->RemoveResidualBlock(it->id);
+  for (const VariableMap::iterator& v : it->variables) {
+    auto& list = v->second.factors;
     list.erase(std::remove(list.begin(), list.end(), it), list.end());
   }
   factors_.erase(it);
@@ -92,18 +91,34 @@ std::map<std::string, int> FactorGraph::RemoveOutliers() {
   for (auto it = factors_.begin(); it != factors_.end(); ++it) {
     if (it->outlier_chi2 <= 0.0) continue;
     std::vector<const double*> params;
-    for (const StateKey& k : it->keys) params.push_back(Value(k));
+    for (const VariableMap::iterator& v : it->variables) params.push_back(v->second.value.data());
     Eigen::VectorXd r(it->cost->num_residuals());
     if (!it->cost->Evaluate(params.data(), r.data(), nullptr) ||
         r.squaredNorm() > it->outlier_chi2) {
       outliers.push_back(it);
     }
   }
+  // Without fast removal, one rebuild instead of an O(size) search per factor.
+  if (!fast_removal_ && !outliers.empty()) problem_.reset();
   for (const auto& it : outliers) {
-    ++removed[it->type];
+    ++removed[*it->type];
     RemoveFactor(it);
   }
+  if (problem_ == nullptr) RebuildProblem();
   return removed;
+}
+
+void FactorGraph::RebuildProblem() {
+  problem_ = std::make_unique<ceres::Problem>(ProblemOptions(fast_removal_));
+  for (auto& [key, v] : variables_) problem_->AddParameterBlock(v.value.data(), key.Size());
+  std::vector<double*> blocks;
+  for (Factor& factor : factors_) {
+    blocks.clear();
+    for (const VariableMap::iterator& v : factor.variables) {
+      blocks.push_back(v->second.value.data());
+    }
+    factor.id = problem_->AddResidualBlock(factor.cost.get(), factor.loss.get(), blocks);
+  }
 }
 
 SolveSummary FactorGraph::Solve(const SolveOptions& options) {
@@ -136,72 +151,80 @@ SolveSummary FactorGraph::Solve(const SolveOptions& options) {
 }
 
 void FactorGraph::Marginalize(const StateKey& key) {
-  const auto var = variables_.find(key);
-  CHECK(var != variables_.end()) << "FactorGraph: no variable " << key;
-  const std::vector<FactorList::iterator> touching = factors_of_[key];
+  const auto var = Find(key);
+  const std::vector<FactorList::iterator> touching = var->second.factors;
 
   // Local layout: the marginalised variable first, then its neighbours in key order.
-  std::map<StateKey, int> offset;
-  int n = var->second.size;
-  offset[key] = 0;
   std::vector<StateKey> kept;
   for (const auto& it : touching) {
-    for (const StateKey& k : it->keys) {
-      if (k != key && offset.count(k) == 0) {
-        offset[k] = 0;
-        kept.push_back(k);
+    for (const VariableMap::iterator& v : it->variables) {
+      if (v->first != key && std::find(kept.begin(), kept.end(), v->first) == kept.end()) {
+        kept.push_back(v->first);
       }
     }
   }
   std::sort(kept.begin(), kept.end());
+  std::map<StateKey, int> offset = {{key, 0}};
+  int n = key.Size();
   for (const StateKey& k : kept) {
     offset[k] = n;
     n += k.Size();
   }
-  const int m = var->second.size;
   Eigen::MatrixXd H = Eigen::MatrixXd::Zero(n, n);
   Eigen::VectorXd b = Eigen::VectorXd::Zero(n);
   for (const auto& it : touching) {
-    const ceres::CostFunction& cost = *it->cost;
-    const int nr = cost.num_residuals();
-    std::vector<const double*> params;
-    std::vector<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> jac;
-    std::vector<double*> jac_ptr;
-    for (const StateKey& k : it->keys) {
-      params.push_back(Value(k));
-      jac.emplace_back(nr, k.Size());
-    }
-    for (auto& j : jac) jac_ptr.push_back(j.data());
-    Eigen::VectorXd r(nr);
-    if (!cost.Evaluate(params.data(), r.data(), jac_ptr.data())) {
-      LOG(WARNING) << "FactorGraph: " << it->type << " could not be evaluated while marginalising "
+    if (!Linearize(*it, offset, &H, &b)) {
+      LOG(WARNING) << "FactorGraph: " << *it->type << " could not be evaluated while marginalising "
                    << key << "; dropped";
-      continue;
     }
-    double weight = 1.0;
-    if (it->loss) {
-      double rho[3];
-      it->loss->Evaluate(r.squaredNorm(), rho);
-      weight = std::sqrt(std::max(rho[1], 0.0));
-    }
-    Eigen::MatrixXd J = Eigen::MatrixXd::Zero(nr, n);
-    for (size_t i = 0; i < it->keys.size(); ++i) {
-      J.middleCols(offset[it->keys[i]], it->keys[i].Size()) += jac[i];
-    }
-    J *= weight;
-    r *= weight;
-    H.noalias() += J.transpose() * J;
-    b.noalias() += J.transpose() * r;
   }
   for (const auto& it : touching) RemoveFactor(it);
-  factors_of_.erase(key);
   problem_->RemoveParameterBlock(var->second.value.data());
   variables_.erase(var);
-  if (kept.empty()) return;
+  if (!kept.empty()) AddSchurComplement(key.Size(), kept, H, b);
+}
 
-  // Schur complement with a pseudo-inverse of H_mm (an unobserved direction of the
-  // marginalised variable carries no information to its neighbours).
-  const int c = n - m;
+bool FactorGraph::Linearize(const Factor& factor,
+                            const std::map<StateKey, int>& offset,
+                            Eigen::MatrixXd* H,
+                            Eigen::VectorXd* b) const {
+  const ceres::CostFunction& cost = *factor.cost;
+  const int nr = cost.num_residuals();
+  std::vector<const double*> params;
+  std::vector<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> jac;
+  std::vector<double*> jac_ptr;
+  for (const VariableMap::iterator& v : factor.variables) {
+    params.push_back(v->second.value.data());
+    jac.emplace_back(nr, v->first.Size());
+  }
+  for (auto& j : jac) jac_ptr.push_back(j.data());
+  Eigen::VectorXd r(nr);
+  if (!cost.Evaluate(params.data(), r.data(), jac_ptr.data())) return false;
+  double weight = 1.0;
+  if (factor.loss) {
+    double rho[3];
+    factor.loss->Evaluate(r.squaredNorm(), rho);
+    weight = std::sqrt(std::max(rho[1], 0.0));
+  }
+  Eigen::MatrixXd J = Eigen::MatrixXd::Zero(nr, H->cols());
+  for (size_t i = 0; i < factor.variables.size(); ++i) {
+    const StateKey& k = factor.variables[i]->first;
+    J.middleCols(offset.at(k), k.Size()) += jac[i];
+  }
+  J *= weight;
+  r *= weight;
+  H->noalias() += J.transpose() * J;
+  b->noalias() += J.transpose() * r;
+  return true;
+}
+
+void FactorGraph::AddSchurComplement(int m,
+                                     const std::vector<StateKey>& kept,
+                                     const Eigen::MatrixXd& H,
+                                     const Eigen::VectorXd& b) {
+  // A pseudo-inverse of H_mm: an unobserved direction of the marginalised variable
+  // carries no information to its neighbours.
+  const int c = static_cast<int>(H.rows()) - m;
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(H.topLeftCorner(m, m));
   const Eigen::VectorXd lambda = eig.eigenvalues();
   const double threshold = 1e-12 * std::max(1.0, lambda.cwiseAbs().maxCoeff());
@@ -241,7 +264,7 @@ std::optional<Eigen::MatrixXd> FactorGraph::DenseCovariance(
   for (const auto& [key, v] : variables_) {
     blocks.push_back(const_cast<double*>(v.value.data()));
     offset[key] = n;
-    n += v.size;
+    n += key.Size();
   }
   ceres::Problem::EvaluateOptions options;
   options.parameter_blocks = blocks;
@@ -302,7 +325,7 @@ std::map<StateKey, Eigen::MatrixXd> FactorGraph::SparseCovariances(
 
 std::map<std::string, int> FactorGraph::FactorCounts() const {
   std::map<std::string, int> counts;
-  for (const Factor& f : factors_) ++counts[f.type];
+  for (const Factor& f : factors_) ++counts[*f.type];
   return counts;
 }
 

@@ -18,6 +18,7 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -46,7 +47,11 @@ struct SolveSummary {
 
 class FactorGraph {
  public:
-  FactorGraph();
+  // fast_removal: Ceres keeps, per variable, the set of its factors, for removals in
+  // O(1) (windows marginalise at every update). Without it (a batch, which removes only
+  // its outliers, once), the graph takes ~10 % less memory, and RemoveOutliers rebuilds
+  // the problem in O(size).
+  explicit FactorGraph(bool fast_removal = true);
   ~FactorGraph();
   FactorGraph(const FactorGraph&) = delete;
   FactorGraph& operator=(const FactorGraph&) = delete;
@@ -57,11 +62,11 @@ class FactorGraph {
   const double* Value(const StateKey& key) const;
   double* MutableValue(const StateKey& key);
 
-  // Adds a factor over `keys` (existing variables); takes ownership of cost and loss.
-  // outlier_chi2 > 0: RemoveOutliers drops it when |r|^2 exceeds that.
+  // Adds a factor over `keys` (existing variables); takes ownership of cost and shares
+  // loss (null: none). outlier_chi2 > 0: RemoveOutliers drops it when |r|^2 exceeds that.
   void AddFactor(const std::string& type,
                  ceres::CostFunction* cost,
-                 ceres::LossFunction* loss,
+                 std::shared_ptr<ceres::LossFunction> loss,
                  const std::vector<StateKey>& keys,
                  double outlier_chi2 = 0.0);
   // Removes the factors whose squared residual (without loss) at the current estimate
@@ -83,26 +88,44 @@ class FactorGraph {
   std::map<std::string, int> FactorCounts() const;
 
  private:
+  // A long batch holds ~10^5 factors, so each keeps only what the Ceres problem does not:
+  // its type by pointer into types_, its variables by iterator, a loss shared by type.
+  struct Factor;
+  using FactorList = std::list<Factor>;
   struct Variable {
-    std::array<double, 3> value{};
-    int size = 3;
-    std::vector<bool> is_angle;
+    std::array<double, 3> value{};              // key.Size() of them used
+    std::vector<FactorList::iterator> factors;  // the factors touching it
   };
+  using VariableMap = std::map<StateKey, Variable>;
   struct Factor {
-    std::string type;
+    const std::string* type = nullptr;
     std::unique_ptr<ceres::CostFunction> cost;
-    std::unique_ptr<ceres::LossFunction> loss;
-    std::vector<StateKey> keys;
+    std::shared_ptr<ceres::LossFunction> loss;
+    std::vector<VariableMap::iterator> variables;  // in the cost's block order
     double outlier_chi2 = 0.0;
     ceres::ResidualBlockId id = nullptr;
   };
-  using FactorList = std::list<Factor>;
 
+  VariableMap::iterator Find(const StateKey& key);
   void RemoveFactor(FactorList::iterator it);
+  // A new ceres::Problem over the variables and factors.
+  void RebuildProblem();
+  // Adds the factor's J^T J and J^T r (robust-weighted) at the current estimate into H and
+  // b over the local layout `offset`; false when it cannot be evaluated.
+  bool Linearize(const Factor& factor,
+                 const std::map<StateKey, int>& offset,
+                 Eigen::MatrixXd* H,
+                 Eigen::VectorXd* b) const;
+  // The Schur complement of the first m rows of (H, b) as a MarginalPrior on `kept`.
+  void AddSchurComplement(int m,
+                          const std::vector<StateKey>& kept,
+                          const Eigen::MatrixXd& H,
+                          const Eigen::VectorXd& b);
 
-  std::map<StateKey, Variable> variables_;
+  bool fast_removal_;
+  std::set<std::string> types_;
+  VariableMap variables_;
   FactorList factors_;
-  std::map<StateKey, std::vector<FactorList::iterator>> factors_of_;  // per variable
   std::unique_ptr<ceres::Problem> problem_;
 };
 

@@ -53,8 +53,9 @@ ceres::CostFunction* DiagonalPrior(const StateKey& key,
 
 GraphCore::GraphCore(const SmootherOptions& options,
                      const FactorConfig& config,
-                     std::map<std::string, factors::TagMount> mounts)
-    : options_(options), mounts_(std::move(mounts)) {
+                     std::map<std::string, factors::TagMount> mounts,
+                     bool fast_removal)
+    : options_(options), mounts_(std::move(mounts)), graph_(fast_removal) {
   std::string error;
   if (!options_.IsValid(&error)) throw DataError(error);
   for (const auto& [name, params] : config.factors) {
@@ -374,10 +375,10 @@ StateKey GraphCore::RangeBias(const std::string& anchor, double prior_sigma_m) {
 
 void GraphCore::Add(const std::string& type,
                     ceres::CostFunction* cost,
-                    ceres::LossFunction* loss,
+                    std::shared_ptr<ceres::LossFunction> loss,
                     const std::vector<StateKey>& keys,
                     double outlier_chi2) {
-  graph_.AddFactor(type, cost, loss, keys, outlier_chi2);
+  graph_.AddFactor(type, cost, std::move(loss), keys, outlier_chi2);
   ++stats_.factors[type];
 }
 

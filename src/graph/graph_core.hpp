@@ -18,9 +18,11 @@ namespace rovar::graph {
 
 class GraphCore : public factors::FactorContext {
  public:
+  // fast_removal: FactorGraph's (windows true, the batch false).
   GraphCore(const SmootherOptions& options,
             const FactorConfig& config,
-            std::map<std::string, factors::TagMount> mounts);
+            std::map<std::string, factors::TagMount> mounts,
+            bool fast_removal);
 
   // Adds the node and its factors; false (counted) for a late, duplicated or
   // non-finite input.
@@ -63,7 +65,7 @@ class GraphCore : public factors::FactorContext {
   StateKey RangeBias(const std::string& anchor, double prior_sigma_m) override;
   void Add(const std::string& type,
            ceres::CostFunction* cost,
-           ceres::LossFunction* loss,
+           std::shared_ptr<ceres::LossFunction> loss,
            const std::vector<StateKey>& keys,
            double outlier_chi2 = 0.0) override;
   void CountRejected(const std::string& type) override;

@@ -72,7 +72,8 @@ bool SmootherOptions::IsValid(std::string* error) const {
 WindowSmoother::WindowSmoother(const SmootherOptions& options,
                                const FactorConfig& factors,
                                std::map<std::string, factors::TagMount> mounts)
-    : options_(options), core_(std::make_unique<GraphCore>(options, factors, std::move(mounts))) {}
+    : options_(options),
+      core_(std::make_unique<GraphCore>(options, factors, std::move(mounts), true)) {}
 
 WindowSmoother::~WindowSmoother() = default;
 
@@ -160,7 +161,8 @@ void Accumulate(const SmootherStats& stats, SmootherStats* total) {
 BatchSmoother::BatchSmoother(const SmootherOptions& options,
                              const FactorConfig& factors,
                              std::map<std::string, factors::TagMount> mounts)
-    : options_(options), core_(std::make_unique<GraphCore>(options, factors, std::move(mounts))) {}
+    : options_(options),
+      core_(std::make_unique<GraphCore>(options, factors, std::move(mounts), false)) {}
 
 BatchSmoother::~BatchSmoother() = default;
 

@@ -389,9 +389,11 @@ Recording ReadRecording(const std::string& dir, const ReadOptions& options, Read
   optional_file("inter_agent_uwb.csv",
                 [&](CsvFile* c, FileReader* r) { rec.inter_agent = ReadInterAgent(c, r, agents); });
   optional_file("gt.csv", [&](CsvFile* c, FileReader* r) { rec.gt = ReadGt(c, r, agents); });
-  optional_file("uwb_truth.csv", [&](CsvFile* c, FileReader* r) {
-    rec.uwb_truth = ReadUwbTruth(c, r, anchor_ids, agents);
-  });
+  if (options.with_truth) {
+    optional_file("uwb_truth.csv", [&](CsvFile* c, FileReader* r) {
+      rec.uwb_truth = ReadUwbTruth(c, r, anchor_ids, agents);
+    });
+  }
 
   SortBy(&rec.uwb, [](const UwbRange& r) { return std::tie(r.t_ns, r.agent, r.anchor); });
   SortBy(&rec.vo, [](const VoSample& s) { return std::tie(s.t_ns, s.agent); });

@@ -81,7 +81,7 @@ GraphTracker::GraphTracker(const TrackerConfig& config, bool learned) {
 
 GraphTracker::~GraphTracker() = default;
 
-Trajectories GraphTracker::Track(const Recording& recording) {
+std::vector<graph::NodeInput> GraphTracker::NodeInputs(const Recording& recording) const {
   graph::GraphInputOptions input_options;
   input_options.epochs = epochs_;
   input_options.select = selection_.Select();
@@ -91,83 +91,115 @@ Trajectories GraphTracker::Track(const Recording& recording) {
   graph::GraphInputReport input_report;
   std::vector<graph::NodeInput> inputs =
       graph::BuildNodeInputs(recording, input_options, &input_report);
-  if (fusion_) {
-    std::vector<std::string> anchors;
-    for (const Anchor& a : recording.anchors) anchors.push_back(a.id);
-    const std::vector<std::optional<learned::FusionOutput>> outputs = fusion_->Run(inputs, anchors);
-    if (learned_.graph_all_anchors && input_options.select) {
-      // The network reads the selected anchors; the graph takes every range (gated and
-      // robust, the unselected ones weighted down): the same nodes, as the epochs do not
-      // depend on the selection.
-      graph::GraphInputOptions all = input_options;
-      all.select = {};
-      all.wall_map = nullptr;
-      std::vector<graph::NodeInput> every = graph::BuildNodeInputs(recording, all, &input_report);
-      WeightUnselected(inputs, learned_.unselected_weight, &every);
-      inputs = std::move(every);
-    }
-    ApplyLearnedOutputs(outputs, fusion_->model().attention_mean(), learned_, &inputs);
+  if (!fusion_) return inputs;
+  std::vector<std::string> anchors;
+  for (const Anchor& a : recording.anchors) anchors.push_back(a.id);
+  const std::vector<std::optional<learned::FusionOutput>> outputs = fusion_->Run(inputs, anchors);
+  if (learned_.graph_all_anchors && input_options.select) {
+    // The network reads the selected anchors; the graph takes every range (gated and
+    // robust, the unselected ones weighted down): the same nodes, as the epochs do not
+    // depend on the selection.
+    graph::GraphInputOptions all = input_options;
+    all.select = {};
+    all.wall_map = nullptr;
+    std::vector<graph::NodeInput> every = graph::BuildNodeInputs(recording, all, &input_report);
+    WeightUnselected(inputs, learned_.unselected_weight, &every);
+    inputs = std::move(every);
   }
-  const std::map<std::string, factors::TagMount> mounts =
-      graph::TagMounts(recording.meta, recording.Agents());
+  ApplyLearnedOutputs(outputs, fusion_->model().attention_mean(), learned_, &inputs);
+  return inputs;
+}
 
+Trajectories GraphTracker::Track(const Recording& recording) {
+  return Smooth(NodeInputs(recording), graph::TagMounts(recording.meta, recording.Agents()),
+                !recording.inter_agent.empty());
+}
+
+Trajectories GraphTracker::TrackAndRelease(Recording&& recording) {
+  std::vector<graph::NodeInput> inputs = NodeInputs(recording);
+  std::map<std::string, factors::TagMount> mounts =
+      graph::TagMounts(recording.meta, recording.Agents());
+  const bool linked = !recording.inter_agent.empty();
+  recording = Recording{};  // the streams are in the inputs now: free for the graph
+  return Smooth(std::move(inputs), std::move(mounts), linked);
+}
+
+Trajectories GraphTracker::Smooth(std::vector<graph::NodeInput> inputs,
+                                  std::map<std::string, factors::TagMount> mounts,
+                                  bool linked) {
   report_ = GraphTrackReport{};
   report_.mode = config_.mode;
-  graph::SmootherStats& stats = report_.stats;
-  std::vector<graph::NodeEstimate> estimates;
-  if (config_.mode == "online") {
-    // One window for everyone when agents are linked by inter-agent ranges, else one
-    // per agent; either way the inputs go in time order.
-    graph::AgentWindows windows(config_.smoother, config_.factors, mounts,
-                                !recording.inter_agent.empty());
-    report_.update_ms.reserve(inputs.size());
-    for (const graph::NodeInput& input : inputs) {
-      const auto start = std::chrono::steady_clock::now();
-      const std::optional<graph::NodeEstimate> newest = windows.Update(input);
-      report_.update_ms.push_back(
-          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
-              .count());
-      if (newest) estimates.push_back(*newest);
-    }
-    stats = windows.stats();
-  } else {
-    // One problem for everyone when agents are linked by inter-agent ranges, else one
-    // per agent in parallel threads.
-    std::vector<std::vector<graph::NodeInput>> groups;
-    if (!recording.inter_agent.empty()) {
-      groups.push_back(std::move(inputs));
-    } else {
-      std::map<std::string, size_t> index;
-      for (graph::NodeInput& input : inputs) {  // moved: the batch holds each input once
-        const auto [it, added] = index.emplace(input.agent, groups.size());
-        if (added) groups.emplace_back();
-        groups[it->second].push_back(std::move(input));
-      }
-      inputs.clear();
-      inputs.shrink_to_fit();
-    }
-    std::vector<std::vector<graph::NodeEstimate>> results(groups.size());
-    std::vector<graph::SmootherStats> group_stats(groups.size());
-    std::vector<double> solve_s(groups.size(), 0.0);
-    const auto run = [&](size_t g) {
-      graph::BatchSmoother batch(config_.smoother, config_.factors, mounts);
-      for (const graph::NodeInput& input : groups[g]) batch.Update(input);
-      results[g] = batch.Estimate();
-      group_stats[g] = batch.stats();
-      solve_s[g] = batch.last_solve_s();
-    };
-    std::vector<std::thread> threads;
-    for (size_t g = 1; g < groups.size(); ++g) threads.emplace_back(run, g);
-    if (!groups.empty()) run(0);
-    for (std::thread& t : threads) t.join();
-    for (size_t g = 0; g < groups.size(); ++g) {
-      estimates.insert(estimates.end(), results[g].begin(), results[g].end());
-      graph::Accumulate(group_stats[g], &stats);
-      report_.batch_solve_s += solve_s[g];
-    }
-  }
+  const std::vector<graph::NodeEstimate> estimates =
+      config_.mode == "online" ? SmoothOnline(inputs, mounts, linked)
+                               : SmoothBatch(std::move(inputs), mounts, linked);
   LOG(INFO) << Name() << " (" << config_.mode << "): " << report_.stats.nodes << " nodes";
   return graph::ToTrajectories(estimates, mounts);
+}
+
+std::vector<graph::NodeEstimate> GraphTracker::SmoothOnline(
+    const std::vector<graph::NodeInput>& inputs,
+    const std::map<std::string, factors::TagMount>& mounts,
+    bool linked) {
+  // One window for everyone when agents are linked by inter-agent ranges, else one per
+  // agent; either way the inputs go in time order.
+  graph::AgentWindows windows(config_.smoother, config_.factors, mounts, linked);
+  std::vector<graph::NodeEstimate> estimates;
+  report_.update_ms.reserve(inputs.size());
+  for (const graph::NodeInput& input : inputs) {
+    const auto start = std::chrono::steady_clock::now();
+    const std::optional<graph::NodeEstimate> newest = windows.Update(input);
+    report_.update_ms.push_back(
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+            .count());
+    if (newest) estimates.push_back(*newest);
+  }
+  report_.stats = windows.stats();
+  return estimates;
+}
+
+std::vector<graph::NodeEstimate> GraphTracker::SmoothBatch(
+    std::vector<graph::NodeInput> inputs,
+    const std::map<std::string, factors::TagMount>& mounts,
+    bool linked) {
+  // One problem for everyone when agents are linked by inter-agent ranges, else one per
+  // agent in parallel threads. Each input is held once, and freed once in the graph.
+  std::vector<std::vector<graph::NodeInput>> groups;
+  if (linked) {
+    groups.push_back(std::move(inputs));
+  } else {
+    std::map<std::string, size_t> index;
+    for (graph::NodeInput& input : inputs) {
+      const auto [it, added] = index.emplace(input.agent, groups.size());
+      if (added) groups.emplace_back();
+      groups[it->second].push_back(std::move(input));
+    }
+    std::vector<graph::NodeInput>().swap(inputs);
+  }
+  std::vector<std::vector<graph::NodeEstimate>> results(groups.size());
+  std::vector<graph::SmootherStats> group_stats(groups.size());
+  std::vector<double> solve_s(groups.size(), 0.0);
+  const auto run = [&](size_t g) {
+    graph::BatchSmoother batch(config_.smoother, config_.factors, mounts);
+    for (graph::NodeInput& input : groups[g]) {
+      batch.Update(input);
+      input = graph::NodeInput{};  // its memory serves the next nodes
+    }
+    std::vector<graph::NodeInput>().swap(groups[g]);
+    results[g] = batch.Estimate();
+    group_stats[g] = batch.stats();
+    solve_s[g] = batch.last_solve_s();
+  };
+  std::vector<std::thread> threads;
+  for (size_t g = 1; g < groups.size(); ++g) threads.emplace_back(run, g);
+  if (!groups.empty()) run(0);
+  for (std::thread& t : threads) t.join();
+  std::vector<graph::NodeEstimate> estimates;
+  for (size_t g = 0; g < groups.size(); ++g) {
+    estimates.insert(estimates.end(), results[g].begin(), results[g].end());
+    graph::Accumulate(group_stats[g], &report_.stats);
+    report_.batch_solve_s += solve_s[g];
+  }
+  return estimates;
 }
 
 std::vector<std::string> GraphTracker::ReportLines() const {

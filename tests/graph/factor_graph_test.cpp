@@ -1,11 +1,15 @@
 // The smoothers' Ceres adapter: marginalisation by Schur complement is exact on a
-// linear-Gaussian problem (the window matches the batch solution), covariances.
+// linear-Gaussian problem (the window matches the batch solution), covariances, outlier
+// removal with and without Ceres' fast removal.
 #include "graph/factor_graph.hpp"
 
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <map>
+#include <memory>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "factors/learned_prior_factor.hpp"
@@ -155,6 +159,41 @@ TEST(FactorGraph, SparseAndDenseCovariancesAgree) {
   ASSERT_TRUE(dense.has_value());
   ASSERT_EQ(sparse.count(key), 1u);
   EXPECT_LT((*dense - sparse.at(key)).cwiseAbs().maxCoeff(), 1e-9);
+}
+
+// Outliers out, then solved again: the batch's problem (no fast removal: one rebuild)
+// gives what the window's (fast removal: each factor removed) gives, with a loss shared
+// by every prior.
+TEST(FactorGraph, RemovingOutliersWithoutFastRemovalMatchesFastRemoval) {
+  const int n = 30;
+  const Chain chain = MakeChain(n, 5);
+  const auto loss = std::make_shared<ceres::HuberLoss>(2.0);
+  std::vector<double> solutions[2];
+  std::map<std::string, int> removed[2];
+  for (const bool fast : {true, false}) {
+    FactorGraph graph(fast);
+    for (int k = 0; k < n; ++k) {
+      const StateKey key = StateKey::Pose("a", k);
+      AddNode(&graph, chain, k);
+      // Every fifth node also gets a prior 5 m off: |r|^2 ~ 280, over the chi2 of 25.
+      Eigen::Vector3d z = chain.absolute[k];
+      if (k % 5 == 2) z.x() += 5.0;
+      graph.AddFactor("fix", LinearPose::Create(z, 0.3), loss, {key}, 25.0);
+    }
+    graph.Solve(Exact());
+    removed[fast] = graph.RemoveOutliers();
+    EXPECT_EQ(graph.FactorCounts()["fix"], n - n / 5);
+    graph.Solve(Exact());
+    for (int k = 0; k < n; ++k) {
+      const double* x = graph.Value(StateKey::Pose("a", k));
+      solutions[fast].insert(solutions[fast].end(), x, x + 3);
+    }
+  }
+  EXPECT_EQ(removed[true], (std::map<std::string, int>{{"fix", n / 5}}));
+  EXPECT_EQ(removed[false], removed[true]);
+  for (size_t i = 0; i < solutions[true].size(); ++i) {
+    EXPECT_NEAR(solutions[false][i], solutions[true][i], 1e-9) << i;
+  }
 }
 
 }  // namespace

@@ -57,6 +57,18 @@ TEST(RecordingIo, ReadsValidFixture) {
   EXPECT_EQ(rec.meta.nlos_anchors, std::vector<std::string>{"A3"});
 }
 
+TEST(RecordingIo, WithoutTruthLeavesUwbTruthUnreadAndTheRestAsIs) {
+  ReadOptions options;
+  options.with_truth = false;
+  ReadReport report;
+  const Recording rec = ReadRecording(FixtureDir(), options, &report);
+  EXPECT_TRUE(rec.uwb_truth.empty());
+  EXPECT_EQ(report.rows_read.count("uwb_truth.csv"), 0u);
+  const Recording full = ReadRecording(FixtureDir());
+  EXPECT_EQ(rec.uwb.size(), full.uwb.size());
+  EXPECT_EQ(rec.gt.size(), full.gt.size());
+}
+
 TEST(RecordingIo, WriteIsCanonicalAndRoundTripsByteIdentical) {
   const Recording rec = ReadRecording(FixtureDir());
   TempDir once, twice;

@@ -5,6 +5,7 @@
 #include "rovar/error.hpp"
 #include "rovar/eval/metrics.hpp"
 #include "rovar/io/importers.hpp"
+#include "rovar/recording.hpp"
 #include "rovar/trackers/tracker.hpp"
 #include "testing/temp_dir.hpp"
 
@@ -70,6 +71,30 @@ TEST(TrackerRegistry, EpochSpanLetsRfAndEkfFixTheLibrsfRobot) {
                 ate.count, ate.median, ate.p90);
     EXPECT_GT(ate.count, 30) << tracker;
     EXPECT_LT(ate.median, 0.3) << tracker;
+  }
+}
+
+TEST(TrackerRegistry, TrackAndReleaseGivesWhatTrackGives) {
+  // The graph's own (it frees the recording before the batch problem) and the default
+  // (a plain Track).
+  RegisterBuiltinTrackers();
+  const Recording sample = ReadRecording(testing::SourcePath("data/sample/home-practical-walk"));
+  for (const char* tracker : {"rovar-graph", "rf"}) {
+    const TrackerConfig config =
+        std::string(tracker) == "rovar-graph" ? TrackerConfig{{"mode", "batch"}} : TrackerConfig{};
+    const Trajectories kept = TrackerRegistry::Instance().Create(tracker, config)->Track(sample);
+    Recording copy = sample;
+    const Trajectories released =
+        TrackerRegistry::Instance().Create(tracker, config)->TrackAndRelease(std::move(copy));
+    ASSERT_EQ(released.size(), kept.size()) << tracker;
+    for (const auto& [agent, trajectory] : kept) {
+      const std::vector<TrajectoryPoint>& points = released.at(agent).points;
+      ASSERT_EQ(points.size(), trajectory.points.size()) << tracker;
+      ASSERT_FALSE(points.empty()) << tracker;
+      for (size_t i = 0; i < points.size(); ++i) {
+        EXPECT_EQ(points[i].p_w_b, trajectory.points[i].p_w_b) << tracker << " " << i;
+      }
+    }
   }
 }
 

@@ -42,10 +42,28 @@ class GraphTracker : public Tracker {
   ~GraphTracker() override;
   std::string Name() const override { return fusion_ ? "rovar" : "rovar-graph"; }
   Trajectories Track(const Recording& recording) override;
+  // Frees the recording once its node inputs are built, before the graph (batch memory).
+  Trajectories TrackAndRelease(Recording&& recording) override;
   std::vector<std::string> ReportLines() const override;
   const GraphTrackReport& report() const { return report_; }
 
  private:
+  // The nodes' inputs (with the learned outputs for `rovar`), in time order.
+  std::vector<graph::NodeInput> NodeInputs(const Recording& recording) const;
+  // The inputs through the window (online) or the batch; linked: inter-agent ranges
+  // join the agents in one problem.
+  Trajectories Smooth(std::vector<graph::NodeInput> inputs,
+                      std::map<std::string, factors::TagMount> mounts,
+                      bool linked);
+  std::vector<graph::NodeEstimate> SmoothOnline(
+      const std::vector<graph::NodeInput>& inputs,
+      const std::map<std::string, factors::TagMount>& mounts,
+      bool linked);
+  std::vector<graph::NodeEstimate> SmoothBatch(
+      std::vector<graph::NodeInput> inputs,
+      const std::map<std::string, factors::TagMount>& mounts,
+      bool linked);
+
   graph::GraphConfig config_;
   std::unique_ptr<LearnedFusion> fusion_;  // `rovar`
   LearnedFactorOptions learned_;

@@ -21,6 +21,9 @@ class Tracker {
   // Tracks every agent of the recording. Throws DataError when a stream the tracker
   // needs is missing (naming the stream), never crashes on odd data.
   virtual Trajectories Track(const Recording& recording) = 0;
+  // Track, for a caller with no further use of the recording: a tracker may free what it
+  // has read once it needs it no more (the batch graph, before it builds the problem).
+  virtual Trajectories TrackAndRelease(Recording&& recording) { return Track(recording); }
   // What the last Track() did, one line each (counts, timings), for `rovar track`.
   virtual std::vector<std::string> ReportLines() const { return {}; }
 };
