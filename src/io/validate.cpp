@@ -20,6 +20,8 @@ constexpr double kCollinearRatio = 0.01;
 // Ranges may come out shorter than the geometry allows by noise and a negative bias;
 // the tolerance is a fraction of the vertical distance, at least this.
 constexpr double kRangeToleranceM = 0.5;
+// Ranges of one agent within this span are taken as one tag position (an epoch).
+constexpr int64_t kEpochNs = 100'000'000;
 
 std::string Metres(double value) {
   char buffer[48];
@@ -141,6 +143,59 @@ void CheckTagHeight(const Recording& recording, std::vector<RecordingFinding>* o
   }
 }
 
+// Two ranges from one tag position differ by at most the distance between their anchors
+// (the triangle inequality), give or take the noise and the NLoS excess, allowed for as
+// 10 % of the anchors' largest spacing (the building's scale), at least 1 m. A range that
+// breaks it against most of the other ranges of its epoch cannot be true: a glitch, not
+// NLoS. A share of them over 1 % is a warning (robust trackers drop them; rf does not).
+void CheckRangeConsistency(const Recording& recording, std::vector<RecordingFinding>* out) {
+  std::map<std::string, Eigen::Vector3d> anchor;
+  for (const Anchor& a : recording.anchors) anchor[a.id] = a.p_w_anchor;
+  double spacing = 0.0;
+  for (const auto& [i, p] : anchor) {
+    for (const auto& [j, q] : anchor) spacing = std::max(spacing, (p - q).norm());
+  }
+  const double tolerance = std::max(1.0, 0.1 * spacing);
+  std::map<std::string, std::vector<const UwbRange*>> epoch;  // per agent, the open epoch
+  int inconsistent = 0;
+  std::map<std::string, int> by_anchor;
+  const auto close = [&](std::vector<const UwbRange*>& ranges) {
+    for (const UwbRange* r : ranges) {
+      int compared = 0, broken = 0;
+      for (const UwbRange* o : ranges) {
+        if (o->anchor == r->anchor) continue;
+        ++compared;
+        const double d = (anchor[r->anchor] - anchor[o->anchor]).norm();
+        if (std::abs(r->range_m - o->range_m) > d + tolerance) ++broken;
+      }
+      if (compared >= 2 && 2 * broken > compared) {
+        ++inconsistent;
+        ++by_anchor[r->anchor];
+      }
+    }
+    ranges.clear();
+  };
+  for (const UwbRange& r : recording.uwb) {
+    std::vector<const UwbRange*>& open = epoch[r.agent];
+    if (!open.empty() && r.t_ns - open.front()->t_ns > kEpochNs) close(open);
+    open.push_back(&r);
+  }
+  for (auto& [agent, open] : epoch) close(open);
+  if (recording.uwb.empty() || 100 * inconsistent <= static_cast<int>(recording.uwb.size())) return;
+  std::string anchors;
+  for (const auto& [id, n] : by_anchor) {
+    anchors += (anchors.empty() ? "" : ", ") + id + " " + std::to_string(n);
+  }
+  char share[32];
+  std::snprintf(share, sizeof(share), "%.1f %%", 100.0 * inconsistent / recording.uwb.size());
+  out->push_back({false, "uwb.csv",
+                  std::to_string(inconsistent) + " ranges (" + share +
+                      ") differ from most others of their epoch by more than the distance "
+                      "between the anchors plus " +
+                      Metres(tolerance) + ": they cannot be true (" + anchors +
+                      "); trackers without outlier rejection (rf) will be off"});
+}
+
 }  // namespace
 
 std::string RecordingFinding::Text() const {
@@ -157,6 +212,7 @@ std::vector<RecordingFinding> CheckRecording(const Recording& recording, const s
   CheckAnchorGeometry(recording, &out);
   CheckAgentsAndTimes(recording, &out);
   CheckTagHeight(recording, &out);
+  CheckRangeConsistency(recording, &out);
   std::string meta;
   if (!dir.empty() && ReadWholeFile((std::filesystem::path(dir) / "meta.yaml").string(), &meta) &&
       !meta.empty() && meta.back() != '\n') {

@@ -104,6 +104,15 @@ const std::vector<Case>& Cases() {
          EditRows(rec + "/uwb.csv", [](const std::string& l) { return WithField(l, 3, "350"); });
        },
        "inspect {rec}", 1, "absurd range 350.000 m (> max_range_m 300.000)"},
+      {"OneRangeInTenAt199m",
+       [](const std::string& rec) {
+         int row = 0;
+         EditRows(rec + "/uwb.csv", [&row](const std::string& l) {
+           return ++row % 10 == 0 ? WithField(l, 3, "199") : l;
+         });
+       },
+       "track --method rf --data {rec} --out {out}", 0,
+       "ranges (10.1 %) differ from most others of their epoch"},
       {"TwoAnchors",
        [](const std::string& rec) {
          const std::string a = ReadFile(rec + "/anchors.csv");

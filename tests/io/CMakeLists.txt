@@ -6,6 +6,7 @@ rovar_add_test(io_recording_test recording_io_test.cpp)
 rovar_add_test(io_meta_yaml_test meta_yaml_test.cpp)
 rovar_add_test(io_tum_test tum_test.cpp)
 rovar_add_test(io_inspect_test inspect_test.cpp)
+rovar_add_test(io_validate_test validate_test.cpp)
 rovar_add_test(io_fuzz_test fuzz_test.cpp)
 rovar_add_test(io_importers_test importers_test.cpp)
 # importers_test also checks the internal exact parsers (src/io/import_common.hpp).

@@ -12,6 +12,9 @@
 //            overlap the agent's ranges (two time bases, e.g. Unix time and relative);
 //   error    tag_height_m that most ranges to some anchor contradict (the vertical
 //            distance to it is longer than the range); a warning when more than 5 % do;
+//   warning  over 1 % of the ranges break the triangle inequality against most others of
+//            their epoch (|r_i - r_j| > |a_i - a_j| + 10 % of the anchors' largest
+//            spacing, at least 1 m): glitches no tag position explains;
 //   warning  meta.yaml without a final newline (the file may have been cut short).
 //
 // The thresholds are relative to the recording itself (anchor spread, its own ranges),
