@@ -26,19 +26,18 @@ int RunImport(const Flags& flags) {
   const std::string src = ResolvePath(flags.Get("src"));
   const std::string out = flags.Get("out");
   io::ImportReport report;
-  const Recording recording = io::ImportDataset(kind, src, options, &report);
+  Trajectories baselines;
+  const Recording recording = io::ImportDataset(kind, src, options, &report, &baselines);
   io::OutputFiles own = io::RecordingOutputFiles();
   own.patterns.insert(own.patterns.end(), {"*/", "*.tum"});  // baselines/NAME/*.tum
   io::PrepareOutputFolder(out, flags.Has("force"), own);
   WriteRecording(recording, out);
   std::cout << io::FormatImportReport(report);
-  if (kind == "cucudasluv") {
-    // The authors' own estimates, on the same clock, for a side-by-side evaluation.
-    const Trajectories baselines = io::ImportCucudasluvBaselines(src, options.run);
-    for (const auto& [name, trajectory] : baselines) {
-      WriteTrajectories({{trajectory.agent, trajectory}}, out + "/baselines/" + name);
-    }
-    std::cout << "wrote the authors' estimates to " << out << "/baselines/{LS,ESKF}/\n";
+  // The dataset's own estimates, on the same clock, for a side-by-side evaluation.
+  for (const auto& [name, trajectory] : baselines) {
+    WriteTrajectories({{trajectory.agent, trajectory}}, out + "/baselines/" + name);
+    std::cout << "wrote the dataset's " << name << " estimate to " << out << "/baselines/" << name
+              << "/\n";
   }
   std::cout << "wrote " << out << ": " << recording.Agents().size() << " agent(s), "
             << recording.uwb.size() << " ranges, " << recording.gt.size() << " GT poses\n";

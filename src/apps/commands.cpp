@@ -151,13 +151,14 @@ const std::vector<Command>& Commands() {
         {"out", "FILE", "where to write the fitted model", ""}},
        RunCalibrate},
       {"import",
-       "convert a public UWB dataset run into a rovar recording",
+       "convert a public UWB dataset run into a rovar recording (and baselines/NAME/ with the "
+       "dataset's own estimates, where it has them)",
        "",
-       {{"dataset", "KIND", "rcv | lias | cucudasluv | librsf | ntuviral", ""},
+       {{"dataset", "KIND", "rcv | lias | cucudasluv | librsf | ntuviral | isas", ""},
         {"src", "DIR", "the dataset folder, or the datasets root holding it", "../shared/data"},
         {"run", "NAME",
          "rcv: sequenceN; lias: fast | mid; cucudasluv: LOS/Trajectory_A/Case_1; librsf: (none); "
-         "ntuviral: eee_01 .. tnp_03 (default eee_01)",
+         "ntuviral: eee_01 .. tnp_03 (default eee_01); isas: ISAS-Walk1 (the default)",
          ""},
         {"out", "DIR", "recording folder to write (new or empty)", ""},
         kForceFlag},

@@ -19,4 +19,5 @@ target_sources(rovar_core PRIVATE
   import_librsf.cpp
   import_ntuviral.cpp
   import_ntuviral_frames.cpp
+  import_isas.cpp
 )

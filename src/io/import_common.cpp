@@ -51,6 +51,16 @@ std::optional<int> NumberedName(std::string_view name,
 
 // ---- bookkeeping --------------------------------------------------------------------
 
+double MedianAbsoluteDeviation(std::vector<double> values) {
+  if (values.empty()) return 0.0;
+  const auto middle = values.begin() + values.size() / 2;
+  std::nth_element(values.begin(), middle, values.end());
+  const double median = *middle;
+  for (double& v : values) v = std::abs(v - median);
+  std::nth_element(values.begin(), middle, values.end());
+  return *middle;
+}
+
 bool AcceptRange(double range_m, const ImportOptions& options, FileLog* log) {
   if (!(range_m > 0.0)) {
     log->Skip(kReasonNonPositive);
@@ -236,7 +246,7 @@ std::string FormatImportReport(const ImportReport& report) {
 }
 
 std::vector<std::string> ImportKinds() {
-  return {"rcv", "lias", "cucudasluv", "librsf", "ntuviral"};
+  return {"rcv", "lias", "cucudasluv", "librsf", "ntuviral", "isas"};
 }
 
 std::string DefaultImportFolder(const std::string& kind) {
@@ -246,13 +256,15 @@ std::string DefaultImportFolder(const std::string& kind) {
   if (kind == "cucudasluv") return "cucudasluv+UWB-dataset/Dynamic_measurements";
   if (kind == "librsf") return "TUC-ProAut+libRSF/datasets/Indoor_UWB";
   if (kind == "ntuviral") return "ntdathp+slam-uwb-calibration";
+  if (kind == "isas") return "KIT-ISAS+SFUISE/dataset/csv";
   return "";
 }
 
 Recording ImportDataset(const std::string& kind,
                         const std::string& src_dir,
                         const ImportOptions& options,
-                        ImportReport* report) {
+                        ImportReport* report,
+                        Trajectories* baselines) {
   std::string error;
   if (!options.IsValid(&error)) throw DataError("ImportOptions: " + error);
   const std::string folder = DefaultImportFolder(kind);
@@ -262,7 +274,13 @@ Recording ImportDataset(const std::string& kind,
           : src_dir;
   if (kind == "rcv") return ImportRcv(dir, options, report);
   if (kind == "lias") return ImportLias(dir, options, report);
-  if (kind == "cucudasluv") return ImportCucudasluv(dir, options, report);
+  if (baselines != nullptr) baselines->clear();
+  if (kind == "cucudasluv") {
+    Recording recording = ImportCucudasluv(dir, options, report);
+    if (baselines != nullptr) *baselines = ImportCucudasluvBaselines(dir, options.run);
+    return recording;
+  }
+  if (kind == "isas") return ImportIsas(dir, options, report, baselines);
   if (kind == "librsf") return ImportLibrsf(dir, options, report);
   if (kind == "ntuviral") return ImportNtuviral(dir, options, report);
   throw DataError("unknown dataset kind '" + kind + "' (known: " + import::JoinList(ImportKinds()) +

@@ -80,6 +80,9 @@ void SortAndDedupe(std::vector<T>* items, Key key, Same same, FileLog* log) {
   items->erase(items->begin() + kept, items->end());
 }
 
+// The median absolute deviation from the median (of a fit's residuals); 0 when empty.
+double MedianAbsoluteDeviation(std::vector<double> values);
+
 // Skips (and counts) a range that is not a measurement or is over the limit; true when
 // the range is usable.
 bool AcceptRange(double range_m, const ImportOptions& options, FileLog* log);

@@ -51,16 +51,6 @@ constexpr const char* kInputName = "Indoor_UWB_Input.txt";
 constexpr const char* kGtName = "Indoor_UWB_GT.txt";
 constexpr double kTwoPi = 6.283185307179586;
 
-int64_t SecondsNs(const Row& row, int column) {
-  if (column >= row.size()) throw row.Error(column, "missing field");
-  int64_t t_ns = 0;
-  std::string error;
-  if (!ParseSecondsToNs(row.Raw(column), /*lenient=*/true, &t_ns, &error)) {
-    throw row.Error(column, error);
-  }
-  return t_ns;
-}
-
 template <typename T>
 struct Parsed {
   T value;
@@ -112,7 +102,7 @@ Input ReadInput(const std::string& path,
     if (type == "range2") {
       row.CheckColumnCount(8);
       UwbRange r;
-      r.t_ns = SecondsNs(row, 1);
+      r.t_ns = row.SecondsNs(1);
       earliest->See(r.t_ns);
       r.range_m = row.Double(2);
       if (!(row.Double(3) >= 0.0)) throw row.Error(3, "expected a range covariance >= 0");
@@ -135,7 +125,7 @@ Input ReadInput(const std::string& path,
     } else if (type == "odom2diff") {
       row.CheckColumnCount(9);
       Odometry o;
-      o.t_ns = SecondsNs(row, 1);
+      o.t_ns = row.SecondsNs(1);
       earliest->See(o.t_ns);
       const double c0 = row.Double(2), c1 = row.Double(3);
       o.v_y = row.Double(4);
@@ -177,7 +167,7 @@ std::vector<GtSample> ReadGt(const std::string& path,
     }
     row.CheckColumnCount(8);
     GtSample s;
-    s.t_ns = SecondsNs(row, 1);
+    s.t_ns = row.SecondsNs(1);
     earliest->See(s.t_ns);
     s.agent = kAgent;
     s.x = row.Double(2);

@@ -5,8 +5,10 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 #include "io/csv.hpp"
+#include "io/import_common.hpp"
 
 namespace rovar::io::ntuviral {
 namespace {
@@ -120,11 +122,7 @@ Rigid4 FitRanges(const std::vector<RangeObs>& obs, double* mad) {
   best = RefineRanges(obs, best, 100);
   std::vector<double> residuals;
   for (const RangeObs& o : obs) residuals.push_back(o.r - (best(o.q) - o.a).norm());
-  std::nth_element(residuals.begin(), residuals.begin() + residuals.size() / 2, residuals.end());
-  const double median = residuals[residuals.size() / 2];
-  for (double& e : residuals) e = std::abs(e - median);
-  std::nth_element(residuals.begin(), residuals.begin() + residuals.size() / 2, residuals.end());
-  *mad = residuals[residuals.size() / 2];
+  *mad = import::MedianAbsoluteDeviation(std::move(residuals));
   return best;
 }
 

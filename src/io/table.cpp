@@ -196,6 +196,14 @@ int64_t Row::DateTimeNs(int column) const {
   return value;
 }
 
+int64_t Row::SecondsNs(int column) const {
+  if (column >= size()) throw Error(column, "missing field");
+  int64_t value = 0;
+  std::string error;
+  if (!ParseSecondsToNs(Raw(column), /*lenient=*/true, &value, &error)) throw Error(column, error);
+  return value;
+}
+
 int64_t Row::DecimalIntegerNs(int column) const {
   if (column >= size()) throw Error(column, "missing field");
   int64_t value = 0;

@@ -50,6 +50,9 @@ class Row {
   std::optional<double> TryDouble(int column) const;
   int64_t Integer(int column) const;
   int64_t DateTimeNs(int column) const;
+  // Decimal seconds as ns, exactly from the digits (an exponent allowed, digits beyond ns
+  // rounded half up).
+  int64_t SecondsNs(int column) const;
   int64_t DecimalIntegerNs(int column) const;
 
   // An error at this row and 0-based column (-1: the whole row), named after the

@@ -1,4 +1,4 @@
-// The librsf and ntuviral importers (include/rovar/io/importers.hpp) on the real data in
+// The librsf, ntuviral and isas importers (include/rovar/io/importers.hpp) on the real data in
 // ../shared/data (each test skipped when its folder is absent): counts, anchors, time
 // order, GT / odometry overlap and agreement, the range geometry, the fitted frames,
 // write -> strict read round trips, and malformed copies failing with file and line.
@@ -16,6 +16,7 @@
 
 #include "rovar/error.hpp"
 #include "rovar/io/importers.hpp"
+#include "rovar/io/validate.hpp"
 #include "testing/temp_dir.hpp"
 
 namespace rovar::io {
@@ -482,6 +483,87 @@ TEST(ImportNtuviral, MalformedCopyNamesFileAndLine) {
   options.ntuviral_antenna = "202.0";
   EXPECT_NE(ErrorOf([&] { ImportNtuviral(src, options); }).find("ntuviral_antenna"),
             std::string::npos);
+}
+
+// ---- isas ---------------------------------------------------------------------------
+
+constexpr const char* kIsas = "KIT-ISAS+SFUISE/dataset/csv";
+
+TEST(ImportIsas, Walk1RangesImuGtAndTheDevicesFix) {
+  SKIP_WITHOUT(kIsas);
+  ImportReport report;
+  Trajectories baselines;
+  const Recording rec = ImportIsas(SharedDataPath(kIsas), ImportOptions{}, &report, &baselines);
+  EXPECT_EQ(rec.meta.agents, std::vector<std::string>{"a0"});
+  ASSERT_EQ(rec.anchors.size(), 5u);
+  EXPECT_FALSE(rec.meta.tag_height_m.has_value()) << "the tag height varies";
+  // 4,850 rows: 584 stale slots (ra = 0); of the 4,266 valid ones about half re-sent.
+  const ImportFileReport& uwb = report.files.at("uwb_ranges.csv");
+  EXPECT_EQ(uwb.rows_read, 4850);
+  EXPECT_EQ(uwb.skipped.at("ra = 0 (stale slot)"), 584);
+  EXPECT_GT(uwb.skipped.at("the anchor's previous range re-sent"), 1500);
+  EXPECT_EQ(static_cast<size_t>(uwb.kept), rec.uwb.size());
+  EXPECT_GT(rec.uwb.size(), 1800u);
+  EXPECT_GT(rec.imu.size(), 4500u);
+  EXPECT_TRUE(
+      std::is_sorted(rec.imu.begin(), rec.imu.end(),
+                     [](const ImuSample& a, const ImuSample& b) { return a.t_ns < b.t_ns; }));
+  EXPECT_GE(rec.imu.front().t_ns, 0);
+  // At rest the accelerometer reads gravity.
+  EXPECT_NEAR(rec.imu.front().acc.norm(), 9.81, 0.5);
+
+  // The fitted GT explains the ranges (NOTES.md: ~0.08 m without lever arm or offsets)
+  // and spans the walk's heights.
+  std::vector<double> e, z;
+  for (const UwbRange& r : rec.uwb) {
+    Eigen::Vector3d p;
+    if (!GtAt(rec, r.t_ns, &p)) continue;
+    e.push_back(r.range_m - (p - rec.FindAnchor(r.anchor)->p_w_anchor).norm());
+  }
+  for (const GtSample& s : rec.gt) z.push_back(*s.z);
+  ASSERT_GT(e.size(), 1500u);
+  std::vector<double> abs_e;
+  for (double v : e) abs_e.push_back(std::abs(v));
+  EXPECT_LT(Median(abs_e), 0.12);
+  EXPECT_LT(*std::min_element(z.begin(), z.end()), 1.0);
+  EXPECT_GT(*std::max_element(z.begin(), z.end()), 1.6);
+
+  ASSERT_EQ(baselines.count("device"), 1u);
+  EXPECT_EQ(baselines.at("device").agent, "a0");
+  EXPECT_GT(baselines.at("device").points.size(), 900u);
+
+  TempDir dir;
+  WriteRecording(rec, dir.path());
+  const Recording back = ReadRecording(dir.path());
+  EXPECT_EQ(back.meta, rec.meta);
+  EXPECT_EQ(back.uwb.size(), rec.uwb.size());
+  EXPECT_EQ(back.imu.size(), rec.imu.size());
+  EXPECT_EQ(back.gt.size(), rec.gt.size());
+  EXPECT_FALSE(HasError(CheckRecording(back, dir.path())));
+}
+
+TEST(ImportIsas, MalformedCopyNamesFileAndLine) {
+  SKIP_WITHOUT(kIsas);
+  TempDir dir;
+  const std::string run = dir.File("ISAS-Walk1");
+  fs::create_directories(run);
+  const std::string src = SharedDataPath(kIsas) + "/ISAS-Walk1";
+  for (const auto& entry : fs::directory_iterator(src)) {
+    fs::copy_file(entry.path(), fs::path(run) / entry.path().filename());
+  }
+  const std::string ranges = ReadFile(src + "/uwb_ranges.csv");
+  const auto import_with = [&](const std::string& text) {
+    WriteFile(run + "/uwb_ranges.csv", text);
+    return ErrorOf([&] { ImportIsas(dir.path(), ImportOptions{}); });
+  };
+  EXPECT_EQ(import_with(ranges), "(no error)");
+  std::string error = import_with(WithField(ranges, 10, 9, ',', "abc"));
+  EXPECT_NE(error.find("uwb_ranges.csv:10:10 (range)"), std::string::npos) << error;
+  error = import_with(WithField(ranges, 12, 17, ',', "2"));
+  EXPECT_NE(error.find("uwb_ranges.csv:12:18 (ra): expected ra 0 or 1"), std::string::npos)
+      << error;
+  error = import_with(WithField(ranges, 20, 4, ',', "1234"));
+  EXPECT_NE(error.find("anchor not in anchor_list.csv"), std::string::npos) << error;
 }
 
 }  // namespace

@@ -324,7 +324,7 @@ TEST(ImportRcv, ParseErrorsNameFileLineColumn) {
 
 TEST(ImportRegistry, KindsOptionsAndRuns) {
   EXPECT_EQ(ImportKinds(),
-            (std::vector<std::string>{"rcv", "lias", "cucudasluv", "librsf", "ntuviral"}));
+            (std::vector<std::string>{"rcv", "lias", "cucudasluv", "librsf", "ntuviral", "isas"}));
   const std::string unknown = ErrorOf([] { ImportDataset("euroc", "/nonexistent", {}); });
   EXPECT_NE(unknown.find("rcv, lias, cucudasluv"), std::string::npos) << unknown;
 

@@ -44,6 +44,12 @@
 //                 lidar-inertial odometry at that antenna (keypoints = kOdometryKeypoints),
 //                 GT = the Leica prism track brought into the anchor frame by fitted
 //                 rigid transforms (no published one exists; src/io/import_ntuviral.cpp).
+//   "isas"        KIT-ISAS/SFUISE dataset/csv, run ISAS-Walk1 (the default): a pedestrian
+//                 with a UWB tag and an IMU (no camera), agent "a0", 5 anchors by id,
+//                 the valid and renewed ranges (no powers: undocumented units), imu.csv,
+//                 GT = the Vive tracker brought into the anchor frame by a rigid 6-DoF
+//                 fit of the ranges, no tag height (0.8-1.8 m); baseline "device" = the
+//                 UWB device's own fix (src/io/import_isas.cpp).
 //
 // Odometry that is not VO (librsf, ntuviral) has no keypoint count: vo.csv carries
 // kOdometryKeypoints on every row, so the VO consumers treat it as always tracked.
@@ -67,7 +73,7 @@ struct ImportOptions {
   // (required). cucudasluv: path of the case folder relative to the source folder
   // (e.g. "LOS/Trajectory_A/Case_1"; empty: the source folder is the case folder).
   // librsf: empty (one run). ntuviral: the sequence, e.g. "eee_01" (empty: the first
-  // sequence in data/distance, eee_01).
+  // sequence in data/distance, eee_01). isas: the walk (empty: ISAS-Walk1).
   std::string run;
   // Ranges longer than this [m] are skipped and counted (ReadOptions::max_range_m, so
   // the written recording reads back). Ranges <= 0 are always skipped (no measurement).
@@ -175,14 +181,26 @@ Recording ImportNtuviral(const std::string& src_dir,
                          const ImportOptions& options,
                          ImportReport* report = nullptr);
 
+// src_dir: .../KIT-ISAS+SFUISE/dataset/csv with options.run the walk ("ISAS-Walk1" when
+// empty), or the walk's folder itself. *baselines (when given): "device", the UWB
+// device's own fix on the recording's clock.
+Recording ImportIsas(const std::string& src_dir,
+                     const ImportOptions& options,
+                     ImportReport* report = nullptr,
+                     Trajectories* baselines = nullptr);
+
 // The registry: kind in ImportKinds(), else DataError listing the kinds. Throws
 // DataError for invalid options too. src_dir may also be the datasets root (e.g.
 // ../shared/data): when src_dir/DefaultImportFolder(kind) is a folder, that is used.
+// *baselines (when given): the dataset's own estimates of the run on the recording's
+// clock, keyed by name (cucudasluv: LS, ESKF; isas: device; none for the others).
 Recording ImportDataset(const std::string& kind,
                         const std::string& src_dir,
                         const ImportOptions& options,
-                        ImportReport* report = nullptr);
-std::vector<std::string> ImportKinds();  // {"rcv", "lias", "cucudasluv", "librsf", "ntuviral"}
+                        ImportReport* report = nullptr,
+                        Trajectories* baselines = nullptr);
+// {"rcv", "lias", "cucudasluv", "librsf", "ntuviral", "isas"}
+std::vector<std::string> ImportKinds();
 // The kind's folder relative to the datasets root ("TUC-ProAut+libRSF/datasets/Indoor_UWB").
 std::string DefaultImportFolder(const std::string& kind);
 
