@@ -104,7 +104,10 @@ class AgentFilter {
     has_vo_ = stream.size() >= 2;
     if (!has_vo_) ++report_.agents_without_vo;
     const std::vector<vo::VoFeatures> features =
-        has_vo_ ? vo::ComputeVoFeatures(stream, times, options_.vo) : std::vector<vo::VoFeatures>{};
+        has_vo_
+            ? vo::ComputeVoFeatures(
+                  stream, times, vo::AtStreamRate(options_.vo, recording_.meta.vo_rate_hz, stream))
+            : std::vector<vo::VoFeatures>{};
 
     for (size_t k = 0; k < kept.size(); ++k) {
       const vo::VoFeatures* delta = nullptr;

@@ -37,7 +37,8 @@ Trajectories VoOnly(const Recording& recording, const VoOnlyOptions& options) {
     std::vector<int64_t> times;
     times.reserve(vo.size());
     for (const VoSample& s : vo) times.push_back(s.t_ns);
-    const std::vector<vo::VoFeatures> deltas = vo::ComputeVoFeatures(vo, times, options.features);
+    const std::vector<vo::VoFeatures> deltas = vo::ComputeVoFeatures(
+        vo, times, vo::AtStreamRate(options.features, recording.meta.vo_rate_hz, vo));
     Trajectory chained;
     chained.agent = agent;
     double x = 0.0, y = 0.0, yaw = 0.0;

@@ -96,7 +96,7 @@ std::vector<NodeInput> WithFillNodes(std::vector<NodeInput> nodes,
   const int64_t step = static_cast<int64_t>(std::llround(1e9 / options.fill_rate_hz));
   const int64_t max_gap = step + step / 2;
   const int64_t horizon = SecondsToNs(options.horizon_s);
-  const int64_t vo_gap = SecondsToNs(options.vo.deltas.max_gap_s);
+  const int64_t vo_gap = SecondsToNs(options.vo.deltas.MaxGapS());
   std::vector<NodeInput> out;
   out.reserve(nodes.size());
   const auto fill = [&](int64_t from, int64_t to) {  // nodes in (from, to), to exclusive
@@ -157,14 +157,16 @@ std::vector<NodeInput> BuildNodeInputs(const Recording& recording,
     std::vector<NodeInput> nodes =
         EpochNodes(recording, agent, options, multilateration, &out_report);
     const std::vector<VoSample> vo = vo::VoOfAgent(recording.vo, agent);
-    nodes = WithFillNodes(std::move(nodes), vo, agent, options, &out_report);
+    GraphInputOptions at_rate = options;  // the VO gap rule at this stream's rate
+    at_rate.vo = vo::AtStreamRate(options.vo, recording.meta.vo_rate_hz, vo);
+    nodes = WithFillNodes(std::move(nodes), vo, agent, at_rate, &out_report);
     if (nodes.empty()) continue;
     MarkRestarts(options.horizon_s, &nodes, &out_report);
     if (vo.size() >= 2) {
       std::vector<int64_t> times;
       times.reserve(nodes.size());
       for (const NodeInput& node : nodes) times.push_back(node.t_ns);
-      const std::vector<vo::VoFeatures> features = vo::ComputeVoFeatures(vo, times, options.vo);
+      const std::vector<vo::VoFeatures> features = vo::ComputeVoFeatures(vo, times, at_rate.vo);
       for (size_t i = 0; i < features.size(); ++i) {
         if (!features[i].valid) continue;
         nodes[i + 1].vo = features[i];

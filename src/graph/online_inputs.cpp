@@ -37,6 +37,7 @@ OnlineInputSettings OnlineInputSettings::FromMeta(const RecordingMeta& meta) {
   OnlineInputSettings settings;
   settings.tag_height_m = meta.tag_height_m;
   settings.prf_mhz = meta.prf_mhz;
+  settings.vo_rate_hz = meta.vo_rate_hz;
   return settings;
 }
 
@@ -114,7 +115,8 @@ OnlineInputs::OnlineInputs(std::vector<Anchor> anchors,
   vo_wait_ns_ = SecondsToNs(online_.vo_wait_s);
   max_ahead_ns_ = SecondsToNs(online_.max_ahead_s);
   horizon_ns_ = SecondsToNs(options_.horizon_s);
-  vo_gap_ns_ = SecondsToNs(options_.vo.deltas.max_gap_s);
+  options_.vo = vo::AtStreamRate(options_.vo, settings.vo_rate_hz);
+  vo_gap_ns_ = SecondsToNs(options_.vo.deltas.MaxGapS());
   if (options_.fill_rate_hz > 0.0) {
     fill_step_ns_ = static_cast<int64_t>(std::llround(1e9 / options_.fill_rate_hz));
   }

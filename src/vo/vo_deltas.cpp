@@ -1,12 +1,26 @@
 #include "rovar/vo/vo_deltas.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace rovar::vo {
 
+double VoDeltaOptions::MaxGapS() const {
+  return stream_rate_hz > 0.0 ? std::max(max_gap_s, gap_intervals / stream_rate_hz) : max_gap_s;
+}
+
 bool VoDeltaOptions::IsValid(std::string* error) const {
-  if (!(max_speed_mps > 0.0) || !(max_yaw_rate_rps > 0.0) || !(max_gap_s > 0.0)) {
-    if (error) *error = "VoDeltaOptions: max_speed_mps, max_yaw_rate_rps and max_gap_s must be > 0";
+  if (!(max_speed_mps > 0.0) || !(max_yaw_rate_rps > 0.0) || !(max_gap_s > 0.0) ||
+      !(gap_intervals > 0.0) || !std::isfinite(max_gap_s) || !std::isfinite(gap_intervals)) {
+    if (error) {
+      *error =
+          "VoDeltaOptions: max_speed_mps, max_yaw_rate_rps, max_gap_s and gap_intervals must be "
+          "finite and > 0";
+    }
+    return false;
+  }
+  if (!(stream_rate_hz >= 0.0) || !std::isfinite(stream_rate_hz)) {
+    if (error) *error = "VoDeltaOptions: stream_rate_hz must be finite and >= 0";
     return false;
   }
   return true;
@@ -23,6 +37,7 @@ std::vector<VoDelta> BodyDeltas(const std::vector<VoSample>& samples,
   std::vector<VoDelta> deltas;
   if (samples.size() < 2) return deltas;
   deltas.reserve(samples.size() - 1);
+  const double max_gap_s = options.MaxGapS();
   for (size_t i = 1; i < samples.size(); ++i) {
     const VoSample& a = samples[i - 1];
     const VoSample& b = samples[i];
@@ -36,7 +51,7 @@ std::vector<VoDelta> BodyDeltas(const std::vector<VoSample>& samples,
     const double dx = c * wx + s * wy;
     const double dy = -s * wx + c * wy;
     const double dyaw = WrapAngle(b.yaw - a.yaw);
-    const bool jump = dt_s <= 0.0 || dt_s > options.max_gap_s ||
+    const bool jump = dt_s <= 0.0 || dt_s > max_gap_s ||
                       std::hypot(dx, dy) > options.max_speed_mps * dt_s ||
                       std::abs(dyaw) > options.max_yaw_rate_rps * dt_s;
     if (jump) {

@@ -61,6 +61,22 @@ int64_t VoResumeTime(const std::vector<VoSample>& stream, int64_t t_ns, int64_t 
   return after->t_ns - std::prev(after)->t_ns <= max_gap_ns ? t_ns : after->t_ns;
 }
 
+VoFeatureOptions AtStreamRate(VoFeatureOptions options,
+                              double declared_hz,
+                              const std::vector<VoSample>& stream) {
+  if (options.deltas.stream_rate_hz != 0.0) return options;
+  if (declared_hz > 0.0 || stream.size() < 2) {
+    options.deltas.stream_rate_hz = std::max(declared_hz, 0.0);
+    return options;
+  }
+  std::vector<int64_t> steps;
+  for (size_t i = 1; i < stream.size(); ++i) steps.push_back(stream[i].t_ns - stream[i - 1].t_ns);
+  std::nth_element(steps.begin(), steps.begin() + steps.size() / 2, steps.end());
+  const int64_t median = steps[steps.size() / 2];
+  options.deltas.stream_rate_hz = median > 0 ? 1.0 / NsToSeconds(median) : 0.0;
+  return options;
+}
+
 std::vector<VoFeatures> ComputeVoFeatures(const std::vector<VoSample>& stream,
                                           const std::vector<int64_t>& times,
                                           const VoFeatureOptions& options) {

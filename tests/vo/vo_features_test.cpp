@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -112,6 +113,46 @@ TEST(VoFeatures, AReinitialisationFlagsOnlyTheIntervalAcrossIt) {
       EXPECT_NEAR(f[k].dx, 0.5, 1e-9) << k;
     }
   }
+}
+
+// Odometry at 1 Hz (libRSF's style) is integrated as given once its rate is known,
+// declared or from the stream; a 30 Hz VO keeps the 0.5 s floor, so a 0.6 s hole in it is
+// still a gap.
+TEST(VoFeatures, TheGapRuleFollowsTheStreamsRate) {
+  const std::vector<VoSample> fast = Stream(20.0, 1.0, 0.1);
+  std::vector<VoSample> slow;
+  for (size_t i = 0; i < fast.size(); i += 30) slow.push_back(fast[i]);  // 1 Hz
+  const std::vector<int64_t> times = Times(10.0, 30.0, 5.0);
+  const auto resets = [&](const std::vector<VoSample>& stream, const VoFeatureOptions& options) {
+    int n = 0;
+    for (const VoFeatures& f : ComputeVoFeatures(stream, times, options)) n += f.reset ? 1 : 0;
+    return n;
+  };
+  EXPECT_EQ(resets(slow, {}), 100) << "rate unknown: every 1 s step is a gap";
+  EXPECT_EQ(resets(slow, AtStreamRate({}, 1.0)), 0);
+  const VoFeatureOptions measured = AtStreamRate({}, 0.0, slow);
+  EXPECT_NEAR(measured.deltas.stream_rate_hz, 1.0, 1e-6);
+  EXPECT_NEAR(measured.deltas.MaxGapS(), 5.0, 1e-5);
+  EXPECT_EQ(resets(slow, measured), 0);
+  // Interpolated 1 Hz odometry gives the same motion as the 30 Hz stream, to the chord.
+  const std::vector<VoFeatures> a = ComputeVoFeatures(slow, times, measured);
+  const std::vector<VoFeatures> b = ComputeVoFeatures(fast, times);
+  double worst = 0.0;
+  for (size_t k = 0; k < a.size(); ++k) worst = std::max(worst, std::abs(a[k].r_m - b[k].r_m));
+  EXPECT_LT(worst, 0.01);
+
+  std::vector<VoSample> holed = fast;
+  holed.erase(holed.begin() + 100, holed.begin() + 118);  // 0.6 s without samples
+  const VoFeatureOptions at_30 = AtStreamRate({}, 0.0, holed);
+  EXPECT_NEAR(at_30.deltas.MaxGapS(), 0.5, 1e-12);
+  EXPECT_EQ(resets(holed, at_30), 4) << "the intervals touching the hole";
+  // A rate set by hand wins over the declared one and the stream's.
+  VoFeatureOptions set;
+  set.deltas.stream_rate_hz = 2.0;
+  EXPECT_EQ(AtStreamRate(set, 1.0, slow).deltas.stream_rate_hz, 2.0);
+  VoFeatureOptions bad;
+  bad.deltas.gap_intervals = 0.0;
+  EXPECT_THROW(ComputeVoFeatures(slow, times, bad), DataError);
 }
 
 TEST(VoFeatures, LostTrackingIsAResetAndCountsInTheKeypointStatistics) {

@@ -77,6 +77,8 @@ struct OnlineInputSettings {
   // DW1000 PRF for the rx power of a range that has cir_power and preamble_count but no
   // rx_power (as the uwb.csv reader derives it), MHz: 16 or 64.
   double prf_mhz = 64.0;
+  // The VO / odometry rate when GraphInputOptions::vo leaves it unset (its gap rule), Hz.
+  double vo_rate_hz = 0.0;
 
   static OnlineInputSettings FromMeta(const RecordingMeta& meta);
 };

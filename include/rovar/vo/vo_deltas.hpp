@@ -15,9 +15,14 @@ struct VoDeltaOptions {
   // to a new VO origin), not motion: people do not move at 8 m/s or turn at 2 turns/s.
   double max_speed_mps = 8.0;
   double max_yaw_rate_rps = 12.0;
-  // Steps longer than this (a gap in the stream) are also treated as a reset.
+  // A step longer than the gap (a gap in the stream) is also a reset: max_gap_s, or
+  // gap_intervals sample intervals of the stream's own rate when that is longer, so that
+  // odometry at 1 Hz is integrated as given while a 30 Hz VO keeps its 0.5 s.
   double max_gap_s = 0.5;
+  double gap_intervals = 5.0;
+  double stream_rate_hz = 0.0;  // the stream's sample rate (meta.yaml vo_rate_hz); 0: unknown
 
+  double MaxGapS() const;  // max(max_gap_s, gap_intervals / stream_rate_hz)
   bool IsValid(std::string* error) const;
 };
 

@@ -51,6 +51,13 @@ struct VoFeatures {
   int samples = 0;  // VO samples in (t0, t1]
 };
 
+// `options` with the stream's rate for the gap rule (VoDeltaOptions::stream_rate_hz)
+// when it leaves it unset: the declared rate (meta.yaml rates.vo_hz) when > 0, else the
+// median sample rate of `stream` (one agent's samples in time order; none: unknown).
+VoFeatureOptions AtStreamRate(VoFeatureOptions options,
+                              double declared_hz,
+                              const std::vector<VoSample>& stream = {});
+
 // The features of the intervals between consecutive `times` (strictly increasing; N times
 // give N - 1 intervals) over one agent's VO stream in time order (as the reader returns
 // it). Throws DataError when the options are invalid, `times` are not increasing, or the
