@@ -78,7 +78,9 @@ struct VoNoiseModel {
   }
 
   // k(M) of the file comment.
+  // 1 for odometry that is not visual (keypoints < 0: VoSample::kNotVisual).
   double Inflation(int keypoints) const {
+    if (keypoints < 0) return 1.0;
     const double m = std::max(static_cast<double>(keypoints), 1.0);
     return std::min(max_inflation, 1.0 + std::pow(ref_keypoints / m, keypoint_power));
   }

@@ -13,8 +13,19 @@
 
 #include "rovar/error.hpp"
 #include "rovar/eval/metrics.hpp"
+#include "rovar/io/importers.hpp"
 
 namespace rovar::learned {
+namespace {
+
+// The keypoint feature M / 1000. Odometry that is not visual reads as the importers
+// always wrote it (io::kOdometryKeypoints): well tracked.
+float KeypointFeature(const vo::VoFeatures& o) {
+  const int m = o.keypoints_min < 0 ? io::kOdometryKeypoints : o.keypoints_min;
+  return static_cast<float>(m / 1000.0);
+}
+
+}  // namespace
 
 bool FeatureOptions::IsValid(std::string* error) const {
   if (anchor_slots >= 3 && anchor_slots <= 16) return true;
@@ -96,7 +107,7 @@ NodeFeatures FeatureEncoder::EncodeRaw(const graph::NodeInput& node) const {
     out.vo[2] = static_cast<float>(o.dx);
     out.vo[3] = static_cast<float>(o.dy);
     out.vo[4] = static_cast<float>(o.dyaw);
-    out.vo[5] = static_cast<float>(o.keypoints_min / 1000.0);
+    out.vo[5] = KeypointFeature(o);
   }
   return out;
 }
@@ -158,7 +169,7 @@ NodeFeatures FeatureEncoder::Encode(const graph::NodeInput& node) {
       v[4] = static_cast<float>(o.r_m > 0.0 ? std::sin(o.direction_rad) : 0.0);
       v[5] = static_cast<float>(o.dyaw);
     }
-    v[6] = static_cast<float>(o.keypoints_min / 1000.0);
+    v[6] = KeypointFeature(o);
   }
   return out;
 }

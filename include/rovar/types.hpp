@@ -54,14 +54,20 @@ struct UwbRangeTruth {
 // The VO's own 2-D pose in the agent's VO frame (vo.csv), as ORB-SLAM3 outputs it, with
 // the number of matched keypoints that survived outlier rejection (the paper's M).
 // After a tracking loss the VO re-initialises at a new origin; `keypoints` then falls
-// under the loss threshold for a stretch and the pose jumps.
+// under the loss threshold for a stretch and the pose jumps. Odometry that is not visual
+// (wheels; an empty keypoints field in vo.csv) has keypoints = kNotVisual: it is never
+// "lost" and its noise is not inflated by a keypoint count.
 struct VoSample {
+  static constexpr int kNotVisual = -1;
+
   int64_t t_ns = 0;
   std::string agent;
   double x = 0.0;
   double y = 0.0;
   double yaw = 0.0;
   int keypoints = 0;
+
+  bool visual() const { return keypoints != kNotVisual; }
 };
 
 // Raw IMU sample in the body frame (imu.csv, optional).

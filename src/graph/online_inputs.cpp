@@ -235,7 +235,7 @@ bool OnlineInputs::Push(const VoSample& sample, std::string* why) {
   if (finished_) return Reject(&report_.invalid, what + ": pushed after Finish()", why);
   if (!UsableId(sample.agent)) return Reject(&report_.invalid, what + ": empty agent id", why);
   if (!UsableCoordinate(sample.x) || !UsableCoordinate(sample.y) || !std::isfinite(sample.yaw) ||
-      std::abs(sample.yaw) > limits::kMaxYawRad || sample.keypoints < 0) {
+      std::abs(sample.yaw) > limits::kMaxYawRad || (sample.keypoints < 0 && sample.visual())) {
     return Reject(
         &report_.invalid,
         what + ": pose outside the physical bounds (rovar/limits.hpp) or negative keypoints", why);

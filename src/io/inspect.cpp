@@ -66,13 +66,16 @@ StreamStats Stream(int samples, double duration_s) {
   return {samples, duration_s > 0.0 ? samples / duration_s : 0.0};
 }
 
-// VO statistics of one agent: median keypoints and tracking-loss stretches.
+// VO statistics of one agent: median keypoints and tracking-loss stretches (visual
+// samples only: odometry has no keypoints and is never lost).
 void SummarizeVo(const std::vector<const VoSample*>& vo,
                  const SummaryOptions& options,
                  AgentSummary* out) {
   if (vo.empty()) return;
   std::vector<double> keypoints;
-  for (const VoSample* s : vo) keypoints.push_back(s->keypoints);
+  for (const VoSample* s : vo) {
+    if (s->visual()) keypoints.push_back(s->keypoints);
+  }
   out->median_keypoints = Median(keypoints);
   const int64_t min_ns = static_cast<int64_t>(options.loss_min_s * 1e9 + 0.5);
   bool in_run = false;
@@ -82,7 +85,7 @@ void SummarizeVo(const std::vector<const VoSample*>& vo,
     in_run = false;
   };
   for (const VoSample* s : vo) {
-    if (s->keypoints < options.loss_keypoints) {
+    if (s->visual() && s->keypoints < options.loss_keypoints) {
       if (!in_run) run_start = s->t_ns;
       in_run = true;
       run_end = s->t_ns;
@@ -226,7 +229,9 @@ RecordingSummary Summarize(const Recording& rec, const SummaryOptions& options) 
   }
 
   std::vector<double> all_keypoints;
-  for (const auto& s : rec.vo) all_keypoints.push_back(s.keypoints);
+  for (const auto& s : rec.vo) {
+    if (s.visual()) all_keypoints.push_back(s.keypoints);
+  }
   summary.median_keypoints = Median(all_keypoints);
 
   if (rec.gt.empty()) summary.notes.push_back("no gt.csv: range-error statistics skipped");

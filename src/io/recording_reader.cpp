@@ -208,7 +208,7 @@ std::vector<VoSample> ReadVo(CsvFile* csv,
     s.x = row.Coordinate(2);
     s.y = row.Coordinate(3);
     s.yaw = row.Bounded(4, -limits::kMaxYawRad, limits::kMaxYawRad);
-    s.keypoints = row.NonNegativeInt(5);
+    s.keypoints = row.Raw(5).empty() ? VoSample::kNotVisual : row.NonNegativeInt(5);
     order.Accept(row, s.agent, s.t_ns, "", "");
     out.push_back(std::move(s));
   });

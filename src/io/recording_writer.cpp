@@ -86,7 +86,7 @@ std::string VoCsv(const std::vector<VoSample>& vo) {
   for (const VoSample* s :
        SortedBy(vo, [](const VoSample& s) { return std::tie(s.t_ns, s.agent); })) {
     AddRow(&out, {FormatSecondsNs(s->t_ns), s->agent, M(s->x), M(s->y), M(s->yaw),
-                  std::to_string(s->keypoints)});
+                  s->visual() ? std::to_string(s->keypoints) : std::string()});
   }
   return out;
 }

@@ -99,6 +99,10 @@ bool ParseUwb(Fields* in, UwbRange* r) {
 
 bool ParseVo(Fields* in, VoSample* s) {
   if (!in->Number(3, &s->x) || !in->Number(4, &s->y) || !in->Number(5, &s->yaw)) return false;
+  if (in->f[6].empty()) {
+    s->keypoints = VoSample::kNotVisual;
+    return true;
+  }
   return ParseCount(in->f[6], &s->keypoints, &in->why) || in->Fail(6);
 }
 

@@ -257,7 +257,7 @@ DriftResult ComputePlanarDrift(const std::vector<VoSample>& vo,
   Segment segment;
   for (size_t k = 0; k < vo.size(); ++k) {
     const VoSample& s = vo[k];
-    bool split = s.keypoints < options.min_keypoints;
+    bool split = s.visual() && s.keypoints < options.min_keypoints;
     if (k > 0) {
       // A re-initialisation or a gap: the VO frame changes (vo_deltas.hpp's rule).
       const VoSample& a = vo[k - 1];
@@ -268,7 +268,7 @@ DriftResult ComputePlanarDrift(const std::vector<VoSample>& vo,
     if (split) {
       AddSegment(segment, options.drift, &result);
       segment.clear();
-      if (s.keypoints < options.min_keypoints) continue;
+      if (s.visual() && s.keypoints < options.min_keypoints) continue;
     }
     Eigen::Vector2d p, before, after;
     std::optional<double> z;

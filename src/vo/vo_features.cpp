@@ -5,7 +5,8 @@
 // interval is a reset when any step from i0 to i1 is a BodyDeltas reset (jump or gap) or
 // any sample from i0 to i1 has M under loss_keypoints. Otherwise the VO pose is
 // interpolated at t0 and t1 (linear in x, y; yaw along the shorter arc) and the motion
-// between them expressed in the body frame at t0. M statistics are taken over i0..i1.
+// between them expressed in the body frame at t0. M statistics are taken over the visual
+// samples of i0..i1 (kNotVisual when none is: odometry is never lost).
 
 #include <algorithm>
 #include <cmath>
@@ -127,16 +128,20 @@ std::vector<VoFeatures> ComputeVoFeatures(const std::vector<VoSample>& stream,
     g.valid = true;
     int min_m = std::numeric_limits<int>::max();
     double sum_m = 0.0;
+    int visual = 0;
     bool reset = false;
     for (long i = i0; i <= i1; ++i) {
-      min_m = std::min(min_m, stream[i].keypoints);
-      sum_m += stream[i].keypoints;
-      if (stream[i].keypoints < options.loss_keypoints) reset = true;
+      if (stream[i].visual()) {
+        min_m = std::min(min_m, stream[i].keypoints);
+        sum_m += stream[i].keypoints;
+        ++visual;
+        if (stream[i].keypoints < options.loss_keypoints) reset = true;
+      }
       if (i < i1 && steps[i].reset) reset = true;
       if (stream[i].t_ns > f.t0_ns && stream[i].t_ns <= f.t1_ns) ++g.samples;
     }
-    g.keypoints_min = min_m;
-    g.keypoints_mean = sum_m / static_cast<double>(i1 - i0 + 1);
+    g.keypoints_min = visual > 0 ? min_m : VoSample::kNotVisual;
+    g.keypoints_mean = visual > 0 ? sum_m / visual : VoSample::kNotVisual;
     const VoSample& b1 = stream[i1];
     const VoSample& a1 = stream[std::max(0L, i1 - 1)];
     const Pose2 p1 = b1.t_ns >= f.t1_ns ? Interpolate(a1, b1, f.t1_ns)

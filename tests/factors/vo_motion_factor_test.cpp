@@ -211,6 +211,11 @@ TEST(VoMotionFromFeaturesTest, FewerKeypointsInflateTheNoiseUpToTheCap) {
   EXPECT_NEAR(VoMotionFromFeatures(Features(0.3, 0.0, 0.1, 150), capped)->sigma_xy_m, 3.0 * base_xy,
               1e-15);
   EXPECT_DOUBLE_EQ(capped.Inflation(1000), 1.0 + 0.09);
+  // Odometry that is not visual: no keypoint inflation at all.
+  EXPECT_DOUBLE_EQ(capped.Inflation(VoSample::kNotVisual), 1.0);
+  EXPECT_NEAR(
+      VoMotionFromFeatures(Features(0.3, 0.0, 0.1, VoSample::kNotVisual), model)->sigma_xy_m,
+      base_xy, 1e-15);
 }
 
 TEST(VoMotionFromFeaturesTest, NoiseModelIsValid) {

@@ -81,6 +81,23 @@ TEST(RecordingIo, WriteIsCanonicalAndRoundTripsByteIdentical) {
   }
 }
 
+// Wheel odometry has no keypoints: an empty field reads as "not visual" and writes back
+// empty; a bad count is still an error.
+TEST(RecordingIo, AnEmptyKeypointsFieldIsOdometryThatIsNotVisual) {
+  FixtureCopy folder;
+  folder.ReplaceLine("vo.csv", 2, "0.000000000,p1,0.000000,0.000000,0.000000,");
+  const Recording rec = ReadRecording(folder.path());
+  EXPECT_FALSE(rec.vo[0].visual());
+  EXPECT_EQ(rec.vo[0].keypoints, VoSample::kNotVisual);
+  EXPECT_TRUE(rec.vo[1].visual());
+  TempDir out;
+  WriteRecording(rec, out.path());
+  EXPECT_TRUE(Has(ReadFile(out.File("vo.csv")), "\n0.000000000,p1,0.000000,0.000000,0.000000,\n"));
+  EXPECT_FALSE(ReadRecording(out.path()).vo[0].visual());
+  folder.ReplaceLine("vo.csv", 2, "0.000000000,p1,0.000000,0.000000,0.000000,-1");
+  EXPECT_TRUE(Has(folder.ReadError(), "vo.csv:2:6 (keypoints): expected a non-negative integer"));
+}
+
 TEST(RecordingIo, WriterRemovesStaleOptionalFiles) {
   FixtureCopy folder;
   Recording rec = ReadRecording(folder.path());

@@ -155,6 +155,27 @@ TEST(VoFeatures, TheGapRuleFollowsTheStreamsRate) {
   EXPECT_THROW(ComputeVoFeatures(slow, times, bad), DataError);
 }
 
+// Odometry that is not visual is never "lost" and reads as such in the statistics.
+TEST(VoFeatures, OdometryThatIsNotVisualIsNeverLost) {
+  std::vector<VoSample> stream = Stream(2.0, 1.0, 0.0);
+  for (VoSample& s : stream) s.keypoints = VoSample::kNotVisual;
+  const std::vector<VoFeatures> f = ComputeVoFeatures(stream, Times(10.0, 12.0, 2.0));
+  ASSERT_EQ(f.size(), 4u);
+  for (const VoFeatures& g : f) {
+    EXPECT_TRUE(g.valid);
+    EXPECT_FALSE(g.reset);
+    EXPECT_EQ(g.keypoints_min, VoSample::kNotVisual);
+    EXPECT_NEAR(g.dx, 0.5, 1e-9);
+  }
+  // One visual sample among them: its count is the statistics', and a low one is a loss.
+  stream[40].keypoints = 40;  // at 11.33 s, in the third interval (11, 11.5]
+  const std::vector<VoFeatures> mixed = ComputeVoFeatures(stream, Times(10.0, 12.0, 2.0));
+  EXPECT_EQ(mixed[2].keypoints_min, 40);
+  EXPECT_TRUE(mixed[2].reset);
+  EXPECT_FALSE(mixed[1].reset);
+  EXPECT_EQ(mixed[1].keypoints_min, VoSample::kNotVisual);
+}
+
 TEST(VoFeatures, LostTrackingIsAResetAndCountsInTheKeypointStatistics) {
   std::vector<VoSample> stream = Stream(3.0, 1.0, 0.0);
   for (size_t i = 30; i < 45; ++i) stream[i].keypoints = 40;  // 11.0 .. 11.47 s: lost

@@ -5,7 +5,8 @@
 //   uwb,t,agent,anchor,range[,cir_power,preamble_count,rx_power,fp_power]
 //   vo,t,agent,x,y,yaw,keypoints
 //   peer,t,agent,peer,range
-// The optional uwb fields may be left out or empty. The parser checks the syntax and the
+// The optional uwb fields may be left out or empty; an empty keypoints field is odometry
+// that is not visual (VoSample::kNotVisual). The parser checks the syntax and the
 // field types with the recording readers' parsers and messages (src/io/csv.hpp); the
 // physical bounds and the time order are the online inputs' (graph/online_inputs.hpp).
 

@@ -46,7 +46,9 @@ struct VoFeatures {
   double r_m = 0.0;            // |(dx, dy)|: the paper's relative translation r
   double direction_rad = 0.0;  // atan2(dy, dx): direction of travel in the body frame
   double theta_rad = 0.0;      // the VO heading at t1, in the VO frame (the paper's theta)
-  int keypoints_min = 0;       // M over the VO samples in [t0, t1] (and the two around)
+  // M over the VO samples in [t0, t1] (and the two around); VoSample::kNotVisual when
+  // none of them is visual (odometry).
+  int keypoints_min = 0;
   double keypoints_mean = 0.0;
   int samples = 0;  // VO samples in (t0, t1]
 };
