@@ -319,8 +319,10 @@ Rigid SelectedFit(const std::vector<UwbRange>& uwb,
   return T;
 }
 
+// src_dir/run; with no run named, src_dir/ISAS-Walk1, or src_dir itself (the walk's folder).
 std::string RunDir(const std::string& src_dir, const std::string& run) {
-  const std::string dir = import::JoinPath(src_dir, run.empty() ? kDefaultRun : run);
+  if (!run.empty()) return import::JoinPath(src_dir, run);
+  const std::string dir = import::JoinPath(src_dir, kDefaultRun);
   return std::filesystem::is_directory(dir) ? dir : src_dir;
 }
 

@@ -564,6 +564,10 @@ TEST(ImportIsas, MalformedCopyNamesFileAndLine) {
       << error;
   error = import_with(WithField(ranges, 20, 4, ',', "1234"));
   EXPECT_NE(error.find("anchor not in anchor_list.csv"), std::string::npos) << error;
+  ImportOptions walk2;
+  walk2.run = "ISAS-Walk2";  // not there: named, not replaced by the source folder
+  error = ErrorOf([&] { ImportIsas(dir.path(), walk2); });
+  EXPECT_NE(error.find("ISAS-Walk2"), std::string::npos) << error;
 }
 
 }  // namespace
