@@ -134,6 +134,10 @@ void FinishRecording(const std::vector<std::string>& agents,
     CHECK_GE(s.t_ns, origin_ns) << "VO time before the origin";
     s.t_ns -= origin_ns;
   }
+  for (ImuSample& s : recording->imu) {
+    CHECK_GE(s.t_ns, origin_ns) << "IMU time before the origin";
+    s.t_ns -= origin_ns;
+  }
   recording->meta.agents = agents;
   recording->meta.uwb_rate_hz = MeanRate(recording->uwb, true);
   recording->meta.gt_rate_hz = MeanRate(recording->gt, false);

@@ -111,7 +111,7 @@ ImportReport* BeginImport(const ImportOptions& options,
                           ImportReport* report,
                           ImportReport* local);
 
-// Shifts every uwb, gt and vo time by -origin_ns (which must be <= all of them), fills
+// Shifts every uwb, gt, vo and imu time by -origin_ns (which must be <= all of them), fills
 // meta.agents (in the given order), uwb_rate_hz (ranges per agent and anchor per
 // second of that agent's UWB span, mean over agents), gt_rate_hz (samples per second
 // of each agent's GT span, mean) and, when there is VO, vo_rate_hz (likewise), rounded

@@ -125,15 +125,13 @@ std::vector<UwbRange> ReadRanges(const std::string& dir,
     if (!import::AcceptRange(r.range_m, options, &log)) continue;
     out.push_back(std::move(r));
   }
-  import::SortAndDedupe(
-      &out, [](const UwbRange& r) { return std::tie(r.t_ns, r.anchor);
-},
-      [](const UwbRange& a, const UwbRange& b) {
-  return a.range_m == b.range_m; }, &log);
-log.SetKept(static_cast<int>(out.size()));
-if (out.empty()) throw DataError(table.path(), 0, 0, "", "no valid range");
-return out;
-}  // namespace
+  const auto key = [](const UwbRange& r) { return std::tie(r.t_ns, r.anchor); };
+  const auto same = [](const UwbRange& x, const UwbRange& y) { return x.range_m == y.range_m; };
+  import::SortAndDedupe(&out, key, same, &log);
+  log.SetKept(static_cast<int>(out.size()));
+  if (out.empty()) throw DataError(table.path(), 0, 0, "", "no valid range");
+  return out;
+}
 
 std::vector<ImuSample> ReadImu(const std::string& dir, ImportReport* report) {
   Table table(import::JoinPath(dir, "imu.csv"), "imu.csv");
@@ -153,6 +151,11 @@ std::vector<ImuSample> ReadImu(const std::string& dir, ImportReport* report) {
     s.acc = {row.Double(10), row.Double(11), row.Double(12)};
     out.push_back(std::move(s));
   }
+  const auto key = [](const ImuSample& s) { return s.t_ns; };
+  const auto same = [](const ImuSample& x, const ImuSample& y) {
+    return x.acc == y.acc && x.gyro == y.gyro;
+  };
+  import::SortAndDedupe(&out, key, same, &log);
   log.SetKept(static_cast<int>(out.size()));
   return out;
 }
@@ -184,15 +187,13 @@ std::vector<Stamped> ReadPositions(const std::string& dir,
     for (size_t c = first + 3; c < header.size(); ++c) row.Double(static_cast<int>(c));
     out.push_back(s);
   }
-  import::SortAndDedupe(
-      &out, [](const Stamped& s) { return s.t_ns;
-},
-      [](const Stamped& a, const Stamped& b) {
-  return a.p == b.p; }, &log);
-log.SetKept(static_cast<int>(out.size()));
-if (out.size() < 2) throw DataError(table.path(), 0, 0, "", "fewer than 2 rows");
-return out;
-}  // namespace rovar::io
+  const auto key = [](const Stamped& s) { return s.t_ns; };
+  const auto same = [](const Stamped& x, const Stamped& y) { return x.p == y.p; };
+  import::SortAndDedupe(&out, key, same, &log);
+  log.SetKept(static_cast<int>(out.size()));
+  if (out.size() < 2) throw DataError(table.path(), 0, 0, "", "fewer than 2 rows");
+  return out;
+}
 
 std::optional<Eigen::Vector3d> PositionAt(const std::vector<Stamped>& track, int64_t t_ns) {
   const auto after = std::lower_bound(track.begin(), track.end(), t_ns,
@@ -354,59 +355,52 @@ Recording ImportIsas(const std::string& src_dir,
     rec.gt.push_back({s.t_ns, kAgent, p.x(), p.y(), p.z()});
   }
   // The IMU starts before the first range or GT row: its earlier samples are dropped.
-  FileLog imu_log(rep, "imu.csv");
   const auto first_imu = std::find_if(rec.imu.begin(), rec.imu.end(), [&](const ImuSample& s) {
     return s.t_ns >= earliest.t_ns();
   });
+  FileLog imu_log(rep, "imu.csv");
   imu_log.Skip("before t = 0 (the first range or GT row)",
                static_cast<int>(first_imu - rec.imu.begin()));
   rec.imu.erase(rec.imu.begin(), first_imu);
-  import::SortAndDedupe(
-      &rec.imu, [](const ImuSample& s) { return s.t_ns;
-},
-      [](const ImuSample& a, const ImuSample& b) {
-  return a.acc == b.acc && a.gyro == b.gyro; },
-      &imu_log);
-imu_log.SetKept(static_cast<int>(rec.imu.size()));
-for (ImuSample& s : rec.imu) s.t_ns -= earliest.t_ns();
+  imu_log.SetKept(static_cast<int>(rec.imu.size()));
 
-rec.meta.source = "isas/" + import::PathTail(dir, 1) +
-                  " (KIT-ISAS/SFUISE: a pedestrian, UWB + IMU, no camera; GT = the Vive "
-                  "tracker fitted to the ranges)";
-import::FinishRecording({kAgent}, earliest.t_ns(), &rec, rep);
-rep->notes = {
-    "times: the message stamps, decimal seconds converted exactly to ns; t = 0 at the "
-    "earliest range or Vive row",
-    "uwb: ra == 1 only, each anchor's re-sent range dropped (~8 Hz renewed, ~16 Hz sent); "
-    "no powers (fpp, rxp: undocumented units); a few gross outliers kept (real data)",
-    "imu: angular velocity and acceleration (gravity included) of the Waveshare Sense HAT "
-    "B; its own orientation not kept",
-    fit_note,
-    "no tag_height_m: the tag goes from ~0.8 to ~1.8 m",
-};
-if (baselines != nullptr) {
-  baselines->clear();
-  const std::vector<Stamped> fix = ReadPositions(
-      dir, "rtls_pose_onboard.csv",
-      {"bag_time", "stamp", "frame_id", "x", "y", "z", "qx", "qy", "qz", "qw"}, 3, rep, nullptr);
-  Trajectory& device = (*baselines)["device"];
-  device.agent = kAgent;
-  FileLog fix_log(rep, "rtls_pose_onboard.csv");
-  for (const Stamped& s : fix) {
-    if (s.t_ns < earliest.t_ns()) {
-      fix_log.Skip("before t = 0");
-      continue;
+  rec.meta.source = "isas/" + import::PathTail(dir, 1) +
+                    " (KIT-ISAS/SFUISE: a pedestrian, UWB + IMU, no camera; GT = the Vive "
+                    "tracker fitted to the ranges)";
+  import::FinishRecording({kAgent}, earliest.t_ns(), &rec, rep);
+  rep->notes = {
+      "times: the message stamps, decimal seconds converted exactly to ns; t = 0 at the "
+      "earliest range or Vive row",
+      "uwb: ra == 1 only, each anchor's re-sent range dropped (~8 Hz renewed, ~16 Hz sent); "
+      "no powers (fpp, rxp: undocumented units); a few gross outliers kept (real data)",
+      "imu: angular velocity and acceleration (gravity included) of the Waveshare Sense HAT "
+      "B; its own orientation not kept",
+      fit_note,
+      "no tag_height_m: the tag goes from ~0.8 to ~1.8 m",
+  };
+  if (baselines != nullptr) {
+    baselines->clear();
+    const std::vector<Stamped> fix = ReadPositions(
+        dir, "rtls_pose_onboard.csv",
+        {"bag_time", "stamp", "frame_id", "x", "y", "z", "qx", "qy", "qz", "qw"}, 3, rep, nullptr);
+    Trajectory& device = (*baselines)["device"];
+    device.agent = kAgent;
+    FileLog fix_log(rep, "rtls_pose_onboard.csv");
+    for (const Stamped& s : fix) {
+      if (s.t_ns < earliest.t_ns()) {
+        fix_log.Skip("before t = 0");
+        continue;
+      }
+      TrajectoryPoint point;
+      point.t_ns = s.t_ns - earliest.t_ns();
+      point.p_w_b = s.p;
+      device.points.push_back(point);
     }
-    TrajectoryPoint point;
-    point.t_ns = s.t_ns - earliest.t_ns();
-    point.p_w_b = s.p;
-    device.points.push_back(point);
+    rep->notes.push_back(
+        "baselines/device: the UWB device's own fix (rtls_pose_onboard.csv), as it is (its "
+        "first fixes are outliers)");
   }
-  rep->notes.push_back(
-      "baselines/device: the UWB device's own fix (rtls_pose_onboard.csv), as it is (its "
-      "first fixes are outliers)");
-}
-return rec;
+  return rec;
 }
 
 }  // namespace rovar::io
