@@ -30,6 +30,8 @@ nodes:
   first_position_sigma_m: 5     # weak prior on an agent's first node (gauge)
   first_yaw_sigma_rad: 3
   no_vo_sigma_mps: 1.5          # prediction growth without VO (range gating)
+  height_walk_sigma_m: 0.5      # a tag height meta.yaml does not fix walks randomly:
+                                # std of its change over 1 s, m
 factors:
   # Tuned on simulated recordings of the trained environments (office-1 practical seed
   # 101, office-2 practical hall_loop 102, office-1 favorable rooms 103; rovar compare
@@ -44,6 +46,10 @@ factors:
   vo_motion: {sigma_xy_min_m: 0.003, sigma_xy_per_m: 0.015, sigma_yaw_min_rad: 0.001,
               sigma_yaw_per_rad: 0.01, sigma_yaw_per_m: 0.003}
   inter_agent_range: {sigma_m: 0.1, max_dt_s: 0.1}
+  # The motion model where there is no odometry (no VO, or a reset): white acceleration
+  # with its density estimated from each agent's fixes (sigma_acc_mps2 0), the fallback
+  # until there are enough.
+  constant_velocity: {sigma_acc_mps2: 0, fallback_sigma_acc_mps2: 1, with_odometry: false}
   # rovar only (rovar-graph has no learned inputs): FusionNet's (x, y) with its covariance
   # (calibrated per node on the validation split at training) times cov_scale, Huber at 2
   # sigma. The network's errors are correlated from node to node, which the graph's

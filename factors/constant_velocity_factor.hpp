@@ -1,6 +1,7 @@
 #pragma once
 // Constant-velocity (white-acceleration) prior over three consecutive nodes of one agent:
-// the README's worked example of a research factor (one header, one test, one table line).
+// the motion model where there is no odometry, and the README's worked example of a
+// factor type (one header, one test, one table line).
 //
 //   v1 = (p1 - p0) / dt1,   v2 = (p2 - p1) / dt2
 //   r  = weight * (v2 - v1) / (sigma_acc_mps2 * sqrt((dt1 + dt2) / 2))        (2 residuals)
@@ -16,9 +17,15 @@
 #include <glog/logging.h>
 
 #include <cmath>
+#include <cstdint>
+#include <limits>
+#include <map>
+#include <string>
+#include <vector>
 
 #include "factors/factor_builder.hpp"
 #include "factors/pose2.hpp"
+#include "rovar/graph/acceleration_estimate.hpp"
 
 namespace rovar::factors {
 
@@ -65,25 +72,50 @@ class ConstantVelocityFactor {
 };
 
 // ---- builder (factors/registry.hpp: "constant_velocity") ----------------------------
-// A research factor as the README's worked example: over the agent's last three nodes.
-// Params (factors.constant_velocity): sigma_acc_mps2 (2).
+// The motion model of an agent without odometry (and, with_odometry, of every agent):
+// over the agent's last three nodes, whenever the newest interval has no odometry
+// factor (no VO, or a reset in it), never across a restart. sigma_acc_mps2 > 0 fixes the
+// density; 0 (the default) estimates it per agent from its fixes as they arrive
+// (graph::AccelerationEstimator), with fallback_sigma_acc_mps2 until there are enough.
+// Params (factors.constant_velocity): sigma_acc_mps2 (0), fallback_sigma_acc_mps2 (1),
+// with_odometry (false).
 class ConstantVelocityBuilder : public FactorBuilder {
  public:
   explicit ConstantVelocityBuilder(const FactorParams& params)
-      : sigma_acc_mps2_(params.Positive("sigma_acc_mps2", 2.0)) {}
+      : sigma_acc_mps2_(params.Positive("sigma_acc_mps2", 0.0, true)),
+        fallback_sigma_acc_mps2_(params.Positive("fallback_sigma_acc_mps2", 1.0)),
+        with_odometry_(params.Flag("with_odometry", false)) {}
 
   void Build(FactorContext& context) override {
-    const std::vector<graph::StateKey> nodes = context.RecentNodes(context.input().agent, 3);
-    if (nodes.size() != 3) return;
+    const graph::NodeInput& input = context.input();
+    Agent& agent = agents_[input.agent];
+    if (input.restart) agent.restart_ns = input.t_ns;
+    if (input.fix_xy) agent.estimator.Add(input.t_ns, *input.fix_xy);
+    const bool odometry = input.vo && input.vo->valid && !input.vo->reset;
+    if (odometry && !with_odometry_) return;
+    const std::vector<graph::StateKey> nodes = context.RecentNodes(input.agent, 3);
+    if (nodes.size() != 3 || nodes[0].t_ns < agent.restart_ns) return;
     ConstantVelocityPrior prior;
     prior.dt1_s = static_cast<double>(nodes[1].t_ns - nodes[0].t_ns) * 1e-9;
     prior.dt2_s = static_cast<double>(nodes[2].t_ns - nodes[1].t_ns) * 1e-9;
-    prior.sigma_acc_mps2 = sigma_acc_mps2_;
+    prior.sigma_acc_mps2 = sigma_acc_mps2_ > 0.0
+                               ? sigma_acc_mps2_
+                               : agent.estimator.q().value_or(fallback_sigma_acc_mps2_);
+    if (sigma_acc_mps2_ == 0.0) {
+      context.ReportTuned("constant_velocity sigma_acc_mps2 " + input.agent, prior.sigma_acc_mps2);
+    }
     context.Add("constant_velocity", ConstantVelocityFactor::Create(prior), nullptr, nodes);
   }
 
  private:
+  struct Agent {
+    graph::AccelerationEstimator estimator;
+    int64_t restart_ns = std::numeric_limits<int64_t>::min();
+  };
   double sigma_acc_mps2_;
+  double fallback_sigma_acc_mps2_;
+  bool with_odometry_;
+  std::map<std::string, Agent> agents_;
 };
 
 }  // namespace rovar::factors

@@ -43,9 +43,13 @@ class FactorContext {
                                                   int64_t max_dt_ns) const = 0;
   // Current estimate of a variable (the initial guess for the new node).
   virtual const double* Value(const graph::StateKey& key) const = 0;
-  // Covariance of the new node's predicted pose (x, y, yaw), when the smoother has one
-  // (for gating measurements against the prediction).
-  virtual std::optional<Eigen::Matrix3d> PredictedCovariance() const = 0;
+  // The tag height state of the pose node `pose`, when its agent has one
+  // (TagMount::height_state); else the tag is at the mount's fixed height.
+  virtual std::optional<graph::StateKey> Height(const graph::StateKey& pose) const = 0;
+  // Covariance of the new node's predicted (x, y, yaw, z_tag), when the smoother has one
+  // (for gating measurements against the prediction); z_tag's variance is 0 for a fixed
+  // height.
+  virtual std::optional<Eigen::Matrix4d> PredictedCovariance() const = 0;
   // The agent's tag mounting (height, lever arm).
   virtual TagMount Mount(const std::string& agent) const = 0;
   // The range-bias variable of `anchor`, created on first use with a zero-mean prior of
@@ -62,6 +66,8 @@ class FactorContext {
                    double outlier_chi2 = 0.0) = 0;
   // Counts a measurement a builder rejected (gated), by type, for the smoother's report.
   virtual void CountRejected(const std::string& type) = 0;
+  // A value the builder estimated from the data (the newest is reported), by name.
+  virtual void ReportTuned(const std::string& name, double value) = 0;
 };
 
 class FactorBuilder {

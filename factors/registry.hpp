@@ -27,7 +27,7 @@ inline const std::vector<FactorType>& FactorTypes() {
        MakeBuilder<LearnedPriorBuilder>},
       {"inter_agent_range", "UWB range between two agents' tags",
        MakeBuilder<InterAgentRangeBuilder>},
-      {"constant_velocity", "white-acceleration prior over three nodes (research example)",
+      {"constant_velocity", "white-acceleration prior over three nodes where odometry is missing",
        MakeBuilder<ConstantVelocityBuilder>},
   };
   return types;

@@ -1,18 +1,21 @@
 #pragma once
 // UWB range between the agent's tag and a fixed, known anchor.
 //
-//   r = weight * (|p_w_tag(pose_w_b) - p_w_anchor| + bias_m - range_m) / sigma_m   (1 residual)
+//   r = weight * (|p_w_tag(pose_w_b, z_tag) - p_w_anchor| + bias_m - range_m) / sigma_m
+//                                                                           (1 residual)
 //
 // p_w_tag as in factors/pose2.hpp (TagPosition: tag height and rotated horizontal lever
 // arm). Blocks:
-//   Create:         pose_w_b [3: x, y, yaw]                          -> <1, 3>
-//   CreateWithBias: pose_w_b [3: x, y, yaw], bias_m [1: metres]      -> <1, 3, 1>
-// bias_m is a per-anchor constant range bias state (the real datasets have +0.1..0.75 m,
-// ranges read long); without it the bias is 0. World frame, metres, radians, no manifold.
-// Whitened by 1/sigma_m; weight (>= 0, default 1) is the learned per-epoch factor weight
-// a_rf. No robust loss inside: pass one to AddResidualBlock. The evaluation fails
-// (returns false) when the tag sits on the anchor, |p_w_tag - p_w_anchor|^2 < 1e-12,
-// where the range has no derivative.
+//   Create:          pose_w_b [3: x, y, yaw]                               -> <1, 3>
+//   CreateWithBias:  pose_w_b [3], bias_m [1: metres]                      -> <1, 3, 1>
+//   CreateWithHeight: pose_w_b [3], z_tag [1: metres] (, bias_m [1])       -> <1, 3, 1(, 1)>
+// z_tag is the node's tag height state (graph::StateKind::kHeight); without it the tag
+// sits at the mount's fixed height. bias_m is a per-anchor constant range bias state
+// (the real datasets have +0.1..0.75 m, ranges read long); without it the bias is 0.
+// World frame, metres, radians, no manifold. Whitened by 1/sigma_m; weight (>= 0,
+// default 1) is the learned per-epoch factor weight a_rf. No robust loss inside: pass one
+// to AddResidualBlock. The evaluation fails (returns false) when the tag sits on the
+// anchor, |p_w_tag - p_w_anchor|^2 < 1e-12, where the range has no derivative.
 
 #include <ceres/autodiff_cost_function.h>
 #include <ceres/cost_function.h>
@@ -25,6 +28,7 @@
 #include <map>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "factors/factor_builder.hpp"
 #include "factors/pose2.hpp"
@@ -43,22 +47,32 @@ class UwbRangeFactor {
   // Squared tag-anchor distances below this fail the evaluation (m^2).
   static constexpr double kMinDistanceSq = 1e-12;
 
-  UwbRangeFactor(const UwbRangeMeasurement& z, const TagMount& mount)
+  // height_block: the second block is the tag height state (else the bias, if any).
+  UwbRangeFactor(const UwbRangeMeasurement& z, const TagMount& mount, bool height_block = false)
       : p_w_anchor_(z.p_w_anchor),
         mount_(mount),
         range_m_(z.range_m),
-        scale_(z.weight / z.sigma_m) {}
+        scale_(z.weight / z.sigma_m),
+        height_block_(height_block) {}
 
-  // Without a bias state.
+  // At the mount's height, without a bias state.
   template <typename T>
   bool operator()(const T* pose_w_b, T* residual) const {
-    return Compute(pose_w_b, T(0.0), residual);
+    return Compute(pose_w_b, T(mount_.tag_height_m), T(0.0), residual);
   }
 
-  // With the per-anchor bias state bias_m[1] (metres).
+  // With one more block: the height state z_tag[1] (height_block) or the per-anchor bias
+  // state bias_m[1] (metres).
   template <typename T>
-  bool operator()(const T* pose_w_b, const T* bias_m, T* residual) const {
-    return Compute(pose_w_b, bias_m[0], residual);
+  bool operator()(const T* pose_w_b, const T* block, T* residual) const {
+    if (height_block_) return Compute(pose_w_b, block[0], T(0.0), residual);
+    return Compute(pose_w_b, T(mount_.tag_height_m), block[0], residual);
+  }
+
+  // With the height state z_tag[1] and the bias state bias_m[1].
+  template <typename T>
+  bool operator()(const T* pose_w_b, const T* z_tag, const T* bias_m, T* residual) const {
+    return Compute(pose_w_b, z_tag[0], bias_m[0], residual);
   }
 
   // Finite numbers, sigma_m > 0, weight >= 0, range_m >= 0.
@@ -90,6 +104,17 @@ class UwbRangeFactor {
     return new ceres::AutoDiffCostFunction<UwbRangeFactor, 1, kPoseSize, 1>(
         new UwbRangeFactor(z, mount));
   }
+  static ceres::CostFunction* CreateWithHeight(const UwbRangeMeasurement& z,
+                                               const TagMount& mount,
+                                               bool with_bias) {
+    CheckInputs(z, mount);
+    if (with_bias) {
+      return new ceres::AutoDiffCostFunction<UwbRangeFactor, 1, kPoseSize, 1, 1>(
+          new UwbRangeFactor(z, mount, true));
+    }
+    return new ceres::AutoDiffCostFunction<UwbRangeFactor, 1, kPoseSize, 1>(
+        new UwbRangeFactor(z, mount, true));
+  }
 
  private:
   static void CheckInputs(const UwbRangeMeasurement& z, const TagMount& mount) {
@@ -99,10 +124,10 @@ class UwbRangeFactor {
   }
 
   template <typename T>
-  bool Compute(const T* pose_w_b, const T& bias_m, T* residual) const {
+  bool Compute(const T* pose_w_b, const T& z_tag, const T& bias_m, T* residual) const {
     using std::sqrt;
     T p_w_tag[3];
-    TagPosition(pose_w_b, mount_, p_w_tag);
+    TagPosition(pose_w_b, z_tag, mount_, p_w_tag);
     const T d[3] = {p_w_tag[0] - p_w_anchor_.x(), p_w_tag[1] - p_w_anchor_.y(),
                     p_w_tag[2] - p_w_anchor_.z()};
     const T d_sq = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
@@ -115,6 +140,7 @@ class UwbRangeFactor {
   TagMount mount_;
   double range_m_;
   double scale_;  // weight / sigma_m
+  bool height_block_;
 };
 
 // ---- builder (factors/registry.hpp: "uwb_range") ------------------------------------
@@ -145,9 +171,11 @@ class UwbRangeBuilder : public FactorBuilder {
   void Build(FactorContext& context) override {
     const graph::NodeInput& input = context.input();
     const graph::StateKey node = context.node();
+    const std::optional<graph::StateKey> height = context.Height(node);
     const TagMount mount = context.Mount(input.agent);
-    const std::optional<Eigen::Matrix3d> predicted = context.PredictedCovariance();
+    const std::optional<Eigen::Matrix4d> predicted = context.PredictedCovariance();
     const double* x = context.Value(node);
+    const double z_tag = height ? context.Value(*height)[0] : mount.tag_height_m;
     for (const rf::RangeObs& r : input.ranges) {
       UwbRangeMeasurement z;
       z.p_w_anchor = r.p_w_anchor - r.offset_w;
@@ -162,7 +190,7 @@ class UwbRangeBuilder : public FactorBuilder {
           input.t_ns - gate.gated_since_ns >= gate_reset_ns_) {
         gate.reacquiring = true;
       }
-      const bool passes = gate_chi2_ <= 0.0 || !predicted || Passes(z, mount, x, *predicted);
+      const bool passes = gate_chi2_ <= 0.0 || !predicted || Passes(z, mount, x, z_tag, *predicted);
       if (passes) {
         gate.gated_since_ns = -1;
         gate.reacquiring = false;
@@ -171,30 +199,33 @@ class UwbRangeBuilder : public FactorBuilder {
         if (gate.gated_since_ns < 0) gate.gated_since_ns = input.t_ns;
         continue;
       }
-      if (anchor_bias_) {
-        const graph::StateKey bias = context.RangeBias(r.anchor, bias_prior_sigma_m_);
-        context.Add("uwb_range", UwbRangeFactor::CreateWithBias(z, mount), loss_, {node, bias},
-                    Gate(z));
-      } else {
-        context.Add("uwb_range", UwbRangeFactor::Create(z, mount), loss_, {node}, Gate(z));
-      }
+      std::vector<graph::StateKey> keys = {node};
+      if (height) keys.push_back(*height);
+      if (anchor_bias_) keys.push_back(context.RangeBias(r.anchor, bias_prior_sigma_m_));
+      ceres::CostFunction* cost = height ? UwbRangeFactor::CreateWithHeight(z, mount, anchor_bias_)
+                                  : anchor_bias_ ? UwbRangeFactor::CreateWithBias(z, mount)
+                                                 : UwbRangeFactor::Create(z, mount);
+      context.Add("uwb_range", cost, loss_, keys, Gate(z));
     }
   }
 
  private:
-  // The innovation nu = range - |p_tag - a| against the prediction, S = h P h^T + sigma^2.
-  // Whitened (weight 1) by the factor itself, with its autodiff Jacobian J = d r / d x:
-  // r^2 / (J P J^T + 1) is the innovation's chi-square nu^2 / (h P h^T + sigma^2).
+  // The innovation nu = range - |p_tag - a| against the prediction, S = h P h^T + sigma^2,
+  // P over (x, y, yaw, z_tag). Whitened (weight 1) by the factor itself, with its autodiff
+  // Jacobian J = d r / d (x, y, yaw, z_tag): r^2 / (J P J^T + 1) is the innovation's
+  // chi-square nu^2 / (h P h^T + sigma^2).
   bool Passes(const UwbRangeMeasurement& z,
               const TagMount& mount,
               const double* x,
-              const Eigen::Matrix3d& P) const {
-    using Jet = ceres::Jet<double, kPoseSize>;
+              double z_tag,
+              const Eigen::Matrix4d& P) const {
+    using Jet = ceres::Jet<double, 4>;
     UwbRangeMeasurement unweighted = z;
     unweighted.weight = 1.0;
     const Jet pose[kPoseSize] = {Jet(x[0], 0), Jet(x[1], 1), Jet(x[2], 2)};
+    const Jet height(z_tag, 3);
     Jet r;
-    if (!UwbRangeFactor(unweighted, mount)(pose, &r)) return true;  // tag on the anchor
+    if (!UwbRangeFactor(unweighted, mount, true)(pose, &height, &r)) return true;  // on the anchor
     return r.a * r.a / (r.v.dot(P * r.v) + 1.0) <= gate_chi2_;
   }
 

@@ -48,6 +48,7 @@ struct RecordingMeta {
   double gt_rate_hz = 0.0;
   double prf_mhz = 64.0;                              // DW1000 pulse repetition frequency: 16 or 64
   std::optional<double> tag_height_m;                 // tag height above the floor (world z)
+  std::optional<double> tag_height_sigma_m;           // with tag_height_m: its std (else fixed)
   Eigen::Vector3d p_b_tag = Eigen::Vector3d::Zero();  // tag lever arm in the body frame
   std::vector<std::string> nlos_anchors;              // anchors placed into NLoS for this run
   std::vector<LightingZone> lighting_zones;

@@ -239,13 +239,6 @@ int RunStream(const Flags& flags) {
   std::vector<std::string> agents = meta.agents;
   if (flags.Has("agents")) agents = flags.GetAll("agents");
   const factors::TagMount mount = graph::TagMountOf(meta);
-  // The smoother takes the mounts up front; an agent it does not know gets the default
-  // mount (height 0), so with a mount from meta.yaml the agents must be named.
-  if (agents.empty() && (mount.tag_height_m != 0.0 || !mount.p_b_tag.isZero())) {
-    throw DataError(
-        "meta.yaml gives the tag mount but no agents; name them with --agents A,B (the "
-        "window smoother needs every agent's mount up front)");
-  }
   const std::map<std::string, factors::TagMount> mounts = graph::TagMounts(meta, agents);
   const std::set<std::string> listed(agents.begin(), agents.end());
 
@@ -278,11 +271,18 @@ int RunStream(const Flags& flags) {
   for (const auto& [name, params] : config.factors.factors) {
     factor_names += (factor_names.empty() ? "" : ", ") + name;
   }
+  std::ostringstream height;
+  if (mount.height_state && mount.height_sigma_m == 0.0) {
+    height << "estimated";
+  } else {
+    height << mount.tag_height_m << " m";
+    if (mount.height_state) height << " (std " << mount.height_sigma_m << " m)";
+  }
   std::string agent_names;
   for (const std::string& agent : agents) agent_names += (agent_names.empty() ? "" : ",") + agent;
   std::cerr << "rovar stream: " << config_path << " (window lag " << config.smoother.lag_s
             << " s, fixed-rate nodes " << config.fill_rate_hz << " Hz, factors " << factor_names
-            << "); " << anchors_path << "; tag height " << mount.tag_height_m << " m; agents "
+            << "); " << anchors_path << "; tag height " << height.str() << "; agents "
             << (agent_names.empty() ? "any" : agent_names) << "; selector "
             << (selection.has_selector() ? flags.Get("selector") : "none") << "; VO wait "
             << online_options.vo_wait_s << " s; "

@@ -279,12 +279,15 @@ AteResult ComputeAte(const Trajectory& estimate,
     const Eigen::Vector3d p = result.T_gt_est * association.est[k];
     const Eigen::Vector2d d_xy = p.head<2>() - association.gt_xy[k];
     double error = d_xy.norm();
-    if (options.use_z && association.gt_z[k].has_value()) {
-      error = std::hypot(error, p.z() - *association.gt_z[k]);
+    if (association.gt_z[k].has_value()) {
+      const double error_3d = std::hypot(error, p.z() - *association.gt_z[k]);
+      result.errors_3d.push_back(error_3d);
+      if (options.use_z) error = error_3d;
     }
     result.errors.push_back(error);
   }
   result.stats = ComputeStats(result.errors);
+  result.stats_3d = ComputeStats(result.errors_3d);
   return result;
 }
 

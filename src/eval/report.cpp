@@ -124,10 +124,12 @@ std::vector<TrackerEvaluation> EvaluateTrackers(
       all.n_estimates += result.n_estimates;
       all.n_associated += result.n_associated;
       all.errors.insert(all.errors.end(), result.errors.begin(), result.errors.end());
+      all.errors_3d.insert(all.errors_3d.end(), result.errors_3d.begin(), result.errors_3d.end());
       all.times_ns.insert(all.times_ns.end(), result.times_ns.begin(), result.times_ns.end());
       evaluation.per_agent.push_back(std::move(result));
     }
     evaluation.all.stats = ComputeStats(evaluation.all.errors);
+    evaluation.all.stats_3d = ComputeStats(evaluation.all.errors_3d);
     evaluation.pairs = ComputeRelativeErrors(trajectories, recording, options);
     evaluations.push_back(std::move(evaluation));
   }
@@ -135,25 +137,38 @@ std::vector<TrackerEvaluation> EvaluateTrackers(
 }
 
 std::string FormatAteTable(const std::vector<TrackerEvaluation>& evaluations) {
+  bool any_z = false;
+  for (const auto& [tracker, result] : AteRows(evaluations)) any_z |= result->stats_3d.count > 0;
   std::vector<std::vector<std::string>> rows;
   for (const auto& [tracker, result] : AteRows(evaluations)) {
     const ErrorStats& s = result->stats;
     rows.push_back({tracker, result->agent, std::to_string(s.count), Fixed(s.median, 3),
                     Fixed(s.mean, 3), Fixed(s.rmse, 3), Fixed(s.p90, 3), Fixed(s.max, 3)});
+    if (any_z) {
+      rows.back().push_back(Fixed(result->stats_3d.median, 3));
+      rows.back().push_back(Fixed(result->stats_3d.p90, 3));
+    }
   }
-  return "ATE (m)\n" +
-         RenderTable({"tracker", "agent", "n", "median", "mean", "rmse", "p90", "max"},
-                     {true, true, false, false, false, false, false, false}, rows);
+  std::vector<std::string> header = {"tracker", "agent", "n",   "median",
+                                     "mean",    "rmse",  "p90", "max"};
+  if (any_z) header.insert(header.end(), {"median_3d", "p90_3d"});
+  std::vector<bool> left(header.size(), false);
+  left[0] = left[1] = true;
+  return std::string(any_z ? "ATE (m; x, y, and with z where the GT has it)\n" : "ATE (m)\n") +
+         RenderTable(header, left, rows);
 }
 
 std::string FormatAteCsv(const std::vector<TrackerEvaluation>& evaluations) {
-  std::string csv = CsvLine({"tracker", "agent", "n_estimates", "n_associated", "median_m",
-                             "mean_m", "rmse_m", "p90_m", "max_m"});
+  std::string csv =
+      CsvLine({"tracker", "agent", "n_estimates", "n_associated", "median_m", "mean_m", "rmse_m",
+               "p90_m", "max_m", "n_3d", "median_3d_m", "p90_3d_m"});
   for (const auto& [tracker, result] : AteRows(evaluations)) {
     const ErrorStats& s = result->stats;
+    const ErrorStats& s3 = result->stats_3d;
     csv += CsvLine({tracker, result->agent, std::to_string(result->n_estimates),
                     std::to_string(result->n_associated), Fixed(s.median, 6), Fixed(s.mean, 6),
-                    Fixed(s.rmse, 6), Fixed(s.p90, 6), Fixed(s.max, 6)});
+                    Fixed(s.rmse, 6), Fixed(s.p90, 6), Fixed(s.max, 6), std::to_string(s3.count),
+                    Fixed(s3.median, 6), Fixed(s3.p90, 6)});
   }
   return csv;
 }

@@ -1,6 +1,7 @@
 # The factor graph (DESIGN.md "graph::WindowSmoother | graph::BatchSmoother"): the Ceres
 # adapter and marginalisation, the node inputs from a recording, the smoothers, config.
 target_sources(rovar_core PRIVATE
+  acceleration_estimate.cpp
   factor_graph.cpp
   graph_core.cpp
   graph_inputs.cpp

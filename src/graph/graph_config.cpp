@@ -47,6 +47,7 @@ struct NodeSettings {
   double first_position_sigma_m = 5.0;
   double first_yaw_sigma_rad = 3.0;
   double no_vo_sigma_mps = 1.5;
+  double height_walk_sigma_m = 0.5;
 };
 
 const std::vector<io::ParamField<NodeSettings>>& NodeFields() {
@@ -57,6 +58,7 @@ const std::vector<io::ParamField<NodeSettings>>& NodeFields() {
       io::RealField("first_position_sigma_m", &P::first_position_sigma_m),
       io::RealField("first_yaw_sigma_rad", &P::first_yaw_sigma_rad),
       io::RealField("no_vo_sigma_mps", &P::no_vo_sigma_mps),
+      io::RealField("height_walk_sigma_m", &P::height_walk_sigma_m),
   };
   return fields;
 }
@@ -112,6 +114,7 @@ GraphConfig LoadGraphConfig(const std::string& path) {
       config.smoother.first_position_sigma_m = nodes.first_position_sigma_m;
       config.smoother.first_yaw_sigma_rad = nodes.first_yaw_sigma_rad;
       config.smoother.no_vo_sigma_mps = nodes.no_vo_sigma_mps;
+      config.smoother.height_walk_sigma_m = nodes.height_walk_sigma_m;
     } else if (key == "factors") {
       RequireMap(path, value, key);
       for (const auto& factor : value) {

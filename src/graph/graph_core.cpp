@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "factors/height_walk_factor.hpp"
 #include "factors/marginal_prior.hpp"
 #include "factors/registry.hpp"
 #include "rovar/error.hpp"
@@ -20,6 +21,7 @@ bool FiniteInput(const NodeInput& input) {
     }
   }
   if (input.fix_xy && !input.fix_xy->allFinite()) return false;
+  if (input.fix_z && !std::isfinite(*input.fix_z)) return false;
   if (input.vo) {
     const vo::VoFeatures& f = *input.vo;
     if (!std::isfinite(f.dx) || !std::isfinite(f.dy) || !std::isfinite(f.dyaw)) return false;
@@ -108,7 +110,7 @@ std::array<double, 3> GraphCore::InitialGuess(const NodeInput& input,
   return x;
 }
 
-Eigen::Matrix3d GraphCore::PredictionNoise(const NodeInput& input, int64_t dt_ns) const {
+Eigen::Matrix4d GraphCore::PredictionNoise(const NodeInput& input, int64_t dt_ns) const {
   const double dt = static_cast<double>(dt_ns) * 1e-9;
   double sigma_xy, sigma_yaw;
   if (input.vo && input.vo->valid && !input.vo->reset) {
@@ -118,8 +120,41 @@ Eigen::Matrix3d GraphCore::PredictionNoise(const NodeInput& input, int64_t dt_ns
     sigma_xy = options_.no_vo_sigma_mps * dt + 0.05;
     sigma_yaw = 0.5 * dt + 0.02;
   }
-  return Eigen::Vector3d(sigma_xy * sigma_xy, sigma_xy * sigma_xy, sigma_yaw * sigma_yaw)
+  const double var_z = Mount(input.agent).height_state
+                           ? options_.height_walk_sigma_m * options_.height_walk_sigma_m * dt
+                           : 0.0;
+  return Eigen::Vector4d(sigma_xy * sigma_xy, sigma_xy * sigma_xy, sigma_yaw * sigma_yaw, var_z)
       .asDiagonal();
+}
+
+void GraphCore::AddHeight(const NodeInput& input, const AgentState& agent, bool first) {
+  const factors::TagMount mount = Mount(input.agent);
+  if (!mount.height_state) return;
+  const StateKey key = StateKey::Height(input.agent, input.t_ns);
+  const size_t n = agent.node_times.size();
+  const std::optional<StateKey> previous =
+      first ? std::nullopt : std::optional(StateKey::Height(input.agent, agent.node_times[n - 2]));
+  double z0 = mount.tag_height_m;
+  if (previous) {
+    z0 = graph_.Value(*previous)[0];
+  } else if (input.fix_z) {
+    z0 = *input.fix_z;
+  }
+  graph_.AddVariable(key, &z0);
+  const auto add = [&](const char* type, ceres::CostFunction* cost, std::vector<StateKey> keys) {
+    graph_.AddFactor(type, cost, nullptr, keys);
+    ++stats_.factors[type];
+  };
+  if (mount.height_sigma_m > 0.0) {
+    add("height_prior", DiagonalPrior(key, &mount.tag_height_m, {mount.height_sigma_m}), {key});
+  } else if (first) {
+    add("first_height_prior", DiagonalPrior(key, &z0, {options_.first_position_sigma_m}), {key});
+  }
+  if (previous) {
+    const double dt = static_cast<double>(input.t_ns - previous->t_ns) * 1e-9;
+    add("height_walk", factors::HeightWalkFactor::Create(dt, options_.height_walk_sigma_m),
+        {*previous, key});
+  }
 }
 
 bool GraphCore::AddNode(const NodeInput& input) {
@@ -153,6 +188,7 @@ bool GraphCore::AddNode(const NodeInput& input) {
   agent.last_t_ns = input.t_ns;
   agent.started = true;
   ++stats_.nodes;
+  AddHeight(input, agent, first);
   if (first) {
     graph_.AddFactor("first_pose_prior",
                      DiagonalPrior(key, x0.data(),
@@ -187,6 +223,9 @@ void GraphCore::MarginalizeOld(double lag_s,
       const bool too_many = max_nodes > 0 && static_cast<int>(agent.node_times.size()) > max_nodes;
       if (!too_old && !too_many) break;
       graph_.Marginalize(StateKey::Pose(name, oldest));
+      if (graph_.Has(StateKey::Height(name, oldest))) {
+        graph_.Marginalize(StateKey::Height(name, oldest));
+      }
       agent.node_times.pop_front();
       ++stats_.marginalised;
     }
@@ -228,12 +267,13 @@ int GraphCore::RejectOutliers() {
 void GraphCore::UpdateNewestCovariance(const std::string& agent) {
   AgentState& state = agents_[agent];
   if (state.node_times.empty()) return;
-  const StateKey key = StateKey::Pose(agent, state.node_times.back());
-  const std::optional<Eigen::MatrixXd> cov = graph_.DenseCovariance({key});
+  std::vector<StateKey> keys = {StateKey::Pose(agent, state.node_times.back())};
+  if (const std::optional<StateKey> height = Height(keys[0])) keys.push_back(*height);
+  const std::optional<Eigen::MatrixXd> cov = graph_.DenseCovariance(keys);
+  state.newest_cov.reset();
   if (cov) {
-    state.newest_cov = Eigen::Matrix3d(*cov);
-  } else {
-    state.newest_cov.reset();
+    state.newest_cov = Eigen::Matrix4d::Zero();
+    state.newest_cov->topLeftCorner(cov->rows(), cov->cols()) = *cov;
   }
 }
 
@@ -245,6 +285,8 @@ NodeEstimate GraphCore::Estimate(const std::string& agent, int64_t t_ns) const {
   e.x = x[0];
   e.y = x[1];
   e.yaw = x[2];
+  const std::optional<StateKey> height = Height(StateKey::Pose(agent, t_ns));
+  e.z = height ? graph_.Value(*height)[0] : Mount(agent).tag_height_m;
   return e;
 }
 
@@ -297,7 +339,7 @@ std::optional<NodeEstimate> GraphCore::Newest(const std::string& agent) const {
   const auto it = agents_.find(agent);
   if (it == agents_.end() || it->second.node_times.empty()) return std::nullopt;
   NodeEstimate e = Estimate(agent, it->second.node_times.back());
-  e.cov = it->second.newest_cov;
+  if (it->second.newest_cov) e.cov = it->second.newest_cov->topLeftCorner<3, 3>();
   return e;
 }
 
@@ -354,10 +396,17 @@ std::optional<StateKey> GraphCore::NodeNear(const std::string& agent,
 
 const double* GraphCore::Value(const StateKey& key) const { return graph_.Value(key); }
 
-std::optional<Eigen::Matrix3d> GraphCore::PredictedCovariance() const { return predicted_cov_; }
+std::optional<StateKey> GraphCore::Height(const StateKey& pose) const {
+  const StateKey key = StateKey::Height(pose.name, pose.t_ns);
+  if (pose.kind != StateKind::kPose || !graph_.Has(key)) return std::nullopt;
+  return key;
+}
+
+std::optional<Eigen::Matrix4d> GraphCore::PredictedCovariance() const { return predicted_cov_; }
 
 factors::TagMount GraphCore::Mount(const std::string& agent) const {
-  const auto it = mounts_.find(agent);
+  auto it = mounts_.find(agent);
+  if (it == mounts_.end()) it = mounts_.find(kEveryOtherAgent);
   return it == mounts_.end() ? factors::TagMount{} : it->second;
 }
 
@@ -383,5 +432,7 @@ void GraphCore::Add(const std::string& type,
 }
 
 void GraphCore::CountRejected(const std::string& type) { ++stats_.rejected[type]; }
+
+void GraphCore::ReportTuned(const std::string& name, double value) { stats_.tuned[name] = value; }
 
 }  // namespace rovar::graph

@@ -60,7 +60,8 @@ class GraphCore : public factors::FactorContext {
                                    int64_t t_ns,
                                    int64_t max_dt_ns) const override;
   const double* Value(const StateKey& key) const override;
-  std::optional<Eigen::Matrix3d> PredictedCovariance() const override;
+  std::optional<StateKey> Height(const StateKey& pose) const override;
+  std::optional<Eigen::Matrix4d> PredictedCovariance() const override;
   factors::TagMount Mount(const std::string& agent) const override;
   StateKey RangeBias(const std::string& anchor, double prior_sigma_m) override;
   void Add(const std::string& type,
@@ -69,6 +70,7 @@ class GraphCore : public factors::FactorContext {
            const std::vector<StateKey>& keys,
            double outlier_chi2 = 0.0) override;
   void CountRejected(const std::string& type) override;
+  void ReportTuned(const std::string& name, double value) override;
 
  private:
   struct AgentState {
@@ -76,8 +78,9 @@ class GraphCore : public factors::FactorContext {
     int64_t last_t_ns = 0;           // newest node ever added (also after marginalisation)
     bool started = false;
     int64_t first_t_ns = 0;
-    bool initialised = false;                   // heading observed (or init_max_s passed)
-    std::optional<Eigen::Matrix3d> newest_cov;  // at node_times.back()
+    bool initialised = false;  // heading observed (or init_max_s passed)
+    // (x, y, yaw, z_tag) at node_times.back(); z_tag's rows 0 for a fixed height.
+    std::optional<Eigen::Matrix4d> newest_cov;
     // The fixes of the nodes in the graph (AlignInitialGuesses), oldest first; those of
     // marginalised nodes are dropped with them, so a window's memory stays flat.
     std::deque<std::pair<int64_t, Eigen::Vector2d>> fixes;
@@ -86,7 +89,10 @@ class GraphCore : public factors::FactorContext {
   std::array<double, 3> InitialGuess(const NodeInput& input,
                                      const AgentState& agent,
                                      bool fresh) const;
-  Eigen::Matrix3d PredictionNoise(const NodeInput& input, int64_t dt_ns) const;
+  // The new node's tag height state and its factors, for an agent with one (after the
+  // node time is in agent.node_times).
+  void AddHeight(const NodeInput& input, const AgentState& agent, bool first);
+  Eigen::Matrix4d PredictionNoise(const NodeInput& input, int64_t dt_ns) const;
   NodeEstimate Estimate(const std::string& agent, int64_t t_ns) const;
 
   SmootherOptions options_;
@@ -96,7 +102,7 @@ class GraphCore : public factors::FactorContext {
   std::map<std::string, AgentState> agents_;
   SmootherStats stats_;
   const NodeInput* input_ = nullptr;  // while building a node
-  std::optional<Eigen::Matrix3d> predicted_cov_;
+  std::optional<Eigen::Matrix4d> predicted_cov_;
 };
 
 }  // namespace rovar::graph

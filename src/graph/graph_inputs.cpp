@@ -58,6 +58,7 @@ NodeInput MakeEpochNode(const Recording& anchors,
   if (features.ok()) {
     node.fix_xy = Eigen::Vector2d(features.x_u, features.y_u);
     node.fix_cov = features.cov_xy;
+    if (features.z_estimated) node.fix_z = features.z_u;
     node.fix_residual_rms_m = features.residual_rms_m;
     propagator->AddFix(epoch.t_ns, Eigen::Vector3d(features.x_u, features.y_u, features.z_u));
   }

@@ -32,6 +32,10 @@ FactorConfig FactorConfig::Default() {
                                                                 {"sigma_yaw_per_m", "0.003"}}));
   config.factors.emplace_back(
       "inter_agent_range", params("inter_agent_range", {{"sigma_m", "0.1"}, {"max_dt_s", "0.1"}}));
+  config.factors.emplace_back("constant_velocity",
+                              params("constant_velocity", {{"sigma_acc_mps2", "0"},
+                                                           {"fallback_sigma_acc_mps2", "1"},
+                                                           {"with_odometry", "false"}}));
   config.factors.emplace_back(
       "learned_prior",
       params("learned_prior", {{"cov_scale", "16"}, {"loss", "huber"}, {"loss_scale", "2"}}));
@@ -59,6 +63,8 @@ bool SmootherOptions::IsValid(std::string* error) const {
     why = "first_position_sigma_m and first_yaw_sigma_rad must be finite and > 0";
   } else if (!(no_vo_sigma_mps >= 0.0) || !std::isfinite(no_vo_sigma_mps)) {
     why = "no_vo_sigma_mps must be finite and >= 0";
+  } else if (!(height_walk_sigma_m > 0.0) || !std::isfinite(height_walk_sigma_m)) {
+    why = "height_walk_sigma_m must be finite and > 0";
   } else if (!(max_output_sigma_m >= 0.0) || !std::isfinite(max_output_sigma_m)) {
     why = "max_output_sigma_m must be finite and >= 0";
   }
@@ -152,6 +158,7 @@ void Accumulate(const SmootherStats& stats, SmootherStats* total) {
   total->marginalised += stats.marginalised;
   for (const auto& [type, n] : stats.factors) total->factors[type] += n;
   for (const auto& [type, n] : stats.rejected) total->rejected[type] += n;
+  for (const auto& [name, value] : stats.tuned) total->tuned[name] = value;
   total->solves += stats.solves;
   total->unusable_solves += stats.unusable_solves;
 }
@@ -203,28 +210,27 @@ const SmootherStats& BatchSmoother::stats() const { return core_->stats(); }
 
 factors::TagMount TagMountOf(const RecordingMeta& meta) {
   factors::TagMount mount;
-  mount.tag_height_m = meta.tag_height_m.value_or(0.0);
+  mount.tag_height_m = meta.tag_height_m.value_or(kUnknownTagHeightGuessM);
   mount.p_b_tag = meta.p_b_tag;
+  mount.height_state = !meta.tag_height_m || meta.tag_height_sigma_m.has_value();
+  mount.height_sigma_m = meta.tag_height_sigma_m.value_or(0.0);
   return mount;
 }
 
 std::map<std::string, factors::TagMount> TagMounts(const RecordingMeta& meta,
                                                    const std::vector<std::string>& agents) {
-  std::map<std::string, factors::TagMount> mounts;
+  std::map<std::string, factors::TagMount> mounts = {{kEveryOtherAgent, TagMountOf(meta)}};
   for (const std::string& agent : agents) mounts[agent] = TagMountOf(meta);
   return mounts;
 }
 
-Trajectories ToTrajectories(const std::vector<NodeEstimate>& estimates,
-                            const std::map<std::string, factors::TagMount>& mounts) {
+Trajectories ToTrajectories(const std::vector<NodeEstimate>& estimates) {
   Trajectories out;
   for (const NodeEstimate& e : estimates) {
     Trajectory& trajectory = out[e.agent];
     trajectory.agent = e.agent;
     if (!trajectory.points.empty() && e.t_ns <= trajectory.points.back().t_ns) continue;
-    const auto mount = mounts.find(e.agent);
-    const double z = mount == mounts.end() ? 0.0 : mount->second.tag_height_m;
-    TrajectoryPoint point = MakePlanarPoint(e.t_ns, e.x, e.y, z, e.yaw);
+    TrajectoryPoint point = MakePlanarPoint(e.t_ns, e.x, e.y, e.z, e.yaw);
     if (e.cov) point.cov_xy = e.cov->topLeftCorner<2, 2>();
     trajectory.points.push_back(std::move(point));
   }

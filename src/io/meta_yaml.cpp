@@ -15,7 +15,10 @@
 //     vo_hz: 30
 //     gt_hz: 50
 //   prf_mhz: 64              # 16 or 64 (DW1000 PRF; selects the rx-power constant A)
-//   tag_height_m: 1.2        # tag height above the floor (world z), |h| <= 1e7 [m]
+//   tag_height_m: 1.2        # tag height above the floor (world z), |h| <= 1e7 [m]; absent:
+//                            #   unknown (rovar-graph estimates it per node)
+//   tag_height_sigma_m: 0.1  # (0, 1e3]; only with tag_height_m: the height varies about it
+//                            #   with this std (a state with a prior), else it is fixed
 //   p_b_tag: [0, 0, 0.1]     # 3 numbers, each |v| <= 10: tag lever arm in the body frame [m]
 //   nlos_anchors: [a2, a5]   # unique anchor ids (ReadRecording checks them against anchors.csv)
 //   lighting_zones:          # axis-aligned floor regions in the world frame [m]
@@ -225,10 +228,10 @@ LightingZone MetaParser::Zone(const YAML::Node& node, const std::string& key) co
 }
 
 RecordingMeta MetaParser::Parse(const YAML::Node& root) const {
-  CheckMap(
-      root, "",
-      {"format_version", "source", "environment", "environment_set", "conditions", "motion", "seed",
-       "rates", "prf_mhz", "tag_height_m", "p_b_tag", "nlos_anchors", "lighting_zones", "agents"});
+  CheckMap(root, "",
+           {"format_version", "source", "environment", "environment_set", "conditions", "motion",
+            "seed", "rates", "prf_mhz", "tag_height_m", "tag_height_sigma_m", "p_b_tag",
+            "nlos_anchors", "lighting_zones", "agents"});
   RecordingMeta meta;
   if (!root["format_version"]) throw Error(root, "format_version", "missing required key");
   const int64_t version = Integer(root["format_version"], "format_version");
@@ -267,6 +270,13 @@ RecordingMeta MetaParser::Parse(const YAML::Node& root) const {
   if (root["tag_height_m"]) {
     meta.tag_height_m = Bounded(root["tag_height_m"], "tag_height_m", -limits::kMaxCoordinateM,
                                 limits::kMaxCoordinateM);
+  }
+  if (const YAML::Node sigma = root["tag_height_sigma_m"]) {
+    if (!meta.tag_height_m) throw Error(sigma, "tag_height_sigma_m", "needs tag_height_m");
+    meta.tag_height_sigma_m = Bounded(sigma, "tag_height_sigma_m", 0.0, 1e3);
+    if (!(*meta.tag_height_sigma_m > 0.0)) {
+      throw Error(sigma, "tag_height_sigma_m", "must be > 0 (leave it out for a fixed height)");
+    }
   }
   if (root["p_b_tag"]) {
     const std::vector<double> p = Vector(root["p_b_tag"], "p_b_tag", 3, limits::kMaxLeverArmM);
@@ -394,6 +404,9 @@ std::string FormatRecordingMeta(const RecordingMeta& meta) {
   out += "  gt_hz: " + YamlDouble(meta.gt_rate_hz) + "\n";
   out += "prf_mhz: " + YamlDouble(meta.prf_mhz) + "\n";
   if (meta.tag_height_m) out += "tag_height_m: " + YamlDouble(*meta.tag_height_m) + "\n";
+  if (meta.tag_height_sigma_m) {
+    out += "tag_height_sigma_m: " + YamlDouble(*meta.tag_height_sigma_m) + "\n";
+  }
   out += "p_b_tag: [" + YamlDouble(meta.p_b_tag.x()) + ", " + YamlDouble(meta.p_b_tag.y()) + ", " +
          YamlDouble(meta.p_b_tag.z()) + "]\n";
   if (!meta.nlos_anchors.empty()) out += "nlos_anchors: " + IdList(meta.nlos_anchors) + "\n";

@@ -21,8 +21,8 @@ bool RecordingMeta::operator==(const RecordingMeta& other) const {
          conditions == other.conditions && motion == other.motion && seed == other.seed &&
          uwb_rate_hz == other.uwb_rate_hz && vo_rate_hz == other.vo_rate_hz &&
          gt_rate_hz == other.gt_rate_hz && prf_mhz == other.prf_mhz &&
-         tag_height_m == other.tag_height_m && p_b_tag == other.p_b_tag &&
-         nlos_anchors == other.nlos_anchors && agents == other.agents &&
+         tag_height_m == other.tag_height_m && tag_height_sigma_m == other.tag_height_sigma_m &&
+         p_b_tag == other.p_b_tag && nlos_anchors == other.nlos_anchors && agents == other.agents &&
          std::equal(lighting_zones.begin(), lighting_zones.end(), other.lighting_zones.begin(),
                     other.lighting_zones.end(), zones_equal);
 }

@@ -133,7 +133,7 @@ Trajectories GraphTracker::Smooth(std::vector<graph::NodeInput> inputs,
       config_.mode == "online" ? SmoothOnline(inputs, mounts, linked)
                                : SmoothBatch(std::move(inputs), mounts, linked);
   LOG(INFO) << Name() << " (" << config_.mode << "): " << report_.stats.nodes << " nodes";
-  return graph::ToTrajectories(estimates, mounts);
+  return graph::ToTrajectories(estimates);
 }
 
 std::vector<graph::NodeEstimate> GraphTracker::SmoothOnline(
@@ -217,6 +217,15 @@ std::vector<std::string> GraphTracker::ReportLines() const {
     }
     lines.push_back("rejected: " + std::to_string(report_.stats.rejected_inputs) +
                     " late/duplicate inputs" + (rejected.empty() ? "" : "; gated: " + rejected));
+  }
+  if (!report_.stats.tuned.empty()) {
+    std::string tuned;
+    for (const auto& [name, value] : report_.stats.tuned) {
+      char number[32];
+      std::snprintf(number, sizeof(number), "%.3g", value);
+      tuned += (tuned.empty() ? "" : "; ") + name + " " + number;
+    }
+    lines.push_back("estimated from the data (newest): " + tuned);
   }
   if (report_.stats.restarts > 0 || report_.stats.withheld > 0) {
     lines.push_back(std::to_string(report_.stats.restarts) +

@@ -99,14 +99,35 @@ TEST(FormatAteTable, MatchesExpectedText) {
 TEST(FormatAteCsv, MatchesExpectedText) {
   const Tiny tiny = MakeTiny();
   const std::string expected =
-      "tracker,agent,n_estimates,n_associated,median_m,mean_m,rmse_m,p90_m,max_m\n"
-      "rf,a,3,3,1.000000,1.166667,1.322876,1.800000,2.000000\n"
-      "rf,b,3,3,0.000000,0.000000,0.000000,0.000000,0.000000\n"
-      "rf,all,6,6,0.250000,0.583333,0.935414,1.500000,2.000000\n"
-      "vo,a,3,3,0.000000,0.000000,0.000000,0.000000,0.000000\n"
-      "vo,b,0,0,0.000000,0.000000,0.000000,0.000000,0.000000\n"
-      "vo,all,3,3,0.000000,0.000000,0.000000,0.000000,0.000000\n";
+      "tracker,agent,n_estimates,n_associated,median_m,mean_m,rmse_m,p90_m,max_m,n_3d,"
+      "median_3d_m,p90_3d_m\n"
+      "rf,a,3,3,1.000000,1.166667,1.322876,1.800000,2.000000,0,0.000000,0.000000\n"
+      "rf,b,3,3,0.000000,0.000000,0.000000,0.000000,0.000000,0,0.000000,0.000000\n"
+      "rf,all,6,6,0.250000,0.583333,0.935414,1.500000,2.000000,0,0.000000,0.000000\n"
+      "vo,a,3,3,0.000000,0.000000,0.000000,0.000000,0.000000,0,0.000000,0.000000\n"
+      "vo,b,0,0,0.000000,0.000000,0.000000,0.000000,0.000000,0,0.000000,0.000000\n"
+      "vo,all,3,3,0.000000,0.000000,0.000000,0.000000,0.000000,0,0.000000,0.000000\n";
   EXPECT_EQ(FormatAteCsv(EvaluateTrackers(tiny.estimates, tiny.recording)), expected);
+}
+
+// With GT z the table adds the 3-D median and p90 and the CSV fills n_3d.
+TEST(FormatAteTable, AddsTheThreeDimensionalErrorWhereTheGtHasZ) {
+  Tiny tiny = MakeTiny();
+  for (GtSample& sample : tiny.recording.gt) sample.z = 1.0;  // every estimate is at z 0
+  const std::vector<TrackerEvaluation> evaluations =
+      EvaluateTrackers(tiny.estimates, tiny.recording);
+  const AteResult& vo_a = evaluations[1].per_agent[0];
+  EXPECT_EQ(vo_a.stats.median, 0.0);  // planar: exact
+  EXPECT_DOUBLE_EQ(vo_a.stats_3d.median, 1.0);
+  const std::string table = FormatAteTable(evaluations);
+  EXPECT_NE(table.find("median_3d  p90_3d"), std::string::npos) << table;
+  EXPECT_NE(table.find("vo       a      3   0.000  0.000  0.000  0.000  0.000      1.000   1.000"),
+            std::string::npos)
+      << table;
+  EXPECT_NE(FormatAteCsv(evaluations)
+                .find("vo,a,3,3,0.000000,0.000000,0.000000,0.000000,"
+                      "0.000000,3,1.000000,1.000000\n"),
+            std::string::npos);
 }
 
 TEST(FormatPairTable, MatchesExpectedText) {

@@ -133,6 +133,45 @@ TEST(UwbRangeFactorTest, JacobiansAtEdgeCases) {
   }
 }
 
+// With the tag height as a state the factor equals the fixed-height one at that height,
+// with and without the bias state, and its Jacobians (z_tag included) check out.
+TEST(UwbRangeFactorTest, TheHeightStateMatchesAFixedHeightAndItsJacobiansCheck) {
+  std::mt19937 rng(7);
+  for (int i = 0; i < 8; ++i) {
+    const RandomCase c = Draw(rng);
+    const double z_tag = c.mount.tag_height_m;
+    TagMount elsewhere = c.mount;
+    elsewhere.tag_height_m = z_tag + 3.0;  // ignored: the state holds the height
+    std::unique_ptr<ceres::CostFunction> fixed(UwbRangeFactor::Create(c.z, c.mount));
+    std::unique_ptr<ceres::CostFunction> height(
+        UwbRangeFactor::CreateWithHeight(c.z, elsewhere, false));
+    EXPECT_NEAR(Residual(*height, {c.pose.data(), &z_tag}), Residual(*fixed, {c.pose.data()}),
+                1e-12);
+    EXPECT_TRUE(CheckJacobians(*height, {c.pose.data(), &z_tag})) << "state " << i;
+    std::unique_ptr<ceres::CostFunction> fixed_bias(UwbRangeFactor::CreateWithBias(c.z, c.mount));
+    std::unique_ptr<ceres::CostFunction> both(
+        UwbRangeFactor::CreateWithHeight(c.z, elsewhere, true));
+    EXPECT_NEAR(Residual(*both, {c.pose.data(), &z_tag, &c.bias_m}),
+                Residual(*fixed_bias, {c.pose.data(), &c.bias_m}), 1e-12);
+    EXPECT_TRUE(CheckJacobians(*both, {c.pose.data(), &z_tag, &c.bias_m})) << "state " << i;
+    EXPECT_TRUE(CheckPartialEvaluation(*both, {c.pose.data(), &z_tag, &c.bias_m}));
+  }
+  // Hand value: tag at (0, 0, 1), anchor (0, 0, 4): d r / d z_tag = -1 / sigma.
+  UwbRangeMeasurement z;
+  z.p_w_anchor = Eigen::Vector3d(0.0, 0.0, 4.0);
+  z.range_m = 2.5;
+  z.sigma_m = 0.5;
+  std::unique_ptr<ceres::CostFunction> cost(UwbRangeFactor::CreateWithHeight(z, {}, false));
+  const Pose pose = {0.0, 0.0, 0.0};
+  const double z_tag = 1.0;
+  const double* params[] = {pose.data(), &z_tag};
+  double r = 0.0, j_pose[3], j_z = 0.0;
+  double* jacs[] = {j_pose, &j_z};
+  ASSERT_TRUE(cost->Evaluate(params, &r, jacs));
+  EXPECT_NEAR(r, (3.0 - 2.5) / 0.5, 1e-12);
+  EXPECT_NEAR(j_z, -1.0 / 0.5, 1e-12);
+}
+
 TEST(UwbRangeFactorTest, TagOnTheAnchorFailsTheEvaluation) {
   TagMount mount;
   mount.tag_height_m = 1.0;

@@ -91,7 +91,7 @@ TEST(Smoothers, WindowAndBatchBeatMultilaterationOnTheSimulatedOffice) {
   for (const auto& [agent, trajectory] : baselines::RfOnly(rec)) {
     std::vector<NodeEstimate> fixes;
     for (const TrajectoryPoint& p : trajectory.points) {
-      fixes.push_back({agent, p.t_ns, p.p_w_b.x(), p.p_w_b.y(), 0.0, std::nullopt});
+      fixes.push_back({agent, p.t_ns, p.p_w_b.x(), p.p_w_b.y(), 0.0, p.p_w_b.z(), std::nullopt});
     }
     rf = Errors(fixes, rec);
   }
@@ -354,7 +354,7 @@ TEST(GraphConfig, StrictErrorsNameTheKey) {
       "newest_covariance: true, covariance_scale: 5.5, max_output_sigma_m: 5}\nbatch: "
       "{max_iterations: 50, covariances: false, threads: 1}\n"
       "nodes: {fill_rate_hz: 5, horizon_s: 30, first_position_sigma_m: 5, first_yaw_sigma_rad: 3, "
-      "no_vo_sigma_mps: 1.5}\n";
+      "no_vo_sigma_mps: 1.5, height_walk_sigma_m: 0.5}\n";
   testing::TempDir dir;
   testing::WriteFile(dir.File("ok.yaml"),
                      base + "factors: {uwb_range: {sigma_m: 0.2}, vo_motion: {}}\n");
@@ -378,13 +378,18 @@ TEST(GraphConfig, AResearchFactorJoinsByConfigurationAlone) {
   const Recording rec = Office();
   std::vector<NodeInput> inputs = BuildNodeInputs(rec);
   inputs.resize(150);
-  FactorConfig with = FactorConfig::Default();
+  FactorConfig without = FactorConfig::Default();
+  const auto is_cv = [](const auto& f) { return f.first == "constant_velocity"; };
+  without.factors.erase(std::remove_if(without.factors.begin(), without.factors.end(), is_cv),
+                        without.factors.end());
+  FactorConfig with = without;
   with.factors.emplace_back(
       "constant_velocity",
-      factors::FactorParams("test", "constant_velocity", {{"sigma_acc_mps2", "0.5"}}));
+      factors::FactorParams("test", "constant_velocity",
+                            {{"sigma_acc_mps2", "0.5"}, {"with_odometry", "true"}}));
   SmootherStats stats;
   const std::vector<NodeEstimate> a = RunWindow(inputs, rec, with, &stats);
-  const std::vector<NodeEstimate> b = RunWindow(inputs, rec);
+  const std::vector<NodeEstimate> b = RunWindow(inputs, rec, without);
   EXPECT_EQ(stats.factors["constant_velocity"], 148);  // every node from the third
   ASSERT_EQ(a.size(), b.size());
   double diff = 0.0;

@@ -59,6 +59,7 @@ TEST(MetaYaml, SaveIsCanonicalAndRoundTrips) {
   odd.seed = 18446744073709551615u;
   odd.uwb_rate_hz = 0.1 + 0.2;  // needs 17 digits
   odd.tag_height_m = -0.0;
+  odd.tag_height_sigma_m = 0.05;
   odd.prf_mhz = 16.0;
   odd.p_b_tag = {1e-7, -3.5, 9.999999999999998};
   odd.lighting_zones.push_back({"zone: a #1", {-1, -2}, {3, 4}, 1.0});
@@ -99,6 +100,10 @@ TEST(MetaYaml, IllTypedValuesNameTheKey) {
   EXPECT_TRUE(Has(MetaError("format_version: 1\nrates:\n  vo_hz: -3\n"), "(rates.vo_hz)"));
   EXPECT_TRUE(Has(MetaError("format_version: 1\ntag_height_m: .nan\n"),
                   "(tag_height_m): expected a finite number"));
+  EXPECT_TRUE(Has(MetaError("format_version: 1\ntag_height_sigma_m: 0.1\n"),
+                  "meta.yaml:2:21 (tag_height_sigma_m): needs tag_height_m"));
+  EXPECT_TRUE(Has(MetaError("format_version: 1\ntag_height_m: 1\ntag_height_sigma_m: 0\n"),
+                  "(tag_height_sigma_m): must be > 0"));
   EXPECT_TRUE(Has(MetaError("format_version: 1\np_b_tag: [0, 0]\n"),
                   "(p_b_tag): expected a sequence of 3 numbers"));
   EXPECT_TRUE(Has(MetaError("format_version: 1\np_b_tag: [0, x, 0]\n"), "(p_b_tag[1])"));

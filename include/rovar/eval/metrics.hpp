@@ -57,6 +57,10 @@ struct AteResult {
   ErrorStats stats;            // metres
   std::vector<double> errors;  // per associated pose, metres
   std::vector<int64_t> times_ns;
+  // The 3-D error |p_est - p_gt| (x, y, z) of the associated poses whose GT has z,
+  // whatever use_z says (empty when the GT has no z), and its stats.
+  std::vector<double> errors_3d;
+  ErrorStats stats_3d;
   // The alignment applied to the estimate (p_gt ~ T_gt_est * p_est); identity for
   // Alignment::kNone or when nothing was associated. Rigid: never scales.
   Eigen::Isometry3d T_gt_est = Eigen::Isometry3d::Identity();

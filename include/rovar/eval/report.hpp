@@ -34,12 +34,13 @@ std::vector<TrackerEvaluation> EvaluateTrackers(
     const AteOptions& options = {});
 
 // Text table, columns tracker, agent, n (associated poses), median, mean, rmse, p90, max
-// (metres, 3 decimals), padded to fixed column widths; ends with a newline.
+// (metres, 3 decimals; (x, y) unless use_z), and median_3d, p90_3d (x, y, z) when any GT
+// has z; padded to fixed column widths; ends with a newline.
 std::string FormatAteTable(const std::vector<TrackerEvaluation>& evaluations);
 
 // CSV with header
-// tracker,agent,n_estimates,n_associated,median_m,mean_m,rmse_m,p90_m,max_m
-// (6 decimals), one row per AteTable row.
+// tracker,agent,n_estimates,n_associated,median_m,mean_m,rmse_m,p90_m,max_m,n_3d,
+// median_3d_m,p90_3d_m (6 decimals; n_3d 0 without GT z), one row per AteTable row.
 std::string FormatAteCsv(const std::vector<TrackerEvaluation>& evaluations);
 
 // Text table of the pair metrics: tracker, pair ("a-b"), n, distance median / p90 (m, 3

@@ -7,7 +7,7 @@
 //            newest_covariance: true, max_output_sigma_m: 5}
 //   batch: {max_iterations: 50, covariances: false, threads: 1}
 //   nodes: {fill_rate_hz: 5, horizon_s: 30, first_position_sigma_m: 5, first_yaw_sigma_rad: 3,
-//           no_vo_sigma_mps: 1.5}
+//           no_vo_sigma_mps: 1.5, height_walk_sigma_m: 0.5}
 //   factors:                         # NAME: {param: value} (factors/registry.hpp)
 //     uwb_range: {sigma_m: 0.1, loss: huber}
 //     vo_motion: {}

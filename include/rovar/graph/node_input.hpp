@@ -65,6 +65,9 @@ struct NodeInput {
   // initial guess of a first node, and the EKF-style fallback when VO is missing.
   std::optional<Eigen::Vector2d> fix_xy;
   std::optional<Eigen::Matrix2d> fix_cov;
+  // The fix's height when the multilateration estimated it (anchors at spread heights,
+  // no known tag height): the first guess of a node's tag height state.
+  std::optional<double> fix_z;
   double fix_residual_rms_m = 0.0;  // the fix's range residual rms (0 without a fix)
   // VO from the agent's previous node to this one (vo::ComputeVoFeatures); unset for the
   // agent's first node or without VO. A reset interval never becomes a factor.

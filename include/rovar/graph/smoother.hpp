@@ -65,6 +65,9 @@ struct SmootherOptions {
   double first_yaw_sigma_rad = 3.0;
   // Prediction (gating) without VO: the position std grows by this per second.
   double no_vo_sigma_mps = 1.5;
+  // A tag height state (factors::TagMount::height_state) walks randomly from node to
+  // node: the std of its change over one second (m / sqrt(s)).
+  double height_walk_sigma_m = 0.5;
   // The window withholds (and counts) a newest estimate whose reported (x, y) std, along
   // its worst axis, is over this: the position is not determined (one range, no fix,
   // dead reckoning gone on too long). 0: every estimate is returned.
@@ -77,6 +80,7 @@ struct NodeEstimate {
   std::string agent;
   int64_t t_ns = 0;
   double x = 0.0, y = 0.0, yaw = 0.0;
+  double z = 0.0;                      // the tag height: its state, or the mount's fixed one
   std::optional<Eigen::Matrix3d> cov;  // (x, y, yaw)
 };
 
@@ -88,6 +92,7 @@ struct SmootherStats {
   int marginalised = 0;
   std::map<std::string, int> factors;   // built, by type
   std::map<std::string, int> rejected;  // measurements gated out, by type
+  std::map<std::string, double> tuned;  // estimated from the data, by name: the newest
   int solves = 0, unusable_solves = 0;
 };
 
@@ -160,14 +165,22 @@ class BatchSmoother {
   double last_solve_s_ = 0.0;
 };
 
-// The tag mount a recording's meta.yaml gives (tag height, 0 when unknown; lever arm),
-// the same for every agent, and that mount for each of `agents`.
+// The first guess of a tag height that meta.yaml does not give (m): a handheld or worn
+// tag; the height state moves off it as soon as the ranges observe it.
+constexpr double kUnknownTagHeightGuessM = 1.0;
+
+// The key of the smoothers' mounts whose mount every agent not listed gets (no agent id
+// is empty); without it they get factors::TagMount{} (fixed at height 0).
+inline const std::string kEveryOtherAgent;
+
+// The tag mount a recording's meta.yaml gives, the same for every agent: the height
+// fixed (tag_height_m), a state with a prior (with tag_height_sigma_m) or a free state
+// (unknown), and the lever arm; and that mount for each of `agents` and kEveryOtherAgent.
 factors::TagMount TagMountOf(const RecordingMeta& meta);
 std::map<std::string, factors::TagMount> TagMounts(const RecordingMeta& meta,
                                                    const std::vector<std::string>& agents);
 
 // Estimates as trajectories (one per agent, z = tag height), with the (x, y) covariance.
-Trajectories ToTrajectories(const std::vector<NodeEstimate>& estimates,
-                            const std::map<std::string, factors::TagMount>& mounts);
+Trajectories ToTrajectories(const std::vector<NodeEstimate>& estimates);
 
 }  // namespace rovar::graph

@@ -1,0 +1,42 @@
+#pragma once
+// Random walk of the tag height between two consecutive nodes of one agent:
+//
+//   r = (z_1 - z_0) / (sigma_m * sqrt(dt_s))                              (1 residual)
+//
+// z_k is the node's tag height state (graph::StateKind::kHeight; world z, metres) at
+// times t0 < t1, dt_s = t1 - t0 (s). sigma_m is the height's random-walk density: the
+// std of its change over one second (m / sqrt(s)). Blocks: z_0 [1], z_1 [1] -> <1, 1, 1>.
+// No robust loss inside. The smoothers add it themselves for every agent whose height is
+// a state (factors::TagMount::height_state); it is not a configurable factor type.
+
+#include <ceres/autodiff_cost_function.h>
+#include <ceres/cost_function.h>
+#include <glog/logging.h>
+
+#include <cmath>
+
+namespace rovar::factors {
+
+class HeightWalkFactor {
+ public:
+  HeightWalkFactor(double dt_s, double sigma_m) : scale_(1.0 / (sigma_m * std::sqrt(dt_s))) {}
+
+  template <typename T>
+  bool operator()(const T* z_0, const T* z_1, T* residual) const {
+    residual[0] = scale_ * (z_1[0] - z_0[0]);
+    return true;
+  }
+
+  // Owned by the caller; CHECK-fails unless dt_s > 0 and sigma_m > 0 (finite).
+  static ceres::CostFunction* Create(double dt_s, double sigma_m) {
+    CHECK(std::isfinite(dt_s) && dt_s > 0.0) << "dt_s must be > 0";
+    CHECK(std::isfinite(sigma_m) && sigma_m > 0.0) << "sigma_m must be > 0";
+    return new ceres::AutoDiffCostFunction<HeightWalkFactor, 1, 1, 1>(
+        new HeightWalkFactor(dt_s, sigma_m));
+  }
+
+ private:
+  double scale_;  // 1 / (sigma_m * sqrt(dt_s))
+};
+
+}  // namespace rovar::factors

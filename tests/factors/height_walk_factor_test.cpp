@@ -1,0 +1,43 @@
+#include "factors/height_walk_factor.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <memory>
+
+#include "testing/jacobian_check.hpp"
+
+namespace rovar::factors {
+namespace {
+
+using rovar::testing::CheckJacobians;
+using rovar::testing::CheckPartialEvaluation;
+
+TEST(HeightWalkFactorTest, HandComputedValueAndJacobians) {
+  // dz = 0.3 m over 0.25 s at 0.5 m / sqrt(s): r = 0.3 / (0.5 * 0.5) = 1.2.
+  std::unique_ptr<ceres::CostFunction> cost(HeightWalkFactor::Create(0.25, 0.5));
+  const double z0 = 1.1, z1 = 1.4;
+  const double* params[] = {&z0, &z1};
+  double r = 0.0, j0 = 0.0, j1 = 0.0;
+  double* jacs[] = {&j0, &j1};
+  ASSERT_TRUE(cost->Evaluate(params, &r, jacs));
+  EXPECT_NEAR(r, 1.2, 1e-12);
+  EXPECT_NEAR(j0, -4.0, 1e-12);
+  EXPECT_NEAR(j1, 4.0, 1e-12);
+  EXPECT_TRUE(CheckJacobians(*cost, {&z0, &z1}));
+  EXPECT_TRUE(CheckPartialEvaluation(*cost, {&z0, &z1}));
+  // The same height at both nodes costs nothing, whatever the interval.
+  std::unique_ptr<ceres::CostFunction> long_gap(HeightWalkFactor::Create(30.0, 0.1));
+  const double* same[] = {&z0, &z0};
+  ASSERT_TRUE(long_gap->Evaluate(same, &r, nullptr));
+  EXPECT_EQ(r, 0.0);
+}
+
+TEST(HeightWalkFactorDeathTest, RejectsANonPositiveIntervalOrSigma) {
+  EXPECT_DEATH(HeightWalkFactor::Create(0.0, 0.5), "dt_s");
+  EXPECT_DEATH(HeightWalkFactor::Create(0.1, -1.0), "sigma_m");
+  EXPECT_DEATH(HeightWalkFactor::Create(std::nan(""), 0.5), "dt_s");
+}
+
+}  // namespace
+}  // namespace rovar::factors
