@@ -69,9 +69,7 @@ RealDataResult RunRealDataStage(const SuiteContext& context) {
         continue;
       }
       if (method == std::string("ekf") && !odometry) continue;
-      TrackerConfig config = context.Config(method, recording);
-      // libRSF ranges one anchor at a time: group 0.6 s of them into an epoch.
-      if (r.kind == "librsf") config["epoch_span_s"] = "0.6";
+      const TrackerConfig config = context.Config(method, recording);
       try {
         const Trajectories estimate = RunTracker(method, config, recording);
         out.rows.push_back(

@@ -38,6 +38,7 @@ OnlineInputSettings OnlineInputSettings::FromMeta(const RecordingMeta& meta) {
   settings.tag_height_m = meta.tag_height_m;
   settings.prf_mhz = meta.prf_mhz;
   settings.vo_rate_hz = meta.vo_rate_hz;
+  settings.uwb_rate_hz = meta.uwb_rate_hz;
   return settings;
 }
 
@@ -111,7 +112,9 @@ OnlineInputs::OnlineInputs(std::vector<Anchor> anchors,
   anchors_.anchors = std::move(anchors);
   multilateration_ = options_.multilateration;
   if (!multilateration_.tag_height_m) multilateration_.tag_height_m = settings.tag_height_m;
-  max_span_ns_ = SecondsToNs(options_.epochs.max_span_s);
+  options_.epochs = rf::AtStreamRate(options_.epochs, settings.uwb_rate_hz, {},
+                                     static_cast<int>(anchors_.anchors.size()));
+  max_span_ns_ = SecondsToNs(options_.epochs.SpanS());
   vo_wait_ns_ = SecondsToNs(online_.vo_wait_s);
   max_ahead_ns_ = SecondsToNs(online_.max_ahead_s);
   horizon_ns_ = SecondsToNs(options_.horizon_s);

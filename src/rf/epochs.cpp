@@ -3,9 +3,9 @@
 // Epochs and motion propagation.
 //
 // Grouping: an epoch collects consecutive ranges of one agent; the next range starts a
-// new epoch when it is more than max_span_s after the epoch's first range or repeats an
-// anchor already in it. The epoch time is its last range's time, so the fix is as
-// recent as the data allows (what an online tracker would output).
+// new epoch when it is more than the span (EpochOptions::SpanS) after the epoch's first range or
+// repeats an anchor already in it. The epoch time is its last range's time, so the fix is as recent
+// as the data allows (what an online tracker would output).
 //
 // Propagation (EpochOptions::propagation):
 //  - "constant_velocity" (default): the tag moves at constant velocity v during the
@@ -33,6 +33,7 @@
 
 #include <glog/logging.h>
 
+#include <algorithm>
 #include <cmath>
 #include <set>
 
@@ -62,6 +63,8 @@ bool EpochOptions::IsValid(std::string* error) const {
   const char* why = nullptr;
   if (!std::isfinite(max_span_s) || !(max_span_s > 0.0)) {
     why = "max_span_s must be finite and > 0";
+  } else if (!std::isfinite(epoch_rate_hz) || epoch_rate_hz < 0.0 || anchors < 0) {
+    why = "epoch_rate_hz must be finite and >= 0, anchors >= 0";
   } else if (!std::isfinite(velocity_reset_gap_s) || !(velocity_reset_gap_s > 0.0)) {
     why = "velocity_reset_gap_s must be finite and > 0";
   } else if (!std::isfinite(velocity_window_s) || velocity_window_s < 0.0) {
@@ -76,11 +79,44 @@ bool EpochOptions::IsValid(std::string* error) const {
   return false;
 }
 
+// Anchors a 3-D multilateration fix needs.
+constexpr int kFixAnchors = 4;
+
+double EpochOptions::SpanS() const {
+  if (!follow_rate || !(epoch_rate_hz > 0.0)) return max_span_s;
+  const double share = anchors > 0 ? std::min(anchors, kFixAnchors) / double(anchors) : 1.0;
+  return std::max(max_span_s, share / epoch_rate_hz);
+}
+
+EpochOptions AtStreamRate(EpochOptions options,
+                          double declared_hz,
+                          const std::vector<UwbRange>& ranges,
+                          int anchors_listed) {
+  std::set<std::string> anchors;
+  std::vector<int64_t> steps;
+  for (size_t i = 0; i < ranges.size(); ++i) {
+    anchors.insert(ranges[i].anchor);
+    if (i > 0 && ranges[i].t_ns > ranges[i - 1].t_ns) {
+      steps.push_back(ranges[i].t_ns - ranges[i - 1].t_ns);
+    }
+  }
+  options.anchors = anchors.empty() ? anchors_listed : static_cast<int>(anchors.size());
+  if (declared_hz > 0.0) {
+    options.epoch_rate_hz = declared_hz;
+    return options;
+  }
+  if (steps.size() < 2) return options;
+  const auto mid = steps.begin() + static_cast<std::ptrdiff_t>(steps.size() / 2);
+  std::nth_element(steps.begin(), mid, steps.end());
+  options.epoch_rate_hz = 1e9 / (static_cast<double>(*mid) * static_cast<double>(anchors.size()));
+  return options;
+}
+
 std::vector<RangeEpoch> GroupEpochs(const std::vector<UwbRange>& ranges,
                                     const EpochOptions& options) {
   std::string error;
   if (!options.IsValid(&error)) throw DataError(error);
-  const int64_t max_span_ns = SecondsToNs(options.max_span_s);
+  const int64_t max_span_ns = SecondsToNs(options.SpanS());
   std::vector<RangeEpoch> epochs;
   std::set<std::string> anchors_in_epoch;
   for (size_t i = 0; i < ranges.size(); ++i) {
@@ -124,7 +160,7 @@ std::vector<RangeEpoch> GroupEpochs(const Recording& recording,
     }
     ranges.push_back(r);
   }
-  return GroupEpochs(ranges, options);
+  return GroupEpochs(ranges, AtStreamRate(options, recording.meta.uwb_rate_hz, ranges));
 }
 
 MotionPropagator::MotionPropagator(const EpochOptions& options) : options_(options) {

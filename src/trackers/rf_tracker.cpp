@@ -42,6 +42,7 @@ void ApplyEpochSpan(const std::string& tracker,
                     ": epoch_span_s must be a number of seconds in (0, 10], got '" + text + "'");
   }
   epochs->max_span_s = span;
+  epochs->follow_rate = false;
 }
 
 TrackerAnchorSelection::TrackerAnchorSelection() = default;

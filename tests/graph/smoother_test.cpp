@@ -284,17 +284,24 @@ TEST(Smoothers, LateDuplicatedAndNonFiniteInputsAreRejected) {
 }
 
 TEST(Smoothers, OneRangeAnEpochOnTheRealLibrsfRobot) {
-  // libRSF: 4 anchors ranged one at a time (no epoch has a multilateration fix), wheel
-  // odometry as the VO stream, tag and anchors in one plane. The graph needs no fix: a
-  // first node off the anchor, single-range factors, the initialisation guard.
+  // libRSF: 4 anchors ranged one at a time, wheel odometry as the VO stream, tag and
+  // anchors in one plane. With 0.1 s epochs (no epoch has a multilateration fix) the graph
+  // needs no fix: a first node off the anchor, single-range factors, the initialisation
+  // guard. By default the epochs follow the stream's rate, a round of the anchors each.
   const std::string src = testing::SharedDataPath("TUC-ProAut+libRSF/datasets/Indoor_UWB");
   if (!testing::SharedDataAvailable("TUC-ProAut+libRSF/datasets/Indoor_UWB"))
     GTEST_SKIP() << src << " absent";
   const Recording rec = io::ImportLibrsf(src, io::ImportOptions{});
-  const std::vector<NodeInput> inputs = BuildNodeInputs(rec);
-  int with_fix = 0;
-  for (const NodeInput& input : inputs) with_fix += input.fix_xy.has_value();
-  EXPECT_EQ(with_fix, 0);
+  const auto fixes = [](const std::vector<NodeInput>& inputs) {
+    int with_fix = 0;
+    for (const NodeInput& input : inputs) with_fix += input.fix_xy.has_value();
+    return with_fix;
+  };
+  EXPECT_GT(fixes(BuildNodeInputs(rec)), 50);
+  GraphInputOptions single;
+  single.epochs.follow_rate = false;
+  const std::vector<NodeInput> inputs = BuildNodeInputs(rec, single);
+  EXPECT_EQ(fixes(inputs), 0);
   const std::vector<double> batch = Errors(RunBatch(inputs, rec), rec);
   const std::vector<double> window = Errors(RunWindow(inputs, rec), rec);
   std::printf("libRSF robot: batch median %.3f p90 %.3f m, window %.3f / %.3f m\n",

@@ -60,6 +60,33 @@ TEST(Epochs, RepeatedAnchorOrLongSpanStartsANewEpoch) {
   EXPECT_TRUE(GroupEpochs(std::vector<UwbRange>{}).empty());
 }
 
+// A round-robin over the anchors at a low rate (libRSF's robot: 4 anchors, 7.8 ranges a
+// second): one range an epoch at the 0.1 s span, one round an epoch at the stream's own
+// rate, declared (meta.yaml rates.uwb_hz) or estimated; an explicit span stays as given.
+TEST(Epochs, TheSpanFollowsTheStreamsEpochRate) {
+  std::vector<UwbRange> ranges;
+  for (int k = 0; k < 40; ++k) ranges.push_back(Range(k / 7.8, "A" + std::to_string(k % 4)));
+  EXPECT_EQ(GroupEpochs(ranges).size(), 40u);
+  const EpochOptions estimated = AtStreamRate({}, 0.0, ranges);
+  EXPECT_NEAR(estimated.epoch_rate_hz, 7.8 / 4, 1e-6);
+  EXPECT_EQ(estimated.anchors, 4);
+  EXPECT_NEAR(estimated.SpanS(), 4 / 7.8, 1e-6);
+  const std::vector<RangeEpoch> rounds = GroupEpochs(ranges, estimated);
+  ASSERT_EQ(rounds.size(), 10u);
+  for (const RangeEpoch& epoch : rounds) EXPECT_EQ(epoch.ranges.size(), 4u);
+  EXPECT_NEAR(AtStreamRate({}, 2.5, ranges).SpanS(), 0.4, 1e-12);  // declared
+  // Seven anchors: the span holds the four a 3-D fix needs; the simulator's 15 Hz rounds
+  // keep the 0.1 s floor.
+  EpochOptions seven;
+  seven.epoch_rate_hz = 1.0;
+  seven.anchors = 7;
+  EXPECT_NEAR(seven.SpanS(), 4.0 / 7.0, 1e-12);
+  EXPECT_EQ(AtStreamRate({}, 0.0, SimulatorPattern(10, 7)).SpanS(), 0.1);
+  EpochOptions fixed = estimated;
+  fixed.follow_rate = false;
+  EXPECT_EQ(fixed.SpanS(), 0.1);
+}
+
 TEST(Epochs, BadStreamsAreDataErrors) {
   EXPECT_THROW(GroupEpochs({Range(0.0, "A0"), Range(0.01, "A1", "a1")}), DataError);
   EXPECT_THROW(GroupEpochs({Range(0.1, "A0"), Range(0.0, "A1")}), DataError);

@@ -53,24 +53,27 @@ TEST(TrackerRegistry, UnknownSettingsAreRejected) {
   EXPECT_THROW(TrackerRegistry::Instance().Create("vo", {{"epoch_span_s", "0.5"}}), DataError);
 }
 
-TEST(TrackerRegistry, EpochSpanLetsRfAndEkfFixTheLibrsfRobot) {
-  // libRSF ranges its 4 anchors one at a time, 7.8 ranges a second: the default 0.1 s
-  // epoch holds one range (no fix); 0.6 s holds about four.
+TEST(TrackerRegistry, TheEpochRateLetsRfAndEkfFixTheLibrsfRobot) {
+  // libRSF ranges its 4 anchors one at a time, 7.8 ranges a second: an epoch of 0.1 s
+  // (given explicitly) holds one range (no fix); the default, one round of the anchors at
+  // the recording's epoch rate (0.51 s), and an explicit 0.6 s hold about four.
   const std::string relative = "TUC-ProAut+libRSF/datasets/Indoor_UWB";
   if (!testing::SharedDataAvailable(relative)) GTEST_SKIP() << relative << " absent";
   const Recording rec = io::ImportLibrsf(testing::SharedDataPath(relative), io::ImportOptions{});
   RegisterBuiltinTrackers();
   for (const char* tracker : {"rf", "ekf"}) {
-    const Trajectories none = TrackerRegistry::Instance().Create(tracker)->Track(rec);
+    const Trajectories none =
+        TrackerRegistry::Instance().Create(tracker, {{"epoch_span_s", "0.1"}})->Track(rec);
     EXPECT_EQ(eval::ComputeStats(eval::PooledAteErrors(none, rec)).count, 0) << tracker;
-    const Trajectories fixed =
-        TrackerRegistry::Instance().Create(tracker, {{"epoch_span_s", "0.6"}})->Track(rec);
-    ASSERT_FALSE(fixed.empty()) << tracker;
-    const eval::ErrorStats ate = eval::ComputeStats(eval::PooledAteErrors(fixed, rec));
-    std::printf("%s on libRSF, 0.6 s epochs: %d points, median %.3f m, p90 %.3f m\n", tracker,
-                ate.count, ate.median, ate.p90);
-    EXPECT_GT(ate.count, 30) << tracker;
-    EXPECT_LT(ate.median, 0.3) << tracker;
+    for (const TrackerConfig& config : {TrackerConfig{}, TrackerConfig{{"epoch_span_s", "0.6"}}}) {
+      const Trajectories fixed = TrackerRegistry::Instance().Create(tracker, config)->Track(rec);
+      ASSERT_FALSE(fixed.empty()) << tracker;
+      const eval::ErrorStats ate = eval::ComputeStats(eval::PooledAteErrors(fixed, rec));
+      std::printf("%s on libRSF, %s epochs: %d points, median %.3f m, p90 %.3f m\n", tracker,
+                  config.empty() ? "default" : "0.6 s", ate.count, ate.median, ate.p90);
+      EXPECT_GT(ate.count, 30) << tracker;
+      EXPECT_LT(ate.median, 0.3) << tracker;
+    }
   }
 }
 

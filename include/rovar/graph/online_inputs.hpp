@@ -79,6 +79,8 @@ struct OnlineInputSettings {
   double prf_mhz = 64.0;
   // The VO / odometry rate when GraphInputOptions::vo leaves it unset (its gap rule), Hz.
   double vo_rate_hz = 0.0;
+  // The UWB epoch rate (the epoch span rule, rf::EpochOptions), Hz; 0: unknown.
+  double uwb_rate_hz = 0.0;
 
   static OnlineInputSettings FromMeta(const RecordingMeta& meta);
 };

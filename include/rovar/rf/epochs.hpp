@@ -28,9 +28,16 @@ MotionPropagation ParseMotionPropagation(const std::string& text);
 const char* ToString(MotionPropagation propagation);
 
 struct EpochOptions {
-  // A new epoch starts when a range is more than this after the epoch's first range, or
-  // repeats an anchor already in the epoch, s.
+  // A new epoch starts when a range is more than the span after the epoch's first range,
+  // or repeats an anchor already in the epoch. The span is max_span_s (s) or, longer, the
+  // time the stream takes to range the 4 anchors a 3-D fix needs (all of them when there
+  // are fewer), from its own epoch rate (epoch_rate_hz > 0, when follow_rate): ranges
+  // that go round the anchors one at a time (libRSF's robot: 4 anchors, 2 epochs a
+  // second) then make one epoch per round, not one per range.
   double max_span_s = 0.1;
+  double epoch_rate_hz = 0.0;  // all anchors ranged once per epoch, Hz; 0: unknown
+  int anchors = 0;             // anchors ranged per epoch; 0: unknown (a whole epoch)
+  bool follow_rate = true;     // false: max_span_s exactly (an explicit --epoch-span)
   MotionPropagation propagation = MotionPropagation::kConstantVelocity;
   // The velocity is forgotten after a gap between successful fixes longer than this, s.
   double velocity_reset_gap_s = 1.0;
@@ -43,7 +50,16 @@ struct EpochOptions {
   double velocity_window_s = 0.5;
 
   bool IsValid(std::string* error) const;
+  double SpanS() const;  // the span in use, s
 };
+
+// `options` with epoch_rate_hz set: `declared_hz` (meta.yaml rates.uwb_hz) when > 0,
+// else the range stream's own, 1 / (median step between ranges x anchors heard), and
+// anchors: those heard in `ranges` (one agent, time order), else `anchors`.
+EpochOptions AtStreamRate(EpochOptions options,
+                          double declared_hz,
+                          const std::vector<UwbRange>& ranges,
+                          int anchors = 0);
 
 // One epoch of one agent: its ranges in time order, at most one per anchor.
 struct RangeEpoch {
@@ -57,8 +73,9 @@ struct RangeEpoch {
 std::vector<RangeEpoch> GroupEpochs(const std::vector<UwbRange>& ranges,
                                     const EpochOptions& options = {});
 
-// The agent's rows of recording.uwb (in order) grouped into epochs. Throws DataError
-// when a range names an anchor the recording does not list.
+// The agent's rows of recording.uwb (in order) grouped into epochs, at the recording's
+// epoch rate (AtStreamRate with meta.yaml rates.uwb_hz). Throws DataError when a range
+// names an anchor the recording does not list.
 std::vector<RangeEpoch> GroupEpochs(const Recording& recording,
                                     const std::string& agent,
                                     const EpochOptions& options = {});

@@ -38,12 +38,12 @@ class TrackerAnchorSelection {
   std::unique_ptr<sim::WallMap> map_;
 };
 
-// The "epoch_span_s" key of `config` (rf, ekf, rovar-graph) into epochs->max_span_s:
-// ranges within that many seconds of an epoch's first range form one fix. The default
-// 0.1 s fits anchors ranged within one 15 Hz cycle; a round-robin over the anchors at a
-// low total rate (libRSF: 4 anchors, 7.8 ranges/s) needs ~0.6 s to see three anchors.
-// Absent: left as it is. Throws DataError naming `tracker` unless it is a number in
-// (0, 10].
+// The "epoch_span_s" key of `config` (rf, ekf, rovar-graph) into epochs->max_span_s,
+// exactly (follow_rate off): ranges within that many seconds of an epoch's first range
+// form one fix. Absent: left as it is, so the span follows the recording's epoch rate
+// (rf::EpochOptions: 0.1 s, or one epoch interval where that is longer, as for libRSF's
+// round-robin over 4 anchors at 2 epochs a second). Throws DataError naming `tracker` unless it is
+// a number in (0, 10].
 void ApplyEpochSpan(const std::string& tracker,
                     const TrackerConfig& config,
                     rf::EpochOptions* epochs);
