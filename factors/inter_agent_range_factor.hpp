@@ -86,7 +86,9 @@ class InterAgentRangeFactor {
 
 // ---- builder (factors/registry.hpp: "inter_agent_range") ----------------------------
 // One factor per inter-agent range of the node: between this agent's node nearest the
-// range time and the peer's, each within max_dt_s (else not used, counted).
+// range time and the peer's, each within max_dt_s (else not used, counted). A tag height
+// that is a state enters at its current estimate, held fixed in the factor (the range
+// does not move it).
 // Params (factors.inter_agent_range): sigma_m (0.1), max_dt_s (0.1), loss (huber),
 // loss_scale (2).
 class InterAgentRangeBuilder : public FactorBuilder {
@@ -109,14 +111,22 @@ class InterAgentRangeBuilder : public FactorBuilder {
         context.CountRejected("inter_agent_range");
         continue;
       }
-      context.Add(
-          "inter_agent_range",
-          InterAgentRangeFactor::Create(z, context.Mount(input.agent), context.Mount(r.peer)),
-          loss_, {*own, *peer});
+      context.Add("inter_agent_range",
+                  InterAgentRangeFactor::Create(z, MountAt(context, *own), MountAt(context, *peer)),
+                  loss_, {*own, *peer});
     }
   }
 
  private:
+  // The node's mount, at its height state's estimate when it has one.
+  static TagMount MountAt(const FactorContext& context, const graph::StateKey& node) {
+    TagMount mount = context.Mount(node.name);
+    if (const std::optional<graph::StateKey> height = context.Height(node)) {
+      mount.tag_height_m = context.Value(*height)[0];
+    }
+    return mount;
+  }
+
   double sigma_m_;
   int64_t max_dt_ns_;
   std::shared_ptr<ceres::LossFunction> loss_;

@@ -479,9 +479,10 @@ void RealDataSection(const SuiteResult& result, Doc* doc) {
   doc->Paragraph(
       "The public datasets under the data folder with UWB ranges and GT, imported by `rovar "
       "import` (its documented conversions), through rf, rovar-graph (batch) and, where the "
-      "recording has odometry (libRSF's wheels, NTU VIRAL's SLAM), ekf; libRSF with 0.6 s "
-      "epochs (it ranges one anchor at a time). The cucudasluv authors' own LS and ESKF "
-      "estimates on the same GT. Median / p90 ATE (m), planar, no alignment; 0 poses: the "
+      "recording has odometry (libRSF's wheels, NTU VIRAL's SLAM), ekf, all with their "
+      "defaults. Each dataset's own estimates on the same GT, marked (dataset): the "
+      "cucudasluv authors' LS and ESKF, the ISAS UWB device's fix. Median / p90 ATE (m), "
+      "planar, no alignment; 0 poses: the "
       "tracker gave no estimate (RCV sequences 2 and 5 have their four anchors on one line, "
       "which leaves a planar fix ambiguous: rf refuses it; the RF module's 3-D fix is in "
       "`rovar rf-report`).");

@@ -1,7 +1,8 @@
 // The suite's real-data stage: every public dataset in the data folder that has ranges
 // and GT (io::ImportDataset), through rf, rovar-graph and, where the recording has an
-// odometry stream, ekf; the cucudasluv authors' LS / ESKF estimates on the same GT;
-// and the NLoS-identification benchmark on the JaronFontaine DW1000 diagnostics.
+// odometry stream, ekf; each dataset's own estimates on the same GT (the cucudasluv
+// authors' LS / ESKF, the ISAS device's fix); and the NLoS-identification benchmark on
+// the JaronFontaine DW1000 diagnostics.
 #include <algorithm>
 #include <filesystem>
 
@@ -38,6 +39,7 @@ std::vector<Run> RealRuns(bool quick) {
     runs.push_back({"ntuviral", "nya_01"});
     runs.push_back({"ntuviral", "sbs_01"});
   }
+  runs.push_back({"isas", "ISAS-Walk1"});
   return runs;
 }
 
@@ -55,8 +57,9 @@ RealDataResult RunRealDataStage(const SuiteContext& context) {
     io::ImportOptions import;
     import.run = r.run;
     Recording recording;
+    Trajectories baselines;
     try {
-      recording = io::ImportDataset(r.kind, options.data_dir, import);
+      recording = io::ImportDataset(r.kind, options.data_dir, import, nullptr, &baselines);
     } catch (const DataError& e) {
       out.notes.push_back(name + " not imported: " + e.what());
       context.Progress("real data", ++done, total, name + " skipped");
@@ -78,18 +81,10 @@ RealDataResult RunRealDataStage(const SuiteContext& context) {
         out.notes.push_back(name + ", " + method + ": " + e.what());
       }
     }
-    if (r.kind == "cucudasluv") {
-      try {
-        const fs::path src = fs::path(options.data_dir) / io::DefaultImportFolder(r.kind);
-        for (const auto& [baseline, trajectory] :
-             io::ImportCucudasluvBaselines(src.string(), r.run)) {
-          out.rows.push_back(
-              {r.kind, r.run, baseline + " (authors)",
-               MakeStats(eval::PooledAteErrors({{trajectory.agent, trajectory}}, recording))});
-        }
-      } catch (const DataError& e) {
-        out.notes.push_back(name + ": the authors' estimates not imported: " + e.what());
-      }
+    for (const auto& [baseline, trajectory] : baselines) {
+      out.rows.push_back(
+          {r.kind, r.run, baseline + " (dataset)",
+           MakeStats(eval::PooledAteErrors({{trajectory.agent, trajectory}}, recording))});
     }
     context.Progress("real data", ++done, total, name);
   }

@@ -58,8 +58,9 @@ TEST(ExperimentCli, QuickPaperSuiteWritesTheReports) {
   // The real-data section, where the datasets are (CI has them).
   if (std::filesystem::exists(testing::SourcePath("../shared/data/cucudasluv+UWB-dataset"))) {
     EXPECT_NE(md.find("## Real data"), std::string::npos);
-    EXPECT_NE(md.find("| cucudasluv | LOS/Trajectory_A/Case_1 | LS (authors) |"), std::string::npos)
+    EXPECT_NE(md.find("| cucudasluv | LOS/Trajectory_A/Case_1 | LS (dataset) |"), std::string::npos)
         << "the authors' baseline next to ours";
+    EXPECT_NE(md.find("| isas | ISAS-Walk1 | device (dataset) |"), std::string::npos);
     EXPECT_NE(md.find("| librsf | - | rovar-graph |"), std::string::npos);
     EXPECT_NE(md.find("| west->east | rule@6dB |"), std::string::npos) << "the NLoS table";
   }
