@@ -27,6 +27,8 @@ nodes:
   horizon_s: 30                 # dead-reckoning horizon: no fixed-rate node later than
                                 # this after the last epoch; a node this long after the
                                 # previous one restarts the agent from its ranges
+  vo_gap_s: 0.5                 # a VO / odometry step longer than this, or than
+  vo_gap_intervals: 5           # this many of the stream's own intervals, is a reset
   first_position_sigma_m: 5     # weak prior on an agent's first node (gauge)
   first_yaw_sigma_rad: 3
   no_vo_sigma_mps: 1.5          # prediction growth without VO (range gating)

@@ -253,6 +253,8 @@ int RunStream(const Flags& flags) {
   input_options.wall_map = selection.map();
   input_options.fill_rate_hz = config.fill_rate_hz;
   input_options.horizon_s = config.horizon_s;
+  input_options.vo.deltas.max_gap_s = config.vo_gap_s;
+  input_options.vo.deltas.gap_intervals = config.vo_gap_intervals;
   graph::OnlineInputOptions online_options;
   online_options.vo_wait_s = flags.GetDouble("vo-wait");
   online_options.max_ahead_s = flags.GetDouble("max-ahead");

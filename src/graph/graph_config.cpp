@@ -1,5 +1,6 @@
 #include "rovar/graph/graph_config.hpp"
 
+#include <cmath>
 #include <map>
 #include <set>
 #include <string>
@@ -44,6 +45,8 @@ const std::vector<Field>& BatchFields() {
 struct NodeSettings {
   double fill_rate_hz = 5.0;
   double horizon_s = 30.0;
+  double vo_gap_s = 0.5;
+  double vo_gap_intervals = 5.0;
   double first_position_sigma_m = 5.0;
   double first_yaw_sigma_rad = 3.0;
   double no_vo_sigma_mps = 1.5;
@@ -55,6 +58,8 @@ const std::vector<io::ParamField<NodeSettings>>& NodeFields() {
   static const std::vector<io::ParamField<P>> fields = {
       io::RealField("fill_rate_hz", &P::fill_rate_hz),
       io::RealField("horizon_s", &P::horizon_s),
+      io::RealField("vo_gap_s", &P::vo_gap_s),
+      io::RealField("vo_gap_intervals", &P::vo_gap_intervals),
       io::RealField("first_position_sigma_m", &P::first_position_sigma_m),
       io::RealField("first_yaw_sigma_rad", &P::first_yaw_sigma_rad),
       io::RealField("no_vo_sigma_mps", &P::no_vo_sigma_mps),
@@ -80,6 +85,11 @@ bool GraphConfig::IsValid(std::string* error) const {
   }
   if (!(horizon_s > 0.0) || horizon_s > 86400.0) {
     if (error) *error = "GraphConfig: horizon_s must be in (0, 86400]";
+    return false;
+  }
+  if (!(vo_gap_s > 0.0) || !(vo_gap_intervals > 0.0) || !std::isfinite(vo_gap_s) ||
+      !std::isfinite(vo_gap_intervals)) {
+    if (error) *error = "GraphConfig: vo_gap_s and vo_gap_intervals must be finite and > 0";
     return false;
   }
   return smoother.IsValid(error);
@@ -111,6 +121,8 @@ GraphConfig LoadGraphConfig(const std::string& path) {
       io::ReadParamFields(path, value, NodeFields(), &nodes);
       config.fill_rate_hz = nodes.fill_rate_hz;
       config.horizon_s = nodes.horizon_s;
+      config.vo_gap_s = nodes.vo_gap_s;
+      config.vo_gap_intervals = nodes.vo_gap_intervals;
       config.smoother.first_position_sigma_m = nodes.first_position_sigma_m;
       config.smoother.first_yaw_sigma_rad = nodes.first_yaw_sigma_rad;
       config.smoother.no_vo_sigma_mps = nodes.no_vo_sigma_mps;

@@ -88,6 +88,8 @@ std::vector<graph::NodeInput> GraphTracker::NodeInputs(const Recording& recordin
   input_options.wall_map = selection_.map();
   input_options.fill_rate_hz = config_.fill_rate_hz;
   input_options.horizon_s = config_.horizon_s;
+  input_options.vo.deltas.max_gap_s = config_.vo_gap_s;
+  input_options.vo.deltas.gap_intervals = config_.vo_gap_intervals;
   graph::GraphInputReport input_report;
   std::vector<graph::NodeInput> inputs =
       graph::BuildNodeInputs(recording, input_options, &input_report);

@@ -322,6 +322,10 @@ TEST(GraphConfig, CommittedFileLoadsAndMatchesTheDefaults) {
   EXPECT_EQ(file.smoother.max_solve_time_s, defaults.smoother.max_solve_time_s);
   EXPECT_EQ(file.smoother.covariance_scale, defaults.smoother.covariance_scale);
   EXPECT_EQ(file.fill_rate_hz, defaults.fill_rate_hz);
+  EXPECT_EQ(file.horizon_s, defaults.horizon_s);
+  EXPECT_EQ(file.vo_gap_s, defaults.vo_gap_s);
+  EXPECT_EQ(file.vo_gap_intervals, defaults.vo_gap_intervals);
+  EXPECT_EQ(file.smoother.height_walk_sigma_m, defaults.smoother.height_walk_sigma_m);
   std::vector<std::string> names, default_names;
   for (const auto& [name, params] : file.factors.factors) names.push_back(name);
   for (const auto& [name, params] : defaults.factors.factors) default_names.push_back(name);
@@ -360,7 +364,8 @@ TEST(GraphConfig, StrictErrorsNameTheKey) {
       "max_iterations: 3, max_solve_time_s: 0, "
       "newest_covariance: true, covariance_scale: 5.5, max_output_sigma_m: 5}\nbatch: "
       "{max_iterations: 50, covariances: false, threads: 1}\n"
-      "nodes: {fill_rate_hz: 5, horizon_s: 30, first_position_sigma_m: 5, first_yaw_sigma_rad: 3, "
+      "nodes: {fill_rate_hz: 5, horizon_s: 30, vo_gap_s: 0.5, vo_gap_intervals: 5, "
+      "first_position_sigma_m: 5, first_yaw_sigma_rad: 3, "
       "no_vo_sigma_mps: 1.5, height_walk_sigma_m: 0.5}\n";
   testing::TempDir dir;
   testing::WriteFile(dir.File("ok.yaml"),
@@ -376,6 +381,9 @@ TEST(GraphConfig, StrictErrorsNameTheKey) {
                     "unknown factor type");
   ExpectConfigError(base + "factors: {}\nspeed: 3\n", "speed", "unknown key");
   ExpectConfigError(base, "factors", "missing key");
+  std::string bad_gap = base;
+  bad_gap.replace(bad_gap.find("vo_gap_intervals: 5"), 19, "vo_gap_intervals: 0");
+  ExpectConfigError(bad_gap + "factors: {}\n", "", "vo_gap_s and vo_gap_intervals");
   std::string bad_lag = base;
   bad_lag.replace(bad_lag.find("lag_s: 2"), 8, "lag_s: x");
   ExpectConfigError(bad_lag + "factors: {}\n", "lag_s", "expected a number");

@@ -6,8 +6,9 @@
 //   window: {lag_s: 2, max_nodes: 0, max_iterations: 5, max_solve_time_s: 0,
 //            newest_covariance: true, max_output_sigma_m: 5}
 //   batch: {max_iterations: 50, covariances: false, threads: 1}
-//   nodes: {fill_rate_hz: 5, horizon_s: 30, first_position_sigma_m: 5, first_yaw_sigma_rad: 3,
-//           no_vo_sigma_mps: 1.5, height_walk_sigma_m: 0.5}
+//   nodes: {fill_rate_hz: 5, horizon_s: 30, vo_gap_s: 0.5, vo_gap_intervals: 5,
+//           first_position_sigma_m: 5, first_yaw_sigma_rad: 3, no_vo_sigma_mps: 1.5,
+//           height_walk_sigma_m: 0.5}
 //   factors:                         # NAME: {param: value} (factors/registry.hpp)
 //     uwb_range: {sigma_m: 0.1, loss: huber}
 //     vo_motion: {}
@@ -26,6 +27,10 @@ struct GraphConfig {
   SmootherOptions smoother;
   double fill_rate_hz = 5.0;
   double horizon_s = 30.0;  // GraphInputOptions::horizon_s
+  // The VO / odometry reset rule (vo::VoDeltaOptions max_gap_s, gap_intervals): a step
+  // longer than vo_gap_s or vo_gap_intervals of the stream's own intervals is a gap.
+  double vo_gap_s = 0.5;
+  double vo_gap_intervals = 5.0;
   FactorConfig factors = FactorConfig::Default();
 
   bool IsValid(std::string* error) const;
