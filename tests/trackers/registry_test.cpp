@@ -1,6 +1,9 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <memory>
+#include <string>
+#include <tuple>
 
 #include "rovar/error.hpp"
 #include "rovar/eval/metrics.hpp"
@@ -75,6 +78,56 @@ TEST(TrackerRegistry, TheEpochRateLetsRfAndEkfFixTheLibrsfRobot) {
       EXPECT_LT(ate.median, 0.3) << tracker;
     }
   }
+}
+
+// nodes.vo_gap_s / vo_gap_intervals of config/tracker.yaml decide which odometry steps
+// are resets: 1 Hz odometry is integrated under the defaults (5 intervals), every step
+// is a reset with vo_gap_intervals 0.5 (a 0.5 s gap).
+TEST(TrackerRegistry, TheVoGapSettingsReachTheGraphsInputs) {
+  Recording rec;
+  rec.meta.agents = {"a"};
+  rec.meta.tag_height_m = 1.0;
+  rec.meta.uwb_rate_hz = 10.0;
+  rec.meta.vo_rate_hz = 1.0;
+  for (const auto& [id, x, y] : {std::tuple{"A0", 0.0, 0.0}, std::tuple{"A1", 10.0, 0.0},
+                                 std::tuple{"A2", 10.0, 10.0}, std::tuple{"A3", 0.0, 10.0}}) {
+    rec.anchors.push_back({id, Eigen::Vector3d(x, y, 2.5)});
+  }
+  const auto tag = [](double t) { return Eigen::Vector3d(2.0 + 0.5 * t, 3.0, 1.0); };
+  for (int k = 0; k < 200; ++k) {
+    for (size_t j = 0; j < rec.anchors.size(); ++j) {
+      const double t = 0.1 * k + 0.01 * static_cast<double>(j);
+      UwbRange r;
+      r.t_ns = SecondsToNs(t);
+      r.agent = "a";
+      r.anchor = rec.anchors[j].id;
+      r.range_m = (tag(t) - rec.anchors[j].p_w_anchor).norm();
+      rec.uwb.push_back(r);
+    }
+  }
+  for (int k = 0; k <= 20; ++k) {
+    VoSample v;
+    v.t_ns = SecondsToNs(static_cast<double>(k));
+    v.agent = "a";
+    v.x = 0.5 * k;
+    v.keypoints = VoSample::kNotVisual;
+    rec.vo.push_back(v);
+  }
+  const std::string shipped = testing::ReadFile(testing::SourcePath("config/tracker.yaml"));
+  testing::TempDir dir;
+  std::string gaps = shipped;
+  gaps.replace(gaps.find("vo_gap_intervals: 5"), 19, "vo_gap_intervals: 0.5");
+  testing::WriteFile(dir.File("gaps.yaml"), gaps);
+  RegisterBuiltinTrackers();
+  const auto vo_factors = [&](const TrackerConfig& config) {
+    std::unique_ptr<Tracker> tracker = TrackerRegistry::Instance().Create("rovar-graph", config);
+    tracker->Track(rec);
+    const std::string line = tracker->ReportLines().at(0);
+    const size_t at = line.find("vo_motion ");
+    return at == std::string::npos ? 0 : std::stoi(line.substr(at + 10));
+  };
+  EXPECT_GT(vo_factors({}), 100);
+  EXPECT_EQ(vo_factors({{"config", dir.File("gaps.yaml")}}), 0);
 }
 
 TEST(TrackerRegistry, TrackAndReleaseGivesWhatTrackGives) {
