@@ -101,8 +101,11 @@ class ConstantVelocityBuilder : public FactorBuilder {
     prior.sigma_acc_mps2 = sigma_acc_mps2_ > 0.0
                                ? sigma_acc_mps2_
                                : agent.estimator.q().value_or(fallback_sigma_acc_mps2_);
-    if (sigma_acc_mps2_ == 0.0) {
-      context.ReportTuned("constant_velocity sigma_acc_mps2 " + input.agent, prior.sigma_acc_mps2);
+    // Reported when it changes (every AccelerationEstimateOptions::refresh fixes at most),
+    // not with every node: no string built on the window's update path.
+    if (sigma_acc_mps2_ == 0.0 && prior.sigma_acc_mps2 != agent.reported) {
+      agent.reported = prior.sigma_acc_mps2;
+      context.ReportTuned("constant_velocity sigma_acc_mps2 " + input.agent, agent.reported);
     }
     context.Add("constant_velocity", ConstantVelocityFactor::Create(prior), nullptr, nodes);
   }
@@ -111,6 +114,7 @@ class ConstantVelocityBuilder : public FactorBuilder {
   struct Agent {
     graph::AccelerationEstimator estimator;
     int64_t restart_ns = std::numeric_limits<int64_t>::min();
+    double reported = 0.0;  // the density last reported (0: none yet)
   };
   double sigma_acc_mps2_;
   double fallback_sigma_acc_mps2_;
