@@ -48,6 +48,14 @@ factors:
   vo_motion: {sigma_xy_min_m: 0.003, sigma_xy_per_m: 0.015, sigma_yaw_min_rad: 0.001,
               sigma_yaw_per_rad: 0.01, sigma_yaw_per_m: 0.003}
   inter_agent_range: {sigma_m: 0.1, max_dt_s: 0.1}
+  # Where a recording has imu.csv (batch only: the window does not fuse the IMU yet,
+  # see the README): preintegration between nodes with tilt, velocity and bias states.
+  # Noise: an ICM-20948-class MEMS unit, its datasheet densities inflated 10x; bias walks
+  # and start priors for consumer MEMS (factors/imu_builder.hpp). Listed before
+  # constant_velocity, which steps in where the IMU does not cover an interval.
+  imu: {gyro_noise_density: 2.6e-3, acc_noise_density: 2.3e-2, gyro_bias_walk: 1e-4,
+        acc_bias_walk: 1e-3, gravity_mps2: 9.81, gyro_bias_sigma: 0.05, acc_bias_sigma: 0.3,
+        tilt_sigma_rad: 0.2, velocity_sigma_mps: 2, max_gap_s: 0.25}
   # The motion model where there is no odometry (no VO, or a reset): white acceleration
   # with its density estimated from each agent's fixes (sigma_acc_mps2 0), the fallback
   # until there are enough.

@@ -74,7 +74,8 @@ class ConstantVelocityFactor {
 // ---- builder (factors/registry.hpp: "constant_velocity") ----------------------------
 // The motion model of an agent without odometry (and, with_odometry, of every agent):
 // over the agent's last three nodes, whenever the newest interval has no odometry
-// factor (no VO, or a reset in it), never across a restart. sigma_acc_mps2 > 0 fixes the
+// factor (no VO, or a reset in it) and no imu factor (listed before this one), never
+// across a restart. sigma_acc_mps2 > 0 fixes the
 // density; 0 (the default) estimates it per agent from its fixes as they arrive
 // (graph::AccelerationEstimator), with fallback_sigma_acc_mps2 until there are enough.
 // Params (factors.constant_velocity): sigma_acc_mps2 (0), fallback_sigma_acc_mps2 (1),
@@ -91,7 +92,7 @@ class ConstantVelocityBuilder : public FactorBuilder {
     Agent& agent = agents_[input.agent];
     if (input.restart) agent.restart_ns = input.t_ns;
     if (input.fix_xy) agent.estimator.Add(input.t_ns, *input.fix_xy);
-    const bool odometry = input.vo && input.vo->valid && !input.vo->reset;
+    const bool odometry = (input.vo && input.vo->valid && !input.vo->reset) || context.Added("imu");
     if (odometry && !with_odometry_) return;
     const std::vector<graph::StateKey> nodes = context.RecentNodes(input.agent, 3);
     if (nodes.size() != 3 || nodes[0].t_ns < agent.restart_ns) return;

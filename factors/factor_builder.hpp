@@ -43,6 +43,12 @@ class FactorContext {
                                                   int64_t max_dt_ns) const = 0;
   // Current estimate of a variable (the initial guess for the new node).
   virtual const double* Value(const graph::StateKey& key) const = 0;
+  virtual bool Has(const graph::StateKey& key) const = 0;
+  // Adds a state of the new node (key.PerNode(), its agent and time; key.Size() values),
+  // marginalised with it. CHECKs it is new.
+  virtual void AddState(const graph::StateKey& key, const double* initial) = 0;
+  // Replaces the initial guess of a state of the new node (before any solve).
+  virtual void SetGuess(const graph::StateKey& key, const double* value) = 0;
   // The tag height state of the pose node `pose`, when its agent has one
   // (TagMount::height_state); else the tag is at the mount's fixed height.
   virtual std::optional<graph::StateKey> Height(const graph::StateKey& pose) const = 0;
@@ -64,6 +70,9 @@ class FactorContext {
                    std::shared_ptr<ceres::LossFunction> loss,
                    const std::vector<graph::StateKey>& keys,
                    double outlier_chi2 = 0.0) = 0;
+  // Whether a factor of `type` was added for the new node so far (by the builders
+  // before this one, in the config's order).
+  virtual bool Added(const std::string& type) const = 0;
   // Counts a measurement a builder rejected (gated), by type, for the smoother's report.
   virtual void CountRejected(const std::string& type) = 0;
   // A value the builder estimated from the data (the newest is reported), by name.

@@ -103,6 +103,18 @@ class MarginalPrior : public ceres::CostFunction {
                                            std::move(is_angle), std::move(J), std::move(r0));
   }
 
+  // A prior on one block: r = (x (-) x0) / sigma, entry by entry (sigma > 0, finite).
+  static std::unique_ptr<MarginalPrior> Diagonal(const Eigen::VectorXd& x0,
+                                                 const Eigen::VectorXd& sigma,
+                                                 std::vector<bool> is_angle) {
+    CHECK_EQ(x0.size(), sigma.size()) << "MarginalPrior::Diagonal: sigma size";
+    CHECK((sigma.array() > 0.0).all() && sigma.allFinite()) << "MarginalPrior::Diagonal: sigma";
+    const int n = static_cast<int>(x0.size());
+    return std::make_unique<MarginalPrior>(std::vector<int>{n}, x0, std::move(is_angle),
+                                           Eigen::MatrixXd(sigma.cwiseInverse().asDiagonal()),
+                                           Eigen::VectorXd::Zero(n));
+  }
+
   bool Evaluate(double const* const* parameters,
                 double* residuals,
                 double** jacobians) const override {

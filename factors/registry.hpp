@@ -9,6 +9,7 @@
 
 #include "factors/constant_velocity_factor.hpp"
 #include "factors/factor_builder.hpp"
+#include "factors/imu_builder.hpp"
 #include "factors/inter_agent_range_factor.hpp"
 #include "factors/learned_prior_factor.hpp"
 #include "factors/uwb_range_factor.hpp"
@@ -29,6 +30,8 @@ inline const std::vector<FactorType>& FactorTypes() {
        MakeBuilder<InterAgentRangeBuilder>},
       {"constant_velocity", "white-acceleration prior over three nodes where odometry is missing",
        MakeBuilder<ConstantVelocityBuilder>},
+      {"imu", "IMU preintegration between nodes (tilt, velocity, bias states; bias walks)",
+       MakeBuilder<ImuBuilder>},
   };
   return types;
 }

@@ -146,6 +146,11 @@ GraphConfig LoadGraphConfig(const std::string& path) {
         for (const auto& [existing, unused] : config.factors.factors) {
           if (existing == name)
             io::FailAtYaml(path, factor.first.Mark(), "factors." + name, "duplicate factor");
+          // The motion-model fallback asks whether the imu factor covered the interval.
+          if (existing == "constant_velocity" && name == "imu") {
+            io::FailAtYaml(path, factor.first.Mark(), "factors." + name,
+                           "must be listed before constant_velocity");
+          }
         }
         factors::FactorParams fp(path, name, values);
         // Validate now (unknown type, bad or unknown params), with the file's location.

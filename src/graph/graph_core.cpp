@@ -14,6 +14,10 @@
 namespace rovar::graph {
 namespace {
 
+// The states a node may have besides its pose (marginalised with it).
+constexpr StateKind kNodeStates[] = {StateKind::kHeight, StateKind::kTilt, StateKind::kVelocity,
+                                     StateKind::kGyroBias, StateKind::kAccBias};
+
 bool FiniteInput(const NodeInput& input) {
   for (const rf::RangeObs& r : input.ranges) {
     if (!std::isfinite(r.range_m) || !r.p_w_anchor.allFinite() || !r.offset_w.allFinite()) {
@@ -29,26 +33,26 @@ bool FiniteInput(const NodeInput& input) {
   for (const PeerRange& p : input.peer_ranges) {
     if (!std::isfinite(p.range_m)) return false;
   }
+  for (const ImuSample& s : input.imu) {
+    if (!s.acc.allFinite() || !s.gyro.allFinite() || s.t_ns > input.t_ns) return false;
+  }
   if (input.prior && (!input.prior->mean.allFinite() || !input.prior->cov.allFinite())) {
     return false;
   }
   return std::isfinite(input.weights.a_rf) && std::isfinite(input.weights.a_vo);
 }
 
-// A weak prior on one variable: r = S (x - x0), S = diag(1 / sigma).
+// A prior on one variable: r = (x - x0) / sigma.
 ceres::CostFunction* DiagonalPrior(const StateKey& key,
                                    const double* x0,
                                    const std::vector<double>& sigma) {
   const int n = key.Size();
-  Eigen::VectorXd x(n), b = Eigen::VectorXd::Zero(n);
-  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(n, n);
   std::vector<bool> is_angle;
-  for (int i = 0; i < n; ++i) {
-    x[i] = x0[i];
-    H(i, i) = 1.0 / (sigma[i] * sigma[i]);
-    is_angle.push_back(key.IsAngle(i));
-  }
-  return factors::MarginalPrior::FromInformation({n}, x, is_angle, H, b).release();
+  for (int i = 0; i < n; ++i) is_angle.push_back(key.IsAngle(i));
+  return factors::MarginalPrior::Diagonal(Eigen::Map<const Eigen::VectorXd>(x0, n),
+                                          Eigen::Map<const Eigen::VectorXd>(sigma.data(), n),
+                                          is_angle)
+      .release();
 }
 
 }  // namespace
@@ -198,6 +202,7 @@ bool GraphCore::AddNode(const NodeInput& input) {
     ++stats_.factors["first_pose_prior"];
   }
   input_ = &input;
+  added_.clear();
   for (auto& [name, builder] : builders_) builder->Build(*this);
   input_ = nullptr;
   return true;
@@ -223,8 +228,9 @@ void GraphCore::MarginalizeOld(double lag_s,
       const bool too_many = max_nodes > 0 && static_cast<int>(agent.node_times.size()) > max_nodes;
       if (!too_old && !too_many) break;
       graph_.Marginalize(StateKey::Pose(name, oldest));
-      if (graph_.Has(StateKey::Height(name, oldest))) {
-        graph_.Marginalize(StateKey::Height(name, oldest));
+      for (StateKind kind : kNodeStates) {
+        const StateKey state{kind, name, oldest};
+        if (graph_.Has(state)) graph_.Marginalize(state);
       }
       agent.node_times.pop_front();
       ++stats_.marginalised;
@@ -324,6 +330,12 @@ int GraphCore::AlignInitialGuesses() {
       x[0] = p.x();
       x[1] = p.y();
       x[2] = factors::NormalizeAngle(x[2] + theta);
+      if (graph_.Has(StateKey{StateKind::kVelocity, name, t})) {
+        double* v = graph_.MutableValue(StateKey{StateKind::kVelocity, name, t});
+        const Eigen::Vector2d v_xy = R * Eigen::Vector2d(v[0], v[1]);
+        v[0] = v_xy.x();
+        v[1] = v_xy.y();
+      }
     }
     ++aligned;
   }
@@ -396,6 +408,20 @@ std::optional<StateKey> GraphCore::NodeNear(const std::string& agent,
 
 const double* GraphCore::Value(const StateKey& key) const { return graph_.Value(key); }
 
+bool GraphCore::Has(const StateKey& key) const { return graph_.Has(key); }
+
+void GraphCore::AddState(const StateKey& key, const double* initial) {
+  CHECK(key.PerNode() && key.name == input().agent && key.t_ns == input().t_ns)
+      << "GraphCore::AddState: " << key << " is not a state of the new node";
+  graph_.AddVariable(key, initial);
+}
+
+void GraphCore::SetGuess(const StateKey& key, const double* value) {
+  CHECK(key.PerNode() && key.name == input().agent && key.t_ns == input().t_ns)
+      << "GraphCore::SetGuess: " << key << " is not a state of the new node";
+  std::copy(value, value + key.Size(), graph_.MutableValue(key));
+}
+
 std::optional<StateKey> GraphCore::Height(const StateKey& pose) const {
   const StateKey key = StateKey::Height(pose.name, pose.t_ns);
   if (pose.kind != StateKind::kPose || !graph_.Has(key)) return std::nullopt;
@@ -429,6 +455,11 @@ void GraphCore::Add(const std::string& type,
                     double outlier_chi2) {
   graph_.AddFactor(type, cost, std::move(loss), keys, outlier_chi2);
   ++stats_.factors[type];
+  if (!Added(type)) added_.push_back(type);
+}
+
+bool GraphCore::Added(const std::string& type) const {
+  return std::find(added_.begin(), added_.end(), type) != added_.end();
 }
 
 void GraphCore::CountRejected(const std::string& type) { ++stats_.rejected[type]; }

@@ -60,6 +60,9 @@ class GraphCore : public factors::FactorContext {
                                    int64_t t_ns,
                                    int64_t max_dt_ns) const override;
   const double* Value(const StateKey& key) const override;
+  bool Has(const StateKey& key) const override;
+  void AddState(const StateKey& key, const double* initial) override;
+  void SetGuess(const StateKey& key, const double* value) override;
   std::optional<StateKey> Height(const StateKey& pose) const override;
   std::optional<Eigen::Matrix4d> PredictedCovariance() const override;
   factors::TagMount Mount(const std::string& agent) const override;
@@ -69,6 +72,7 @@ class GraphCore : public factors::FactorContext {
            std::shared_ptr<ceres::LossFunction> loss,
            const std::vector<StateKey>& keys,
            double outlier_chi2 = 0.0) override;
+  bool Added(const std::string& type) const override;
   void CountRejected(const std::string& type) override;
   void ReportTuned(const std::string& name, double value) override;
 
@@ -102,6 +106,7 @@ class GraphCore : public factors::FactorContext {
   std::map<std::string, AgentState> agents_;
   SmootherStats stats_;
   const NodeInput* input_ = nullptr;  // while building a node
+  std::vector<std::string> added_;    // the factor types added for it
   std::optional<Eigen::Matrix4d> predicted_cov_;
 };
 

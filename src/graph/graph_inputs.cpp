@@ -129,6 +129,26 @@ std::vector<NodeInput> WithFillNodes(std::vector<NodeInput> nodes,
   return out;
 }
 
+// Each of the agent's IMU samples to the node whose interval (previous node, node] holds
+// it; the first node also takes the samples before it.
+void AttachImu(const std::vector<ImuSample>& imu,
+               const std::string& agent,
+               std::vector<NodeInput>* nodes,
+               GraphInputReport* report) {
+  for (const ImuSample& s : imu) {
+    if (s.agent != agent) continue;
+    ++report->imu_samples;
+    const auto it =
+        std::lower_bound(nodes->begin(), nodes->end(), s.t_ns,
+                         [](const NodeInput& node, int64_t t) { return node.t_ns < t; });
+    if (it == nodes->end()) {
+      ++report->imu_samples_unused;
+      continue;
+    }
+    it->imu.push_back(s);
+  }
+}
+
 // Marks the nodes more than horizon_s after the agent's previous one (time order).
 void MarkRestarts(double horizon_s, std::vector<NodeInput>* nodes, GraphInputReport* report) {
   const int64_t horizon = SecondsToNs(horizon_s);
@@ -188,6 +208,7 @@ std::vector<NodeInput> BuildNodeInputs(const Recording& recording,
       }
       it->peer_ranges.push_back({r.peer, r.t_ns, r.range_m});
     }
+    if (options.with_imu) AttachImu(recording.imu, agent, &nodes, &out_report);
     for (NodeInput& node : nodes) all.push_back(std::move(node));
   }
   std::stable_sort(all.begin(), all.end(),
@@ -197,7 +218,9 @@ std::vector<NodeInput> BuildNodeInputs(const Recording& recording,
             << out_report.fill_horizon_stops << " times; " << out_report.restarts << " restarts), "
             << out_report.ranges_selected << " ranges selected, " << out_report.ranges_unselected
             << " not, " << out_report.vo_intervals << " VO intervals (" << out_report.vo_resets
-            << " resets), " << out_report.peer_ranges << " inter-agent ranges";
+            << " resets), " << out_report.peer_ranges << " inter-agent ranges, "
+            << out_report.imu_samples << " IMU samples (" << out_report.imu_samples_unused
+            << " after the last node)";
   return all;
 }
 

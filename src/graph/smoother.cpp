@@ -32,6 +32,16 @@ FactorConfig FactorConfig::Default() {
                                                                 {"sigma_yaw_per_m", "0.003"}}));
   config.factors.emplace_back(
       "inter_agent_range", params("inter_agent_range", {{"sigma_m", "0.1"}, {"max_dt_s", "0.1"}}));
+  config.factors.emplace_back("imu", params("imu", {{"gyro_noise_density", "2.6e-3"},
+                                                    {"acc_noise_density", "2.3e-2"},
+                                                    {"gyro_bias_walk", "1e-4"},
+                                                    {"acc_bias_walk", "1e-3"},
+                                                    {"gravity_mps2", "9.81"},
+                                                    {"gyro_bias_sigma", "0.05"},
+                                                    {"acc_bias_sigma", "0.3"},
+                                                    {"tilt_sigma_rad", "0.2"},
+                                                    {"velocity_sigma_mps", "2"},
+                                                    {"max_gap_s", "0.25"}}));
   config.factors.emplace_back("constant_velocity",
                               params("constant_velocity", {{"sigma_acc_mps2", "0"},
                                                            {"fallback_sigma_acc_mps2", "1"},

@@ -16,7 +16,10 @@
 // in range, mean, var, fpp, rxp, csn and cmn: the device renews each range at ~8 Hz and
 // publishes at ~16 Hz), no powers (fpp and rxp are in undocumented units, not dBm);
 // imu = the angular velocity and the acceleration (gravity included), the board's own
-// orientation not kept; no tag height (the walk spans 0.8-1.8 m).
+// orientation not kept; no tag height (the walk spans 0.8-1.8 m). rovar's world is z
+// up: where the anchor frame has z down (AnchorFrameUp below: the IMU against the GT;
+// ISAS-Walk1's has), anchors, GT and the device's fix are turned by pi about x, the
+// lowest anchor at z = 0.
 //
 // GT. The Vive frame is not the anchor frame. The Vive positions are brought into it by
 // a rigid 6-DoF fit of the ranges, r ~ |R p_vive(t) + t - a|: Ceres, Huber (0.3 m),
@@ -320,6 +323,79 @@ Rigid SelectedFit(const std::vector<UwbRange>& uwb,
   return T;
 }
 
+// Moving average of `x` over `width` samples (centred; shorter at the ends).
+std::vector<double> Smooth(const std::vector<double>& x, int width) {
+  std::vector<double> out(x.size());
+  const int half = width / 2, n = static_cast<int>(x.size());
+  for (int i = 0; i < n; ++i) {
+    double sum = 0.0;
+    int count = 0;
+    for (int k = std::max(0, i - half); k <= std::min(n - 1, i + half); ++k, ++count) sum += x[k];
+    out[i] = sum / count;
+  }
+  return out;
+}
+
+double Correlation(const std::vector<double>& a, const std::vector<double>& b) {
+  const double n = static_cast<double>(a.size());
+  double ma = 0.0, mb = 0.0;
+  for (size_t i = 0; i < a.size(); ++i) ma += a[i] / n, mb += b[i] / n;
+  double sab = 0.0, saa = 0.0, sbb = 0.0;
+  for (size_t i = 0; i < a.size(); ++i) {
+    sab += (a[i] - ma) * (b[i] - mb);
+    saa += (a[i] - ma) * (a[i] - ma);
+    sbb += (b[i] - mb) * (b[i] - mb);
+  }
+  return saa > 0.0 && sbb > 0.0 ? sab / std::sqrt(saa * sbb) : 0.0;
+}
+
+// Which way is up in the anchor frame: the IMU's specific force |f| = |a - g_w| against
+// the GT's acceleration a (both smoothed over ~0.2 s, at the GT's times) with g_w =
+// (0, 0, -g) (z up) and (0, 0, +g) (z down); the better correlation wins when it leads
+// by 0.2. Returns +1 (up), -1 (down) or 0 (undecided); *note says which and by how much.
+int AnchorFrameUp(const std::vector<Stamped>& gt,
+                  const std::vector<ImuSample>& imu,
+                  std::string* note) {
+  constexpr double kG = 9.81;
+  std::vector<double> ax, ay, az, f;
+  std::vector<int64_t> t;
+  for (size_t i = 1; i + 1 < gt.size(); ++i) {
+    const double dt0 = static_cast<double>(gt[i].t_ns - gt[i - 1].t_ns) * 1e-9;
+    const double dt1 = static_cast<double>(gt[i + 1].t_ns - gt[i].t_ns) * 1e-9;
+    if (dt0 <= 0.0 || dt1 <= 0.0 || dt0 > 0.1 || dt1 > 0.1) continue;
+    const auto acc = [&](int c) {
+      return 2.0 * ((gt[i + 1].p[c] - gt[i].p[c]) / dt1 - (gt[i].p[c] - gt[i - 1].p[c]) / dt0) /
+             (dt0 + dt1);
+    };
+    const auto after =
+        std::lower_bound(imu.begin(), imu.end(), gt[i].t_ns,
+                         [](const ImuSample& s, int64_t time) { return s.t_ns < time; });
+    if (after == imu.begin() || after == imu.end()) continue;
+    t.push_back(gt[i].t_ns);
+    ax.push_back(acc(0));
+    ay.push_back(acc(1));
+    az.push_back(acc(2));
+    f.push_back(std::prev(after)->acc.norm());
+  }
+  *note = "anchor frame up: undecided (too little IMU under the GT)";
+  if (t.size() < 200) return 0;
+  for (std::vector<double>* x : {&ax, &ay, &az, &f}) *x = Smooth(Smooth(*x, 9), 9);
+  std::vector<double> up(t.size()), down(t.size());
+  for (size_t i = 0; i < t.size(); ++i) {
+    up[i] = std::sqrt(ax[i] * ax[i] + ay[i] * ay[i] + (az[i] + kG) * (az[i] + kG));
+    down[i] = std::sqrt(ax[i] * ax[i] + ay[i] * ay[i] + (az[i] - kG) * (az[i] - kG));
+  }
+  const double c_up = Correlation(f, up), c_down = Correlation(f, down);
+  const int sign = c_up > c_down + 0.2 ? 1 : c_down > c_up + 0.2 ? -1 : 0;
+  *note = std::string("anchor frame up: ") +
+          (sign > 0   ? "z"
+           : sign < 0 ? "-z"
+                      : "undecided") +
+          " (IMU |f| vs the GT's |a - g|: " + "correlation " + FormatFixed(c_up, 3) +
+          " with z up, " + FormatFixed(c_down, 3) + " with z down)";
+  return sign;
+}
+
 // src_dir/run; with no run named, src_dir/ISAS-Walk1, or src_dir itself (the walk's folder).
 std::string RunDir(const std::string& src_dir, const std::string& run) {
   if (!run.empty()) return import::JoinPath(src_dir, run);
@@ -350,10 +426,8 @@ Recording ImportIsas(const std::string& src_dir,
   std::string fit_note;
   const Rigid T =
       SelectedFit(rec.uwb, rec.anchors, vive, import::JoinPath(dir, "vive_gt.csv"), &fit_note);
-  for (const Stamped& s : vive) {
-    const Eigen::Vector3d p = T(s.p);
-    rec.gt.push_back({s.t_ns, kAgent, p.x(), p.y(), p.z()});
-  }
+  std::vector<Stamped> track;  // the Vive in the anchor frame
+  for (const Stamped& s : vive) track.push_back({s.t_ns, T(s.p)});
   // The IMU starts before the first range or GT row: its earlier samples are dropped.
   const auto first_imu = std::find_if(rec.imu.begin(), rec.imu.end(), [&](const ImuSample& s) {
     return s.t_ns >= earliest.t_ns();
@@ -363,6 +437,23 @@ Recording ImportIsas(const std::string& src_dir,
                static_cast<int>(first_imu - rec.imu.begin()));
   rec.imu.erase(rec.imu.begin(), first_imu);
   imu_log.SetKept(static_cast<int>(rec.imu.size()));
+  // rovar's world is z up: a z-down anchor frame is turned by pi about x, its lowest
+  // anchor at z = 0 (the floor is not given).
+  std::string up_note;
+  const bool flip = AnchorFrameUp(track, rec.imu, &up_note) < 0;
+  double lowest = std::numeric_limits<double>::infinity();
+  for (const Anchor& a : rec.anchors) lowest = std::min(lowest, -a.p_w_anchor.z());
+  const auto to_world = [&](const Eigen::Vector3d& p) {
+    return flip ? Eigen::Vector3d(p.x(), -p.y(), -p.z() - lowest) : p;
+  };
+  for (Anchor& a : rec.anchors) a.p_w_anchor = to_world(a.p_w_anchor);
+  for (const Stamped& s : track) {
+    const Eigen::Vector3d p = to_world(s.p);
+    rec.gt.push_back({s.t_ns, kAgent, p.x(), p.y(), p.z()});
+  }
+  if (flip) {
+    up_note += "; turned by pi about x (y, z -> -y, -z), z = 0 at the lowest anchor";
+  }
 
   rec.meta.source = "isas/" + import::PathTail(dir, 1) +
                     " (KIT-ISAS/SFUISE: a pedestrian, UWB + IMU, no camera; GT = the Vive "
@@ -376,6 +467,7 @@ Recording ImportIsas(const std::string& src_dir,
       "imu: angular velocity and acceleration (gravity included) of the Waveshare Sense HAT "
       "B; its own orientation not kept",
       fit_note,
+      up_note,
       "no tag_height_m: the tag goes from ~0.8 to ~1.8 m",
   };
   if (baselines != nullptr) {
@@ -393,7 +485,7 @@ Recording ImportIsas(const std::string& src_dir,
       }
       TrajectoryPoint point;
       point.t_ns = s.t_ns - earliest.t_ns();
-      point.p_w_b = s.p;
+      point.p_w_b = to_world(s.p);
       device.points.push_back(point);
     }
     rep->notes.push_back(

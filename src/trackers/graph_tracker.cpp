@@ -90,6 +90,11 @@ std::vector<graph::NodeInput> GraphTracker::NodeInputs(const Recording& recordin
   input_options.horizon_s = config_.horizon_s;
   input_options.vo.deltas.max_gap_s = config_.vo_gap_s;
   input_options.vo.deltas.gap_intervals = config_.vo_gap_intervals;
+  // The IMU goes to the batch only: the window does not fuse it well yet (ISAS-Walk1
+  // online, median 0.113 m without it, 0.184 m with it at 3 iterations an update).
+  for (const auto& [name, params] : config_.factors.factors) {
+    input_options.with_imu = input_options.with_imu || (name == "imu" && config_.mode == "batch");
+  }
   graph::GraphInputReport input_report;
   std::vector<graph::NodeInput> inputs =
       graph::BuildNodeInputs(recording, input_options, &input_report);

@@ -512,8 +512,18 @@ TEST(ImportIsas, Walk1RangesImuGtAndTheDevicesFix) {
   // At rest the accelerometer reads gravity.
   EXPECT_NEAR(rec.imu.front().acc.norm(), 9.81, 0.5);
 
+  // The anchor frame has z down (the IMU's specific force against the GT's
+  // acceleration says so): the recording is turned to rovar's z up, heights >= 0.
+  const auto has_note = [&](const std::string& text) {
+    return std::any_of(report.notes.begin(), report.notes.end(),
+                       [&](const std::string& n) { return n.find(text) != std::string::npos; });
+  };
+  EXPECT_TRUE(has_note("anchor frame up: -z")) << "the up test";
+  EXPECT_TRUE(has_note("turned by pi about x"));
+  for (const Anchor& a : rec.anchors) EXPECT_GE(a.p_w_anchor.z(), 0.0) << a.id;
+
   // The fitted GT explains the ranges (NOTES.md: ~0.08 m without lever arm or offsets)
-  // and spans the walk's heights.
+  // and spans the walk's heights (0.8 to 1.8 m in the source's frame).
   std::vector<double> e, z;
   for (const UwbRange& r : rec.uwb) {
     Eigen::Vector3d p;
@@ -525,8 +535,8 @@ TEST(ImportIsas, Walk1RangesImuGtAndTheDevicesFix) {
   std::vector<double> abs_e;
   for (double v : e) abs_e.push_back(std::abs(v));
   EXPECT_LT(Median(abs_e), 0.12);
-  EXPECT_LT(*std::min_element(z.begin(), z.end()), 1.0);
-  EXPECT_GT(*std::max_element(z.begin(), z.end()), 1.6);
+  EXPECT_GT(*std::max_element(z.begin(), z.end()) - *std::min_element(z.begin(), z.end()), 0.8);
+  EXPECT_GE(*std::min_element(z.begin(), z.end()), 0.0);
 
   ASSERT_EQ(baselines.count("device"), 1u);
   EXPECT_EQ(baselines.at("device").agent, "a0");

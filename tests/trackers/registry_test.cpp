@@ -130,6 +130,37 @@ TEST(TrackerRegistry, TheVoGapSettingsReachTheGraphsInputs) {
   EXPECT_EQ(vo_factors({{"config", dir.File("gaps.yaml")}}), 0);
 }
 
+// The default config fuses the IMU in the batch (imu before constant_velocity): on the
+// real ISAS walk (UWB + IMU, no camera) the batch with it beats the same config without.
+TEST(TrackerRegistry, TheImuFactorImprovesTheIsasWalkBatch) {
+  const std::string relative = "KIT-ISAS+SFUISE/dataset/csv";
+  if (!testing::SharedDataAvailable(relative)) GTEST_SKIP() << relative << " absent";
+  const Recording rec = io::ImportIsas(testing::SharedDataPath(relative), io::ImportOptions{});
+  const std::string shipped = testing::ReadFile(testing::SourcePath("config/tracker.yaml"));
+  const size_t imu = shipped.find("  imu: {");
+  ASSERT_NE(imu, std::string::npos);
+  std::string without = shipped;
+  without.erase(imu, shipped.find('}', imu) + 2 - imu);
+  testing::TempDir dir;
+  testing::WriteFile(dir.File("no_imu.yaml"), without);
+  RegisterBuiltinTrackers();
+  const auto ate = [&](const TrackerConfig& config) {
+    std::unique_ptr<Tracker> tracker = TrackerRegistry::Instance().Create("rovar-graph", config);
+    const eval::ErrorStats stats =
+        eval::ComputeStats(eval::PooledAteErrors(tracker->Track(rec), rec));
+    const std::string line = tracker->ReportLines().at(0);
+    std::printf("ISAS batch %s: median %.3f m, p90 %.3f m (%s)\n",
+                config.empty() ? "default" : "without imu", stats.median, stats.p90, line.c_str());
+    return std::pair(stats, line);
+  };
+  const auto [with, with_line] = ate({});
+  const auto [plain, plain_line] = ate({{"config", dir.File("no_imu.yaml")}});
+  EXPECT_NE(with_line.find(" imu "), std::string::npos) << with_line;
+  EXPECT_EQ(plain_line.find(" imu "), std::string::npos) << plain_line;
+  EXPECT_LT(with.median, 0.85 * plain.median);
+  EXPECT_LT(with.p90, 0.85 * plain.p90);
+}
+
 TEST(TrackerRegistry, TrackAndReleaseGivesWhatTrackGives) {
   // The graph's own (it frees the recording before the batch problem) and the default
   // (a plain Track).

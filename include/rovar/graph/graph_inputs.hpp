@@ -13,8 +13,9 @@
 // outage of both streams, a pause) restarts the agent (NodeInput::restart) from its
 // ranges, as a first node, instead of extrapolating across the gap.
 // Between consecutive nodes the VO features (vo::ComputeVoFeatures) give the relative
-// motion; inter-agent ranges go to the node whose interval (previous node, node] holds
-// their time. Inputs of all agents are merged in time order.
+// motion; inter-agent ranges and IMU samples go to the node whose interval (previous
+// node, node] holds their time (IMU samples before the first node go to it). Inputs of all agents
+// are merged in time order.
 
 #include <string>
 #include <vector>
@@ -46,6 +47,9 @@ struct GraphInputOptions {
   // The dead-reckoning horizon, s: fixed-rate nodes stop this long after an agent's last
   // epoch, and a node this long after the agent's previous one restarts it.
   double horizon_s = 30.0;
+  // Attach each agent's IMU samples (imu.csv) to its nodes (NodeInput::imu): on where
+  // the factors include "imu".
+  bool with_imu = false;
 
   bool IsValid(std::string* error) const;
 };
@@ -57,6 +61,7 @@ struct GraphInputReport {
   int ranges_selected = 0, ranges_unselected = 0;
   int vo_intervals = 0, vo_resets = 0;
   int peer_ranges = 0, peer_ranges_unused = 0;  // unused: before an agent's first node
+  int imu_samples = 0, imu_samples_unused = 0;  // unused: after an agent's last node
 };
 
 // The node of one epoch (batch and online share it): its readings (motion offsets from

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "rovar/rf/multilateration.hpp"
+#include "rovar/types.hpp"
 #include "rovar/vo/vo_features.hpp"
 
 namespace rovar::graph {
@@ -73,6 +74,10 @@ struct NodeInput {
   // agent's first node or without VO. A reset interval never becomes a factor.
   std::optional<vo::VoFeatures> vo;
   std::vector<PeerRange> peer_ranges;
+  // The agent's IMU samples since its previous node, times in (previous node, t_ns] (the
+  // first node: up to t_ns), oldest first; empty without an IMU
+  // (GraphInputOptions::with_imu).
+  std::vector<ImuSample> imu;
   EpochWeights weights;
   std::optional<PositionPriorInput> prior;
 };

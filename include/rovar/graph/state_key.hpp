@@ -14,12 +14,17 @@ enum class StateKind {
   kPose,       // x, y (world, m), yaw (rad): one agent at one node time
   kRangeBias,  // constant range bias of one anchor (m), shared by every agent
   kHeight,     // tag height (world z, m) of one agent at one node time
+  // An inertial agent's IMU states at one node time (factors/imu_factor.hpp):
+  kTilt,      // roll, pitch (rad) of the body under the pose's yaw: R = Rz Ry Rx
+  kVelocity,  // v_w_b (world frame, m/s)
+  kGyroBias,  // gyroscope bias (rad/s)
+  kAccBias,   // accelerometer bias (m/s^2)
 };
 
 struct StateKey {
   StateKind kind = StateKind::kPose;
-  std::string name;  // kPose, kHeight: the agent; kRangeBias: the anchor
-  int64_t t_ns = 0;  // kPose, kHeight: the node time; kRangeBias: 0
+  std::string name;  // kRangeBias: the anchor; every other kind: the agent
+  int64_t t_ns = 0;  // kRangeBias: 0; every other kind: the node time
 
   static StateKey Pose(const std::string& agent, int64_t t_ns) {
     return {StateKind::kPose, agent, t_ns};
@@ -30,9 +35,29 @@ struct StateKey {
   static StateKey Height(const std::string& agent, int64_t t_ns) {
     return {StateKind::kHeight, agent, t_ns};
   }
-  int Size() const { return kind == StateKind::kPose ? 3 : 1; }
-  // Which entries are angles (wrapped in differences): the pose's yaw.
-  bool IsAngle(int i) const { return kind == StateKind::kPose && i == 2; }
+  // A state of `kind` of the pose node `pose` (same agent and time).
+  static StateKey Of(StateKind kind, const StateKey& pose) { return {kind, pose.name, pose.t_ns}; }
+  int Size() const {
+    switch (kind) {
+      case StateKind::kPose:
+      case StateKind::kVelocity:
+      case StateKind::kGyroBias:
+      case StateKind::kAccBias:
+        return 3;
+      case StateKind::kTilt:
+        return 2;
+      case StateKind::kRangeBias:
+      case StateKind::kHeight:
+        return 1;
+    }
+    return 1;
+  }
+  // Which entries are angles (wrapped in differences): the pose's yaw, the tilt's two.
+  bool IsAngle(int i) const {
+    return (kind == StateKind::kPose && i == 2) || kind == StateKind::kTilt;
+  }
+  // A state of one agent at one node time (marginalised with its pose).
+  bool PerNode() const { return kind != StateKind::kRangeBias; }
 
   bool operator<(const StateKey& o) const {
     return std::tie(kind, name, t_ns) < std::tie(o.kind, o.name, o.t_ns);
@@ -43,12 +68,30 @@ struct StateKey {
   bool operator!=(const StateKey& o) const { return !(*this == o); }
 };
 
-inline std::ostream& operator<<(std::ostream& out, const StateKey& key) {
-  if (key.kind == StateKind::kPose) return out << "pose(" << key.name << ", " << key.t_ns << " ns)";
-  if (key.kind == StateKind::kHeight) {
-    return out << "height(" << key.name << ", " << key.t_ns << " ns)";
+inline const char* KindName(StateKind kind) {
+  switch (kind) {
+    case StateKind::kPose:
+      return "pose";
+    case StateKind::kRangeBias:
+      return "bias";
+    case StateKind::kHeight:
+      return "height";
+    case StateKind::kTilt:
+      return "tilt";
+    case StateKind::kVelocity:
+      return "velocity";
+    case StateKind::kGyroBias:
+      return "gyro_bias";
+    case StateKind::kAccBias:
+      return "acc_bias";
   }
-  return out << "bias(" << key.name << ")";
+  return "?";
+}
+
+inline std::ostream& operator<<(std::ostream& out, const StateKey& key) {
+  out << KindName(key.kind) << "(" << key.name;
+  if (key.PerNode()) out << ", " << key.t_ns << " ns";
+  return out << ")";
 }
 
 }  // namespace rovar::graph

@@ -48,8 +48,9 @@
 //                 with a UWB tag and an IMU (no camera), agent "a0", 5 anchors by id,
 //                 the valid and renewed ranges (no powers: undocumented units), imu.csv,
 //                 GT = the Vive tracker brought into the anchor frame by a rigid 6-DoF
-//                 fit of the ranges, no tag height (0.8-1.8 m); baseline "device" = the
-//                 UWB device's own fix (src/io/import_isas.cpp).
+//                 fit of the ranges, turned to z up (its anchor frame has z down), no tag
+//                 height (0.8-1.8 m); baseline "device" = the UWB device's own fix
+//                 (src/io/import_isas.cpp).
 //
 // Odometry that is not VO (librsf, ntuviral) has no keypoint count: vo.csv carries
 // kOdometryKeypoints on every row, so the VO consumers treat it as always tracked.
