@@ -34,6 +34,7 @@ int RunSimulate(const Flags& flags) {
   options.laps = flags.GetInt("laps");
   options.inter_agent_ranges = flags.Has("inter-agent");
   options.camera = flags.Get("camera");
+  options.imu_rate_hz = flags.GetDouble("imu-rate");
   if (options.camera == "render") {
     options.rendered.frontend.num_features = flags.GetInt("orb-features");
     options.rendered.render.params = sim::LoadRenderParams(ResolvePath(flags.Get("render-model")));
@@ -65,8 +66,9 @@ int RunSimulate(const Flags& flags) {
   }
   std::cout << "wrote " << out << ": " << recording.Agents().size() << " agent(s), "
             << recording.uwb.size() << " ranges, " << recording.vo.size() << " VO poses, "
-            << recording.gt.size() << " GT poses (" << environment.name << ", "
-            << options.conditions << ", " << options.motion << ", seed " << options.seed << ")\n";
+            << recording.imu.size() << " IMU samples, " << recording.gt.size() << " GT poses ("
+            << environment.name << ", " << options.conditions << ", " << options.motion << ", seed "
+            << options.seed << ")\n";
   return 0;
 }
 

@@ -82,6 +82,10 @@ const std::vector<Command>& Commands() {
         {"path", "NAME", "path of the environment to follow (default: its first)", ""},
         {"laps", "N", "laps of a closed path / traversals of an open one", "1"},
         {"inter-agent", "", "also simulate UWB ranges between the agents' tags", ""},
+        {"imu-rate", "HZ",
+         "also write imu.csv: each agent's MEMS IMU (BMI088 noise, sim/imu_model.hpp) at HZ; 0: "
+         "none",
+         "0"},
         {"camera", "C",
          "VO source: model (formula, fast) | render (rendered stereo frames through the ORB "
          "front end, ~50 ms a frame)",

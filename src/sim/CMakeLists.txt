@@ -4,6 +4,7 @@ target_sources(rovar_core PRIVATE
   environment.cpp
   wall_map.cpp
   motion.cpp
+  imu_model.cpp
   uwb_model.cpp
   calibration.cpp
   calibration_fit.cpp

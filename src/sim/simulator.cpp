@@ -45,7 +45,7 @@
 namespace rovar::sim {
 namespace {
 
-enum class Stream : uint32_t { kMotion = 1, kUwb = 2, kVo = 3, kInterAgent = 4 };
+enum class Stream : uint32_t { kMotion = 1, kUwb = 2, kVo = 3, kInterAgent = 4, kImu = 5 };
 
 std::mt19937_64 StreamRng(uint64_t seed, uint32_t agent_index, Stream stream) {
   std::seed_seq seq{static_cast<uint32_t>(seed & 0xffffffffu), static_cast<uint32_t>(seed >> 32),
@@ -155,8 +155,12 @@ bool SimOptions::IsValid(std::string* error) const {
   } else if (!Finite(agent_start_spacing_s) || agent_start_spacing_s < 0.0 ||
              agent_start_spacing_s > 3600.0) {
     why << "agent_start_spacing_s must be in [0, 3600], got " << agent_start_spacing_s;
-  } else if (camera != "model" && camera != "render") {
-    why << "camera must be model or render, got '" << camera << "'";
+  } else if (camera != "model" && camera != "render" && camera != "none") {
+    why << "camera must be model, render or none, got '" << camera << "'";
+  } else if (!(imu_rate_hz >= 0.0) || imu_rate_hz > 2000.0) {
+    why << "imu_rate_hz must be in [0, 2000], got " << imu_rate_hz;
+  } else if (imu_rate_hz > 0.0 && !imu.IsValid(&rendered_error)) {
+    why << rendered_error;
   } else if (camera == "render" && !rendered.IsValid(&rendered_error)) {
     why << rendered_error;
   }
@@ -308,7 +312,7 @@ Recording Simulate(const Environment& environment,
                      k == 0 && !options.rendered.frames_dir.empty(), &agent_report);
       rec.vo.insert(rec.vo.end(), samples.begin(), samples.end());
       if (rendered_report != nullptr) (*rendered_report)[id] = agent_report;
-    } else {
+    } else if (options.camera == "model") {
       VoSimulator vo(vo_params, id, vo_seed_rng());
       for (const VoTruth& truth : truths) {
         VoSample sample = vo.Step(truth);
@@ -316,6 +320,14 @@ Recording Simulate(const Environment& environment,
         sample.agent = id;
         rec.vo.push_back(sample);
       }
+    }
+
+    if (options.imu_rate_hz > 0.0) {
+      ImuModelParams imu = options.imu;
+      imu.rate_hz = options.imu_rate_hz;
+      std::mt19937_64 imu_rng = StreamRng(options.seed, index, Stream::kImu);
+      const std::vector<ImuSample> samples = SimulateImu(motion, id, end, imu, imu_rng);
+      rec.imu.insert(rec.imu.end(), samples.begin(), samples.end());
     }
   }
 
@@ -349,6 +361,9 @@ Recording Simulate(const Environment& environment,
     return std::tie(a.t_ns, a.agent) < std::tie(b.t_ns, b.agent);
   });
   std::sort(rec.vo.begin(), rec.vo.end(), [](const VoSample& a, const VoSample& b) {
+    return std::tie(a.t_ns, a.agent) < std::tie(b.t_ns, b.agent);
+  });
+  std::sort(rec.imu.begin(), rec.imu.end(), [](const ImuSample& a, const ImuSample& b) {
     return std::tie(a.t_ns, a.agent) < std::tie(b.t_ns, b.agent);
   });
   std::sort(rec.uwb.begin(), rec.uwb.end(), [](const UwbRange& a, const UwbRange& b) {

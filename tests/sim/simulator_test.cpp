@@ -101,6 +101,13 @@ void ExpectSameRecording(const Recording& a, const Recording& b) {
     ASSERT_EQ(a.gt[i].y, b.gt[i].y);
     ASSERT_EQ(a.gt[i].z, b.gt[i].z);
   }
+  ASSERT_EQ(a.imu.size(), b.imu.size());
+  for (size_t i = 0; i < a.imu.size(); ++i) {
+    ASSERT_EQ(a.imu[i].t_ns, b.imu[i].t_ns);
+    ASSERT_EQ(a.imu[i].agent, b.imu[i].agent);
+    ASSERT_EQ(a.imu[i].acc, b.imu[i].acc);
+    ASSERT_EQ(a.imu[i].gyro, b.imu[i].gyro);
+  }
   ASSERT_EQ(a.inter_agent.size(), b.inter_agent.size());
   for (size_t i = 0; i < a.inter_agent.size(); ++i) {
     ASSERT_EQ(a.inter_agent[i].t_ns, b.inter_agent[i].t_ns);
@@ -417,6 +424,47 @@ TEST(SimulatorTest, DeterministicAndSeedDependent) {
   }
   EXPECT_LT(same, a.uwb.size() / 100);
   EXPECT_NE(a.gt.back().t_ns, c.gt.back().t_ns);  // the walking speed differs too
+}
+
+// imu_rate_hz writes every agent's IMU (its own random stream: the other streams do not
+// change), and camera "none" leaves VO out.
+TEST(SimulatorTest, ImuStreamAndNoCamera) {
+  const Environment env = Load("home");
+  SimOptions options;
+  options.agents = 2;
+  options.seed = 7;
+  const Recording plain = Simulate(env, TestUwbParams(), VoModelParams{}, options);
+  EXPECT_TRUE(plain.imu.empty());
+  options.imu_rate_hz = 100.0;
+  const Recording with_imu = Simulate(env, TestUwbParams(), VoModelParams{}, options);
+  options.camera = "none";
+  const Recording no_camera = Simulate(env, TestUwbParams(), VoModelParams{}, options);
+  EXPECT_TRUE(no_camera.vo.empty());
+  ASSERT_EQ(with_imu.uwb.size(), plain.uwb.size());
+  for (size_t i = 0; i < plain.uwb.size(); ++i) {
+    ASSERT_EQ(with_imu.uwb[i].range_m, plain.uwb[i].range_m) << i;
+  }
+  EXPECT_EQ(with_imu.vo.size(), plain.vo.size());
+  const auto by_agent = ByAgent(with_imu.imu);
+  ASSERT_EQ(by_agent.size(), 2u);
+  for (const auto& [agent, samples] : by_agent) {
+    const auto gt = ByAgent(with_imu.gt).at(agent);
+    // 100 Hz over the agent's GT span, gravity on z (level), stamps increasing.
+    const double span_s = 1e-9 * static_cast<double>(gt.back().t_ns - gt.front().t_ns);
+    EXPECT_NEAR(static_cast<double>(samples.size()), 100.0 * span_s, 2.0) << agent;
+    EXPECT_NEAR(samples.front().acc.z(), 9.81, 0.1) << agent;
+    for (size_t k = 1; k < samples.size(); ++k) ASSERT_GT(samples[k].t_ns, samples[k - 1].t_ns);
+  }
+  ASSERT_EQ(no_camera.imu.size(), with_imu.imu.size());
+  EXPECT_EQ(no_camera.imu.back().acc, with_imu.imu.back().acc);
+  options.imu_rate_hz = -1.0;
+  std::string error;
+  EXPECT_FALSE(options.IsValid(&error));
+  EXPECT_NE(error.find("imu_rate_hz"), std::string::npos);
+  options.imu_rate_hz = 100.0;
+  options.camera = "stereo";
+  EXPECT_FALSE(options.IsValid(&error));
+  EXPECT_NE(error.find("model, render or none"), std::string::npos);
 }
 
 TEST(SimulatorTest, PracticalHasMoreNlosAndRunIsFaster) {

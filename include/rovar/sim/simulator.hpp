@@ -11,6 +11,7 @@
 #include "rovar/recording.hpp"
 #include "rovar/sim/camera_render.hpp"
 #include "rovar/sim/environment.hpp"
+#include "rovar/sim/imu_model.hpp"
 #include "rovar/sim/uwb_model.hpp"
 #include "rovar/sim/vo_calibration.hpp"
 #include "rovar/sim/vo_model.hpp"
@@ -65,8 +66,13 @@ struct SimOptions {
   bool inter_agent_ranges = false;     // emit inter_agent_uwb.csv
   // The VO stream: "model" (the formula-based VoSimulator, the fast path) or "render"
   // (rendered frames through the ORB front end, with `rendered`).
+  // "none": no VO stream (an agent without a camera).
   std::string camera = "model";
   RenderedVoOptions rendered;
+  // > 0: every agent's IMU at this rate into imu.csv (sim/imu_model.hpp, `imu` for the
+  // rest of its parameters); 0: no imu.csv.
+  double imu_rate_hz = 0.0;
+  ImuModelParams imu;
 
   bool IsValid(std::string* error) const;
 };
