@@ -48,8 +48,8 @@ factors:
   vo_motion: {sigma_xy_min_m: 0.003, sigma_xy_per_m: 0.015, sigma_yaw_min_rad: 0.001,
               sigma_yaw_per_rad: 0.01, sigma_yaw_per_m: 0.003}
   inter_agent_range: {sigma_m: 0.1, max_dt_s: 0.1}
-  # Where a recording has imu.csv (batch only: the window does not fuse the IMU yet,
-  # see the README): preintegration between nodes with tilt, velocity and bias states.
+  # Where a recording has imu.csv (the window: only where the tag height is known; see
+  # the README): preintegration between nodes with tilt, velocity and bias states.
   # Noise: an ICM-20948-class MEMS unit, its datasheet densities inflated 10x; bias walks
   # and start priors for consumer MEMS (factors/imu_builder.hpp). Listed before
   # constant_velocity, which steps in where the IMU does not cover an interval.

@@ -90,10 +90,15 @@ std::vector<graph::NodeInput> GraphTracker::NodeInputs(const Recording& recordin
   input_options.horizon_s = config_.horizon_s;
   input_options.vo.deltas.max_gap_s = config_.vo_gap_s;
   input_options.vo.deltas.gap_intervals = config_.vo_gap_intervals;
-  // The IMU goes to the batch only: the window does not fuse it well yet (ISAS-Walk1
-  // online, median 0.113 m without it, 0.184 m with it at 3 iterations an update).
+  // The window fuses the IMU only where the tag height is known (fixed, or held by a
+  // prior): with a free height its 2 s do not determine the vertical channel (height,
+  // vertical velocity, accelerometer bias; ISAS-Walk1 online 0.113 -> 0.184 m with it).
+  // The batch fuses it always.
+  const factors::TagMount mount = graph::TagMountOf(recording.meta);
+  const bool height_known = !mount.height_state || mount.height_sigma_m > 0.0;
   for (const auto& [name, params] : config_.factors.factors) {
-    input_options.with_imu = input_options.with_imu || (name == "imu" && config_.mode == "batch");
+    input_options.with_imu =
+        input_options.with_imu || (name == "imu" && (config_.mode == "batch" || height_known));
   }
   graph::GraphInputReport input_report;
   std::vector<graph::NodeInput> inputs =

@@ -161,6 +161,56 @@ TEST(TrackerRegistry, TheImuFactorImprovesTheIsasWalkBatch) {
   EXPECT_LT(with.p90, 0.85 * plain.p90);
 }
 
+// The batch fuses the IMU always; the window only where the tag height is known.
+TEST(TrackerRegistry, TheWindowFusesTheImuWhereTheHeightIsKnown) {
+  Recording rec;
+  rec.meta.agents = {"a"};
+  rec.meta.tag_height_m = 1.0;
+  rec.meta.uwb_rate_hz = 10.0;
+  for (const auto& [id, x, y, z] :
+       {std::tuple{"A0", 0.0, 0.0, 2.5}, std::tuple{"A1", 10.0, 0.0, 0.3},
+        std::tuple{"A2", 10.0, 10.0, 2.5}, std::tuple{"A3", 0.0, 10.0, 0.3}}) {
+    rec.anchors.push_back({id, Eigen::Vector3d(x, y, z)});
+  }
+  const auto tag = [](double t) { return Eigen::Vector3d(2.0 + 0.5 * t, 3.0, 1.0); };
+  for (int k = 0; k < 60; ++k) {
+    for (size_t j = 0; j < rec.anchors.size(); ++j) {
+      const double t = 0.1 * k + 0.01 * static_cast<double>(j);
+      UwbRange r;
+      r.t_ns = SecondsToNs(t);
+      r.agent = "a";
+      r.anchor = rec.anchors[j].id;
+      r.range_m = (tag(t) - rec.anchors[j].p_w_anchor).norm();
+      rec.uwb.push_back(r);
+    }
+  }
+  for (int k = 0; k <= 600; ++k) {  // 100 Hz, moving at a constant velocity
+    ImuSample s;
+    s.t_ns = SecondsToNs(0.01 * k);
+    s.agent = "a";
+    s.acc = Eigen::Vector3d(0.0, 0.0, 9.81);
+    rec.imu.push_back(s);
+  }
+  RegisterBuiltinTrackers();
+  const auto imu_factors = [&](const Recording& r, const char* mode) {
+    std::unique_ptr<Tracker> tracker =
+        TrackerRegistry::Instance().Create("rovar-graph", {{"mode", mode}});
+    tracker->Track(r);
+    const std::string line = tracker->ReportLines().at(0);
+    const size_t at = line.find(" imu ");
+    return at == std::string::npos ? 0 : std::stoi(line.substr(at + 5));
+  };
+  EXPECT_GT(imu_factors(rec, "batch"), 50);
+  EXPECT_GT(imu_factors(rec, "online"), 50);
+  Recording free_height = rec;
+  free_height.meta.tag_height_m.reset();
+  EXPECT_GT(imu_factors(free_height, "batch"), 50);
+  EXPECT_EQ(imu_factors(free_height, "online"), 0);
+  free_height.meta.tag_height_m = 1.0;
+  free_height.meta.tag_height_sigma_m = 0.1;  // held by a prior: known
+  EXPECT_GT(imu_factors(free_height, "online"), 50);
+}
+
 TEST(TrackerRegistry, TrackAndReleaseGivesWhatTrackGives) {
   // The graph's own (it frees the recording before the batch problem) and the default
   // (a plain Track).
