@@ -1,6 +1,6 @@
 // Factor-graph smoother benchmarks (issue 5 "Measured").
 //
-// 1. BM_WindowUpdate/agents/cov: online per-update latency of graph::WindowSmoother
+// 1. BM_WindowUpdate/agents/cov/imu: online per-update latency of graph::WindowSmoother
 //    (default options: 2 s lag, 5 iterations; FactorConfig::Default()), one agent, and
 //    three agents jointly with inter-agent ranges (one smoother, the agents' inputs
 //    interleaved in time); cov:1 the default newest_covariance = true, cov:0 without it
@@ -12,8 +12,9 @@
 //    epoch_p99_ms, the sum of the three updates of one UWB epoch; paper_ratio =
 //    median_ms / 2.61 ms (the paper's fusion step on a desktop; target median <= 0.5 ms,
 //    p99 <= 2 ms); rmse_m of the newest estimates against the truth (a sanity check),
-//    window_nodes, gated (ranges rejected by the chi-square gate).
-// 2. BM_Batch/minutes/joint: graph::BatchSmoother on minutes x 3 agents at 15 Hz.
+//    window_nodes, gated (ranges rejected by the chi-square gate). imu:1 - UWB + a 200 Hz
+//    IMU instead of the VO (the imu factor of FactorConfig::Default; the issue's case).
+// 2. BM_Batch/minutes/joint/imu: graph::BatchSmoother on minutes x 3 agents at 15 Hz.
 //    joint:0 - one BatchSmoother per agent (as the tracker does without inter-agent
 //    ranges), run one after the other, all three kept alive until the end (the memory of
 //    the tracker running them in parallel); joint:1 - one problem with the inter-agent
@@ -31,7 +32,9 @@
 // apart; 7 anchors at 2.5 m height around it; a node per UWB epoch at 15 Hz with the 7
 // ranges (noise 0.1 m), the VO features since the previous node (the true body-frame
 // delta plus noise, ~500 keypoints), and in the three-agent joint cases one range per
-// agent pair and epoch (noise 0.1 m). Tags at 1.2 m, no lever arm.
+// agent pair and epoch (noise 0.1 m). Tags at 1.2 m, no lever arm. With the IMU: no
+// VO; 200 Hz samples of the true specific force and rate (central differences of the
+// loop, 5 ms) with BMI088-grade white noise (sim/imu_model.hpp's densities), level.
 // Run: build/bench/bench_graph --benchmark_repetitions=1
 #include <benchmark/benchmark.h>
 #include <glog/logging.h>
@@ -139,8 +142,35 @@ std::map<std::string, rovar::factors::TagMount> Mounts(int agents) {
 // 0, 1, ...). With peers, agent k's node carries the ranges to the agents j < k (their
 // node at the same time is already in the graph), one per pair and epoch. only_agent
 // >= 0: that agent's inputs alone (the same numbers as in the merged stream).
-std::vector<NodeInput> MakeInputs(
-    int agents, double duration_s, bool peers, int only_agent = -1, uint64_t seed = 20240505) {
+// The IMU samples of agent k in (t0_ns, t1_ns] on the 200 Hz grid.
+void AddImu(int k, int agents, int64_t t0_ns, int64_t t1_ns, std::mt19937_64& g, NodeInput* in) {
+  constexpr int64_t kStepNs = 5'000'000, kHalfNs = 5'000'000;
+  std::normal_distribution<double> unit(0.0, 1.0);
+  const double gyro_sigma = 2.44e-4 * std::sqrt(200.0), acc_sigma = 1.72e-3 * std::sqrt(200.0);
+  for (int64_t t = (t0_ns / kStepNs + 1) * kStepNs; t <= t1_ns; t += kStepNs) {
+    const Pose2 a = Truth(k, t - kHalfNs, agents), b = Truth(k, t, agents),
+                c = Truth(k, t + kHalfNs, agents);
+    const double h = 1e-9 * kHalfNs;
+    const double ax = (a.x - 2.0 * b.x + c.x) / (h * h), ay = (a.y - 2.0 * b.y + c.y) / (h * h);
+    const double cy = std::cos(b.yaw), sy = std::sin(b.yaw);
+    rovar::ImuSample s;
+    s.t_ns = t;
+    s.agent = in->agent;
+    s.acc = Eigen::Vector3d(cy * ax + sy * ay + acc_sigma * unit(g),
+                            -sy * ax + cy * ay + acc_sigma * unit(g), 9.81 + acc_sigma * unit(g));
+    s.gyro = Eigen::Vector3d(
+        gyro_sigma * unit(g), gyro_sigma * unit(g),
+        rovar::factors::NormalizeAngle(c.yaw - a.yaw) / (2.0 * h) + gyro_sigma * unit(g));
+    in->imu.push_back(s);
+  }
+}
+
+std::vector<NodeInput> MakeInputs(int agents,
+                                  double duration_s,
+                                  bool peers,
+                                  int only_agent = -1,
+                                  uint64_t seed = 20240505,
+                                  bool imu = false) {
   const std::vector<Eigen::Vector3d> anchors = Anchors();
   const int64_t epochs = static_cast<int64_t>(duration_s * kRateHz);
   std::vector<NodeInput> out;
@@ -168,7 +198,8 @@ std::vector<NodeInput> MakeInputs(
       }
       in.fix_xy = Eigen::Vector2d(p.x + 0.1 * unit(g), p.y + 0.1 * unit(g));
       in.fix_cov = Eigen::Matrix2d::Identity() * 0.01;
-      if (i > 0) {
+      if (imu) AddImu(k, agents, i > 0 ? EpochTime(i - 1) : -1, t_ns, g, &in);
+      if (i > 0 && !imu) {
         const int64_t t0 = EpochTime(i - 1);
         const Pose2 q = Truth(k, t0, agents);
         const double c = std::cos(q.yaw), s = std::sin(q.yaw);
@@ -226,6 +257,7 @@ int AgentIndex(const std::string& agent) { return std::stoi(agent.substr(1)); }
 void BM_WindowUpdate(benchmark::State& state) {
   const int agents = static_cast<int>(state.range(0));
   const bool peers = agents > 1;
+  const bool imu = state.range(2) != 0;
   rovar::graph::SmootherOptions options;
   options.newest_covariance = state.range(1) != 0;
   // Without the covariance the initialisation hold cannot end by the yaw std, only after
@@ -234,7 +266,8 @@ void BM_WindowUpdate(benchmark::State& state) {
   // dense prior over thousands of variables: the update takes minutes). No hold here.
   if (!options.newest_covariance) options.init_max_s = 0.0;
   const std::vector<NodeInput> inputs =
-      MakeInputs(agents, options.init_max_s + options.lag_s + 2 * kWarmupS + kTimedS + 1.0, peers);
+      MakeInputs(agents, options.init_max_s + options.lag_s + 2 * kWarmupS + kTimedS + 1.0, peers,
+                 -1, 20240505, imu);
   rovar::graph::WindowSmoother smoother(options, rovar::graph::FactorConfig::Default(),
                                         Mounts(agents));
   // Warm-up: until the window marginalises (the smoother holds an agent's nodes while
@@ -296,16 +329,17 @@ void BM_WindowUpdate(benchmark::State& state) {
 }
 // One update per iteration: kTimedS of 15 Hz epochs (x 3 agents); cov: newest_covariance.
 BENCHMARK(BM_WindowUpdate)
-    ->ArgNames({"agents", "cov"})
-    ->Args({1, 1})
-    ->Args({1, 0})
+    ->ArgNames({"agents", "cov", "imu"})
+    ->Args({1, 1, 0})
+    ->Args({1, 0, 0})
+    ->Args({1, 1, 1})
     ->Iterations(kTimedEpochs)
     ->UseManualTime()
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_WindowUpdate)
-    ->ArgNames({"agents", "cov"})
-    ->Args({3, 1})
-    ->Args({3, 0})
+    ->ArgNames({"agents", "cov", "imu"})
+    ->Args({3, 1, 0})
+    ->Args({3, 0, 0})
     ->Iterations(3 * kTimedEpochs)
     ->UseManualTime()
     ->Unit(benchmark::kMillisecond);
@@ -336,13 +370,14 @@ void BM_Batch(benchmark::State& state) {
   const int agents = 3;
   const double minutes = static_cast<double>(state.range(0));
   const bool joint = state.range(1) != 0;
+  const bool imu = state.range(2) != 0;
   // One input stream per problem (made before the measurement).
   std::vector<std::vector<NodeInput>> streams;
   if (joint) {
-    streams.push_back(MakeInputs(agents, 60.0 * minutes, true));
+    streams.push_back(MakeInputs(agents, 60.0 * minutes, true, -1, 20240505, imu));
   } else {
     for (int k = 0; k < agents; ++k)
-      streams.push_back(MakeInputs(agents, 60.0 * minutes, false, k));
+      streams.push_back(MakeInputs(agents, 60.0 * minutes, false, k, 20240505, imu));
   }
   rovar::graph::SmootherOptions options;  // batch: 50 iterations, no covariances, 1 thread
   const std::map<std::string, rovar::factors::TagMount> mounts = Mounts(agents);
@@ -397,12 +432,15 @@ void BM_Batch(benchmark::State& state) {
 }
 // Increasing size (see the file comment on VmHWM).
 BENCHMARK(BM_Batch)
-    ->ArgNames({"minutes", "joint"})
-    ->Args({1, 0})
-    ->Args({1, 1})
-    ->Args({10, 0})
-    ->Args({10, 1})
-    ->Args({60, 0})
+    ->ArgNames({"minutes", "joint", "imu"})
+    ->Args({1, 0, 0})
+    ->Args({1, 1, 0})
+    ->Args({1, 0, 1})
+    ->Args({10, 0, 0})
+    ->Args({10, 1, 0})
+    ->Args({10, 0, 1})
+    ->Args({60, 0, 0})
+    ->Args({60, 0, 1})
     ->Iterations(1)
     ->UseManualTime()
     ->Unit(benchmark::kSecond);
