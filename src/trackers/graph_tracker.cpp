@@ -190,16 +190,49 @@ std::vector<graph::NodeEstimate> GraphTracker::SmoothBatch(
   std::vector<std::vector<graph::NodeEstimate>> results(groups.size());
   std::vector<graph::SmootherStats> group_stats(groups.size());
   std::vector<double> solve_s(groups.size(), 0.0);
-  const auto run = [&](size_t g) {
+  std::vector<std::string> fallbacks(groups.size());
+  const auto solve = [&](std::vector<graph::NodeInput>* inputs, size_t g) {
     graph::BatchSmoother batch(config_.smoother, config_.factors, mounts);
-    for (graph::NodeInput& input : groups[g]) {
+    for (graph::NodeInput& input : *inputs) {
       batch.Update(input);
       input = graph::NodeInput{};  // its memory serves the next nodes
     }
-    std::vector<graph::NodeInput>().swap(groups[g]);
+    std::vector<graph::NodeInput>().swap(*inputs);
     results[g] = batch.Estimate();
     group_stats[g] = batch.stats();
-    solve_s[g] = batch.last_solve_s();
+    solve_s[g] += batch.last_solve_s();
+  };
+  const auto run = [&](size_t g) {
+    // The batch starts from dead-reckoned guesses: over minutes an IMU's drift can leave
+    // it in a wrong minimum. Its solution is checked against the same problem without
+    // the IMU: kept unless it rejects over twice the ranges (+ 1 %) that one does.
+    const bool inertial = std::any_of(groups[g].begin(), groups[g].end(),
+                                      [](const graph::NodeInput& in) { return !in.imu.empty(); });
+    std::vector<graph::NodeInput> plain;
+    if (inertial) {
+      plain = groups[g];
+      for (graph::NodeInput& input : plain) std::vector<ImuSample>().swap(input.imu);
+    }
+    solve(&groups[g], g);
+    if (!inertial) return;
+    const auto rejected = [](const graph::SmootherStats& stats) {
+      const auto it = stats.rejected.find("uwb_range");
+      return it == stats.rejected.end() ? 0 : it->second;
+    };
+    const int ranges = rejected(group_stats[g]) + group_stats[g].factors["uwb_range"];
+    const int with_imu = rejected(group_stats[g]);
+    std::vector<std::vector<graph::NodeEstimate>> kept = {results[g]};
+    const graph::SmootherStats kept_stats = group_stats[g];
+    solve(&plain, g);
+    const int without = rejected(group_stats[g]);
+    if (with_imu <= 2 * without + ranges / 100) {
+      results[g] = std::move(kept[0]);
+      group_stats[g] = kept_stats;
+      return;
+    }
+    fallbacks[g] = "the IMU left out (its solution rejected " + std::to_string(with_imu) + " of " +
+                   std::to_string(ranges) + " ranges, " + std::to_string(without) + " without it)";
+    LOG(WARNING) << Name() << " batch: " << fallbacks[g];
   };
   std::vector<std::thread> threads;
   for (size_t g = 1; g < groups.size(); ++g) threads.emplace_back(run, g);
@@ -210,6 +243,7 @@ std::vector<graph::NodeEstimate> GraphTracker::SmoothBatch(
     estimates.insert(estimates.end(), results[g].begin(), results[g].end());
     graph::Accumulate(group_stats[g], &report_.stats);
     report_.batch_solve_s += solve_s[g];
+    if (!fallbacks[g].empty()) report_.fallbacks.push_back(fallbacks[g]);
   }
   return estimates;
 }
@@ -239,6 +273,7 @@ std::vector<std::string> GraphTracker::ReportLines() const {
     }
     lines.push_back("estimated from the data (newest): " + tuned);
   }
+  for (const std::string& fallback : report_.fallbacks) lines.push_back("batch: " + fallback);
   if (report_.stats.restarts > 0 || report_.stats.withheld > 0) {
     lines.push_back(std::to_string(report_.stats.restarts) +
                     " restart(s) after a gap past the dead-reckoning horizon; " +

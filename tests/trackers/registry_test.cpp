@@ -209,6 +209,19 @@ TEST(TrackerRegistry, TheWindowFusesTheImuWhereTheHeightIsKnown) {
   free_height.meta.tag_height_m = 1.0;
   free_height.meta.tag_height_sigma_m = 0.1;  // held by a prior: known
   EXPECT_GT(imu_factors(free_height, "online"), 50);
+
+  // An IMU that disagrees with the ranges (+-5 m/s^2 swings, no bias can absorb them):
+  // the batch drops it for the solution without it, and says so.
+  Recording wrong = rec;
+  for (ImuSample& s : wrong.imu) s.acc.x() = (s.t_ns / 1'000'000'000) % 2 == 0 ? 5.0 : -5.0;
+  std::unique_ptr<Tracker> tracker = TrackerRegistry::Instance().Create("rovar-graph", {});
+  const eval::ErrorStats ate =
+      eval::ComputeStats(eval::PooledAteErrors(tracker->Track(wrong), rec));
+  const std::vector<std::string> lines = tracker->ReportLines();
+  EXPECT_TRUE(std::any_of(lines.begin(), lines.end(), [](const std::string& line) {
+    return line.find("batch: the IMU left out") != std::string::npos;
+  })) << lines.at(0);
+  EXPECT_LT(ate.median, 0.05);
 }
 
 TEST(TrackerRegistry, TrackAndReleaseGivesWhatTrackGives) {

@@ -25,6 +25,8 @@ struct GraphTrackReport {
   graph::SmootherStats stats;     // summed over the windows / batch problems
   std::vector<double> update_ms;  // online: per update (solve + marginalisation)
   double batch_solve_s = 0.0;     // batch: the solves, summed over the problems
+  // batch: the problems whose IMU solution was dropped for the one without it (why).
+  std::vector<std::string> fallbacks;
 };
 
 class GraphTracker : public Tracker {
