@@ -155,7 +155,6 @@ class ImuPreintegration {
   const Eigen::Matrix3d& J_p_a() const { return J_p_a_; }
   const Eigen::Vector3d& gyro_bias() const { return b_g0_; }
   const Eigen::Vector3d& acc_bias() const { return b_a0_; }
-  const ImuNoise& noise() const { return noise_; }
 
  private:
   ImuNoise noise_;

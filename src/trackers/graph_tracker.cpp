@@ -221,13 +221,13 @@ std::vector<graph::NodeEstimate> GraphTracker::SmoothBatch(
     };
     const int ranges = rejected(group_stats[g]) + group_stats[g].factors["uwb_range"];
     const int with_imu = rejected(group_stats[g]);
-    std::vector<std::vector<graph::NodeEstimate>> kept = {results[g]};
-    const graph::SmootherStats kept_stats = group_stats[g];
+    std::vector<graph::NodeEstimate> kept = std::move(results[g]);
+    graph::SmootherStats kept_stats = std::move(group_stats[g]);
     solve(&plain, g);
     const int without = rejected(group_stats[g]);
     if (with_imu <= 2 * without + ranges / 100) {
-      results[g] = std::move(kept[0]);
-      group_stats[g] = kept_stats;
+      results[g] = std::move(kept);
+      group_stats[g] = std::move(kept_stats);
       return;
     }
     fallbacks[g] = "the IMU left out (its solution rejected " + std::to_string(with_imu) + " of " +

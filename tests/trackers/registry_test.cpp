@@ -80,6 +80,23 @@ TEST(TrackerRegistry, TheEpochRateLetsRfAndEkfFixTheLibrsfRobot) {
   }
 }
 
+// Agent "a" walking (2 + 0.5 t, 3, 1): its GT and exact ranges to rec's anchors in turn
+// (10 ms apart), `epochs` epochs at 10 Hz.
+void AddStraightWalk(int epochs, Recording* rec) {
+  for (int k = 0; k < epochs; ++k) {
+    rec->gt.push_back({SecondsToNs(0.1 * k), "a", 2.0 + 0.05 * k, 3.0, 1.0});
+    for (size_t j = 0; j < rec->anchors.size(); ++j) {
+      const double t = 0.1 * k + 0.01 * static_cast<double>(j);
+      UwbRange r;
+      r.t_ns = SecondsToNs(t);
+      r.agent = "a";
+      r.anchor = rec->anchors[j].id;
+      r.range_m = (Eigen::Vector3d(2.0 + 0.5 * t, 3.0, 1.0) - rec->anchors[j].p_w_anchor).norm();
+      rec->uwb.push_back(r);
+    }
+  }
+}
+
 // nodes.vo_gap_s / vo_gap_intervals of config/tracker.yaml decide which odometry steps
 // are resets: 1 Hz odometry is integrated under the defaults (5 intervals), every step
 // is a reset with vo_gap_intervals 0.5 (a 0.5 s gap).
@@ -93,18 +110,7 @@ TEST(TrackerRegistry, TheVoGapSettingsReachTheGraphsInputs) {
                                  std::tuple{"A2", 10.0, 10.0}, std::tuple{"A3", 0.0, 10.0}}) {
     rec.anchors.push_back({id, Eigen::Vector3d(x, y, 2.5)});
   }
-  const auto tag = [](double t) { return Eigen::Vector3d(2.0 + 0.5 * t, 3.0, 1.0); };
-  for (int k = 0; k < 200; ++k) {
-    for (size_t j = 0; j < rec.anchors.size(); ++j) {
-      const double t = 0.1 * k + 0.01 * static_cast<double>(j);
-      UwbRange r;
-      r.t_ns = SecondsToNs(t);
-      r.agent = "a";
-      r.anchor = rec.anchors[j].id;
-      r.range_m = (tag(t) - rec.anchors[j].p_w_anchor).norm();
-      rec.uwb.push_back(r);
-    }
-  }
+  AddStraightWalk(200, &rec);
   for (int k = 0; k <= 20; ++k) {
     VoSample v;
     v.t_ns = SecondsToNs(static_cast<double>(k));
@@ -172,18 +178,7 @@ TEST(TrackerRegistry, TheWindowFusesTheImuWhereTheHeightIsKnown) {
         std::tuple{"A2", 10.0, 10.0, 2.5}, std::tuple{"A3", 0.0, 10.0, 0.3}}) {
     rec.anchors.push_back({id, Eigen::Vector3d(x, y, z)});
   }
-  const auto tag = [](double t) { return Eigen::Vector3d(2.0 + 0.5 * t, 3.0, 1.0); };
-  for (int k = 0; k < 60; ++k) {
-    for (size_t j = 0; j < rec.anchors.size(); ++j) {
-      const double t = 0.1 * k + 0.01 * static_cast<double>(j);
-      UwbRange r;
-      r.t_ns = SecondsToNs(t);
-      r.agent = "a";
-      r.anchor = rec.anchors[j].id;
-      r.range_m = (tag(t) - rec.anchors[j].p_w_anchor).norm();
-      rec.uwb.push_back(r);
-    }
-  }
+  AddStraightWalk(60, &rec);
   for (int k = 0; k <= 600; ++k) {  // 100 Hz, moving at a constant velocity
     ImuSample s;
     s.t_ns = SecondsToNs(0.01 * k);
@@ -217,6 +212,7 @@ TEST(TrackerRegistry, TheWindowFusesTheImuWhereTheHeightIsKnown) {
   std::unique_ptr<Tracker> tracker = TrackerRegistry::Instance().Create("rovar-graph", {});
   const eval::ErrorStats ate =
       eval::ComputeStats(eval::PooledAteErrors(tracker->Track(wrong), rec));
+  ASSERT_GT(ate.count, 50);
   const std::vector<std::string> lines = tracker->ReportLines();
   EXPECT_TRUE(std::any_of(lines.begin(), lines.end(), [](const std::string& line) {
     return line.find("batch: the IMU left out") != std::string::npos;
