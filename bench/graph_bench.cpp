@@ -1,6 +1,6 @@
 // Factor-graph smoother benchmarks (issue 5 "Measured").
 //
-// 1. BM_WindowUpdate/agents/cov/imu: online per-update latency of graph::WindowSmoother
+// 1. BM_WindowUpdate/agents/cov/imu/noise: online per-update latency of graph::WindowSmoother
 //    (default options: 2 s lag, 5 iterations; FactorConfig::Default()), one agent, and
 //    three agents jointly with inter-agent ranges (one smoother, the agents' inputs
 //    interleaved in time); cov:1 the default newest_covariance = true, cov:0 without it
@@ -14,6 +14,8 @@
 //    p99 <= 2 ms); rmse_m of the newest estimates against the truth (a sanity check),
 //    window_nodes, gated (ranges rejected by the chi-square gate). imu:1 - UWB + a 200 Hz
 //    IMU instead of the VO (the imu factor of FactorConfig::Default; the issue's case).
+//    noise:1 - the range noise estimated (uwb_range noise_model: sum_mixture): the
+//    window's refits of its newest errors included.
 // 2. BM_Batch/minutes/joint/imu: graph::BatchSmoother on minutes x 3 agents at 15 Hz.
 //    joint:0 - one BatchSmoother per agent (as the tracker does without inter-agent
 //    ranges), run one after the other, all three kept alive until the end (the memory of
@@ -268,8 +270,9 @@ void BM_WindowUpdate(benchmark::State& state) {
   const std::vector<NodeInput> inputs =
       MakeInputs(agents, options.init_max_s + options.lag_s + 2 * kWarmupS + kTimedS + 1.0, peers,
                  -1, 20240505, imu);
-  rovar::graph::WindowSmoother smoother(options, rovar::graph::FactorConfig::Default(),
-                                        Mounts(agents));
+  rovar::graph::FactorConfig factors = rovar::graph::FactorConfig::Default();
+  if (state.range(3) != 0) factors.Set("uwb_range", "noise_model", "sum_mixture");
+  rovar::graph::WindowSmoother smoother(options, factors, Mounts(agents));
   // Warm-up: until the window marginalises (the smoother holds an agent's nodes while
   // it initialises), then kWarmupS more.
   size_t next = 0;
@@ -329,17 +332,18 @@ void BM_WindowUpdate(benchmark::State& state) {
 }
 // One update per iteration: kTimedS of 15 Hz epochs (x 3 agents); cov: newest_covariance.
 BENCHMARK(BM_WindowUpdate)
-    ->ArgNames({"agents", "cov", "imu"})
-    ->Args({1, 1, 0})
-    ->Args({1, 0, 0})
-    ->Args({1, 1, 1})
+    ->ArgNames({"agents", "cov", "imu", "noise"})
+    ->Args({1, 1, 0, 0})
+    ->Args({1, 0, 0, 0})
+    ->Args({1, 1, 1, 0})
+    ->Args({1, 1, 0, 1})
     ->Iterations(kTimedEpochs)
     ->UseManualTime()
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_WindowUpdate)
-    ->ArgNames({"agents", "cov", "imu"})
-    ->Args({3, 1, 0})
-    ->Args({3, 0, 0})
+    ->ArgNames({"agents", "cov", "imu", "noise"})
+    ->Args({3, 1, 0, 0})
+    ->Args({3, 0, 0, 0})
     ->Iterations(3 * kTimedEpochs)
     ->UseManualTime()
     ->Unit(benchmark::kMillisecond);

@@ -22,6 +22,7 @@ batch:
   max_iterations: 50
   covariances: false       # marginal covariances of every node (sparse, slower)
   threads: 1
+  max_retunes: 10          # self-tuned noise models: at most this many fit + solve rounds
 nodes:
   fill_rate_hz: 5               # nodes while UWB is silent (0: only at UWB epochs)
   horizon_s: 30                 # dead-reckoning horizon: no fixed-rate node later than
@@ -42,9 +43,14 @@ factors:
   # gate. anchor_bias: true halves the practical errors (0.038 / 0.034 m: the NLoS
   # anchors' excess is nearly constant) but triples the favorable one (0.112 m), so it
   # is off by default.
+  # noise_model: fixed (sigma_m) or estimated from the recording by EM: gaussian (a
+  # scale and a bias common to all anchors), max_mixture | sum_mixture (`components`
+  # Gaussians, no robust loss). Estimated, the real recordings gain (libRSF 0.067 ->
+  # 0.040 m, LIAS fast 0.201 -> 0.082, batch) and the simulated ones lose (office-3
+  # practical 0.028 -> 0.067), so fixed stays the default; see the README.
   uwb_range: {sigma_m: 0.1, loss: huber, loss_scale: 1, gate_chi2: 16, gate_reset_s: 2,
-              anchor_bias: false,
-              bias_prior_sigma_m: 0.1}
+              anchor_bias: false, bias_prior_sigma_m: 0.1,
+              noise_model: fixed, components: 2, tuning_samples: 1000}
   vo_motion: {sigma_xy_min_m: 0.003, sigma_xy_per_m: 0.015, sigma_yaw_min_rad: 0.001,
               sigma_yaw_per_rad: 0.01, sigma_yaw_per_m: 0.003}
   inter_agent_range: {sigma_m: 0.1, max_dt_s: 0.1}

@@ -79,10 +79,33 @@ class FactorContext {
   virtual void ReportTuned(const std::string& name, double value) = 0;
 };
 
+// What a builder sees after a solve (FactorBuilder::Retune): the graph's factors at the
+// solution.
+class TuningContext {
+ public:
+  using FactorVisitor = std::function<void(
+      const ceres::CostFunction& cost, const double* const* values, int64_t t_ns)>;
+  virtual ~TuningContext() = default;
+  // Calls visit for each factor of `type` in the graph: its cost function, its blocks'
+  // current values (in its block order) and the time of its first variable (0 where that
+  // has none, e.g. a range bias).
+  virtual void ForEachFactor(const std::string& type, const FactorVisitor& visit) const = 0;
+  // A sliding window (its factors leave as nodes are marginalised), not a whole recording.
+  virtual bool Sliding() const = 0;
+  virtual void ReportTuned(const std::string& name, double value) = 0;
+};
+
 class FactorBuilder {
  public:
   virtual ~FactorBuilder() = default;
   virtual void Build(FactorContext& context) = 0;
+  // After a solve: re-estimates what the builder tunes from the data (e.g. its noise model
+  // from its factors' errors at the solution). True when that changed enough for a batch
+  // to solve again. The default tunes nothing.
+  virtual bool Retune(TuningContext& context) {
+    (void)context;
+    return false;
+  }
 };
 
 // A builder's settings from config/tracker.yaml (factors: NAME: {key: value, ...}).
@@ -131,6 +154,15 @@ class FactorParams {
     }
     return value;
   }
+  // An integer in [min, max].
+  int Integer(const std::string& key, int fallback, int min, int max) const {
+    const double value = Number(key, fallback);
+    if (value != std::floor(value) || value < min || value > max) {
+      Fail(key,
+           "expected an integer in [" + std::to_string(min) + ", " + std::to_string(max) + "]");
+    }
+    return static_cast<int>(value);
+  }
   // Throws for the first key no getter asked for.
   void CheckAllUsed() const {
     for (const auto& [key, value] : values_) {
@@ -138,6 +170,12 @@ class FactorParams {
     }
   }
   const std::string& factor() const { return factor_; }
+  // A copy with `key` set to `value` (added or replaced), none of its keys read yet.
+  FactorParams With(const std::string& key, std::string value) const {
+    FactorParams copy(source_, factor_, values_);
+    copy.values_[key] = std::move(value);
+    return copy;
+  }
 
  private:
   const std::string* Find(const std::string& key) const {

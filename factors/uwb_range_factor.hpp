@@ -1,21 +1,26 @@
 #pragma once
 // UWB range between the agent's tag and a fixed, known anchor.
 //
-//   r = weight * (|p_w_tag(pose_w_b, z_tag) - p_w_anchor| + bias_m - range_m) / sigma_m
-//                                                                           (1 residual)
+//   e = |p_w_tag(pose_w_b, z_tag) - p_w_anchor| + bias_m - range_m      (the range error)
+//   fixed noise:   r = weight * e / sigma_m                                   (1 residual)
+//   a noise model: r = weight * model.Whiten(e)       (2 residuals; range_noise_model.hpp)
 //
 // p_w_tag as in factors/pose2.hpp (TagPosition: tag height and rotated horizontal lever
 // arm). Blocks:
 //   Create:          pose_w_b [3: x, y, yaw]                               -> <1, 3>
 //   CreateWithBias:  pose_w_b [3], bias_m [1: metres]                      -> <1, 3, 1>
 //   CreateWithHeight: pose_w_b [3], z_tag [1: metres] (, bias_m [1])       -> <1, 3, 1(, 1)>
+//   CreateWithModel: as the layout says, with the noise model           -> <2, 3(, 1)(, 1)>
 // z_tag is the node's tag height state (graph::StateKind::kHeight); without it the tag
 // sits at the mount's fixed height. bias_m is a per-anchor constant range bias state
 // (the real datasets have +0.1..0.75 m, ranges read long); without it the bias is 0.
-// World frame, metres, radians, no manifold. Whitened by 1/sigma_m; weight (>= 0,
-// default 1) is the learned per-epoch factor weight a_rf. No robust loss inside: pass one
-// to AddResidualBlock. The evaluation fails (returns false) when the tag sits on the
-// anchor, |p_w_tag - p_w_anchor|^2 < 1e-12, where the range has no derivative.
+// World frame, metres, radians, no manifold. weight (>= 0, default 1) is the learned
+// per-epoch factor weight a_rf. No robust loss inside: pass one to AddResidualBlock. The
+// model is read at every evaluation (not copied), so a builder that re-estimates it
+// (graph/mixture_em.hpp) changes its factors' cost; it must outlive them. ErrorOf reads
+// e back from a cost function made here. The evaluation fails (returns
+// false) when the tag sits on the anchor, |p_w_tag - p_w_anchor|^2 < 1e-12, where the
+// range has no derivative.
 
 #include <ceres/autodiff_cost_function.h>
 #include <ceres/cost_function.h>
@@ -25,54 +30,129 @@
 #include <Eigen/Core>
 #include <cmath>
 #include <cstdint>
+#include <deque>
+#include <limits>
 #include <map>
+#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "factors/factor_builder.hpp"
 #include "factors/pose2.hpp"
+#include "factors/range_noise_model.hpp"
+#include "rovar/graph/mixture_em.hpp"
 
 namespace rovar::factors {
 
 struct UwbRangeMeasurement {
   Eigen::Vector3d p_w_anchor = Eigen::Vector3d::Zero();  // anchor position, world, m
   double range_m = 0.0;                                  // measured range, m
-  double sigma_m = 0.1;                                  // range noise std, m
+  double sigma_m = 0.1;                                  // range noise std, m (fixed noise)
   double weight = 1.0;                                   // factor weight a_rf, >= 0
 };
 
-class UwbRangeFactor {
+// The blocks after the pose: the tag height state, then the anchor's bias state.
+struct RangeBlocks {
+  bool height = false;
+  bool bias = false;
+};
+
+// The functor: kResiduals 1 for the fixed noise, 2 with a model (UwbRangeFactor makes
+// them; the model pointer is used only with 2).
+template <int kResiduals>
+class UwbRangeFunctor {
  public:
+  static_assert(kResiduals == 1 || kResiduals == 2, "1 (fixed noise) or 2 (a model)");
   // Squared tag-anchor distances below this fail the evaluation (m^2).
   static constexpr double kMinDistanceSq = 1e-12;
 
-  // height_block: the second block is the tag height state (else the bias, if any).
-  UwbRangeFactor(const UwbRangeMeasurement& z, const TagMount& mount, bool height_block = false)
+  UwbRangeFunctor(const UwbRangeMeasurement& z,
+                  const TagMount& mount,
+                  RangeBlocks blocks = {},
+                  const RangeNoiseModel* model = nullptr)
       : p_w_anchor_(z.p_w_anchor),
         mount_(mount),
         range_m_(z.range_m),
+        weight_(z.weight),
         scale_(z.weight / z.sigma_m),
-        height_block_(height_block) {}
+        blocks_(blocks),
+        model_(model) {}
 
   // At the mount's height, without a bias state.
   template <typename T>
   bool operator()(const T* pose_w_b, T* residual) const {
-    return Compute(pose_w_b, T(mount_.tag_height_m), T(0.0), residual);
+    return Whiten(pose_w_b, T(mount_.tag_height_m), T(0.0), residual);
   }
 
-  // With one more block: the height state z_tag[1] (height_block) or the per-anchor bias
-  // state bias_m[1] (metres).
+  // With one more block: the height state z_tag[1] or the per-anchor bias state bias_m[1].
   template <typename T>
   bool operator()(const T* pose_w_b, const T* block, T* residual) const {
-    if (height_block_) return Compute(pose_w_b, block[0], T(0.0), residual);
-    return Compute(pose_w_b, T(mount_.tag_height_m), block[0], residual);
+    if (blocks_.height) return Whiten(pose_w_b, block[0], T(0.0), residual);
+    return Whiten(pose_w_b, T(mount_.tag_height_m), block[0], residual);
   }
 
   // With the height state z_tag[1] and the bias state bias_m[1].
   template <typename T>
   bool operator()(const T* pose_w_b, const T* z_tag, const T* bias_m, T* residual) const {
-    return Compute(pose_w_b, z_tag[0], bias_m[0], residual);
+    return Whiten(pose_w_b, z_tag[0], bias_m[0], residual);
+  }
+
+  // The range error e at the blocks' values (in the factor's block order).
+  bool Error(const double* const* values, double* error_m) const {
+    const double z_tag = blocks_.height ? values[1][0] : mount_.tag_height_m;
+    const double bias_m = blocks_.bias ? values[blocks_.height ? 2 : 1][0] : 0.0;
+    return Error(values[0], z_tag, bias_m, error_m);
+  }
+
+ private:
+  template <typename T>
+  bool Error(const T* pose_w_b, const T& z_tag, const T& bias_m, T* error_m) const {
+    using std::sqrt;
+    T p_w_tag[3];
+    TagPosition(pose_w_b, z_tag, mount_, p_w_tag);
+    const T d[3] = {p_w_tag[0] - p_w_anchor_.x(), p_w_tag[1] - p_w_anchor_.y(),
+                    p_w_tag[2] - p_w_anchor_.z()};
+    const T d_sq = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+    if (d_sq < kMinDistanceSq) return false;
+    *error_m = sqrt(d_sq) + bias_m - range_m_;
+    return true;
+  }
+
+  template <typename T>
+  bool Whiten(const T* pose_w_b, const T& z_tag, const T& bias_m, T* residual) const {
+    T e;
+    if (!Error(pose_w_b, z_tag, bias_m, &e)) return false;
+    if constexpr (kResiduals == 1) {
+      residual[0] = scale_ * e;
+    } else {
+      model_->Whiten(e, residual);
+      residual[0] *= weight_;
+      residual[1] *= weight_;
+    }
+    return true;
+  }
+
+  Eigen::Vector3d p_w_anchor_;
+  TagMount mount_;
+  double range_m_;
+  double weight_;
+  double scale_;  // weight / sigma_m (fixed noise)
+  RangeBlocks blocks_;
+  const RangeNoiseModel* model_;  // with kResiduals 2
+};
+
+class UwbRangeFactor : public UwbRangeFunctor<1> {
+ public:
+  using UwbRangeFunctor<1>::UwbRangeFunctor;
+
+  // The range error e of a cost function made here, at the blocks' values; false for
+  // another cost function or where e has no value (the tag on the anchor).
+  static bool ErrorOf(const ceres::CostFunction& cost, const double* const* values, double* e) {
+    return ErrorIf<1, kPoseSize>(cost, values, e) || ErrorIf<1, kPoseSize, 1>(cost, values, e) ||
+           ErrorIf<1, kPoseSize, 1, 1>(cost, values, e) || ErrorIf<2, kPoseSize>(cost, values, e) ||
+           ErrorIf<2, kPoseSize, 1>(cost, values, e) ||
+           ErrorIf<2, kPoseSize, 1, 1>(cost, values, e);
   }
 
   // Finite numbers, sigma_m > 0, weight >= 0, range_m >= 0.
@@ -93,54 +173,47 @@ class UwbRangeFactor {
   }
 
   // Cost functions owned by the caller (normally handed to a ceres::Problem). CHECK-fail
-  // on an invalid measurement or mount.
+  // on an invalid measurement, mount or model.
   static ceres::CostFunction* Create(const UwbRangeMeasurement& z, const TagMount& mount) {
-    CheckInputs(z, mount);
-    return new ceres::AutoDiffCostFunction<UwbRangeFactor, 1, kPoseSize>(
-        new UwbRangeFactor(z, mount));
+    return CreateWithModel(z, mount, {}, nullptr);
   }
   static ceres::CostFunction* CreateWithBias(const UwbRangeMeasurement& z, const TagMount& mount) {
-    CheckInputs(z, mount);
-    return new ceres::AutoDiffCostFunction<UwbRangeFactor, 1, kPoseSize, 1>(
-        new UwbRangeFactor(z, mount));
+    return CreateWithModel(z, mount, {false, true}, nullptr);
   }
   static ceres::CostFunction* CreateWithHeight(const UwbRangeMeasurement& z,
                                                const TagMount& mount,
                                                bool with_bias) {
-    CheckInputs(z, mount);
-    if (with_bias) {
-      return new ceres::AutoDiffCostFunction<UwbRangeFactor, 1, kPoseSize, 1, 1>(
-          new UwbRangeFactor(z, mount, true));
-    }
-    return new ceres::AutoDiffCostFunction<UwbRangeFactor, 1, kPoseSize, 1>(
-        new UwbRangeFactor(z, mount, true));
+    return CreateWithModel(z, mount, {true, with_bias}, nullptr);
   }
-
- private:
-  static void CheckInputs(const UwbRangeMeasurement& z, const TagMount& mount) {
+  // model null: the fixed noise sigma_m (1 residual); else the model's 2 residuals.
+  static ceres::CostFunction* CreateWithModel(const UwbRangeMeasurement& z,
+                                              const TagMount& mount,
+                                              RangeBlocks blocks,
+                                              const RangeNoiseModel* model) {
     std::string error;
     CHECK(IsValid(z, &error)) << error;
     CHECK(mount.IsValid(&error)) << error;
+    CHECK(model == nullptr || model->IsValid(&error)) << error;
+    if (model == nullptr) return Make<1>(new UwbRangeFunctor<1>(z, mount, blocks), blocks);
+    return Make<2>(new UwbRangeFunctor<2>(z, mount, blocks, model), blocks);
   }
 
-  template <typename T>
-  bool Compute(const T* pose_w_b, const T& z_tag, const T& bias_m, T* residual) const {
-    using std::sqrt;
-    T p_w_tag[3];
-    TagPosition(pose_w_b, z_tag, mount_, p_w_tag);
-    const T d[3] = {p_w_tag[0] - p_w_anchor_.x(), p_w_tag[1] - p_w_anchor_.y(),
-                    p_w_tag[2] - p_w_anchor_.z()};
-    const T d_sq = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-    if (d_sq < kMinDistanceSq) return false;
-    residual[0] = scale_ * (sqrt(d_sq) + bias_m - range_m_);
-    return true;
+ private:
+  template <int kResiduals, int... kBlocks>
+  using Cost = ceres::AutoDiffCostFunction<UwbRangeFunctor<kResiduals>, kResiduals, kBlocks...>;
+
+  template <int kResiduals>
+  static ceres::CostFunction* Make(UwbRangeFunctor<kResiduals>* f, RangeBlocks blocks) {
+    if (blocks.height && blocks.bias) return new Cost<kResiduals, kPoseSize, 1, 1>(f);
+    if (blocks.height || blocks.bias) return new Cost<kResiduals, kPoseSize, 1>(f);
+    return new Cost<kResiduals, kPoseSize>(f);
   }
 
-  Eigen::Vector3d p_w_anchor_;
-  TagMount mount_;
-  double range_m_;
-  double scale_;  // weight / sigma_m
-  bool height_block_;
+  template <int kResiduals, int... kBlocks>
+  static bool ErrorIf(const ceres::CostFunction& cost, const double* const* values, double* e) {
+    const auto* typed = dynamic_cast<const Cost<kResiduals, kBlocks...>*>(&cost);
+    return typed != nullptr && typed->functor().Error(values, e);
+  }
 };
 
 // ---- builder (factors/registry.hpp: "uwb_range") ------------------------------------
@@ -153,9 +226,23 @@ class UwbRangeFactor {
 // nothing brings it back (while the other anchors' ranges may still pass). So when
 // every range of one anchor has failed the gate for gate_reset_s, that anchor's ranges
 // go in ungated (under the robust loss) until one passes again: the window re-acquires.
+//
+// The noise: fixed (sigma_m, or a range's own sigma) or a model estimated from the
+// recording (range_noise_model.hpp), started from sigma_m and re-fitted by EM
+// (graph/mixture_em.hpp) to the ranges' errors at the solution: the batch alternates
+// solve and fit until the model settles; the window takes each range's error once, as
+// its node passes halfway through the window, and with each update that brings new ones
+// makes one EM step over its newest tuning_samples errors. gaussian: one component (a
+// scale and a bias common to all anchors: the errors' median and robust spread);
+// max_mixture / sum_mixture: `components` of them (NLoS), without a robust loss (the
+// mixture is the robust model). The gate then asks whether any component explains the
+// innovation.
+//
 // Params (config/tracker.yaml factors.uwb_range): sigma_m (0.1), loss (huber | cauchy |
 // none, huber), loss_scale (in sigmas, 2), gate_chi2 (0: off, 25), gate_reset_s (0: never,
-// 2), anchor_bias (false: a per-anchor constant bias state), bias_prior_sigma_m (0.5).
+// 2), anchor_bias (false: a per-anchor constant bias state), bias_prior_sigma_m (0.5),
+// noise_model (fixed | gaussian | max_mixture | sum_mixture, fixed), components (2),
+// tuning_samples (1000).
 class UwbRangeBuilder : public FactorBuilder {
  public:
   explicit UwbRangeBuilder(const FactorParams& params)
@@ -166,7 +253,11 @@ class UwbRangeBuilder : public FactorBuilder {
         gate_reset_ns_(
             static_cast<int64_t>(std::llround(1e9 * params.Positive("gate_reset_s", 2.0, true)))),
         anchor_bias_(params.Flag("anchor_bias", false)),
-        bias_prior_sigma_m_(params.Positive("bias_prior_sigma_m", 0.5)) {}
+        bias_prior_sigma_m_(params.Positive("bias_prior_sigma_m", 0.5)),
+        tuning_samples_(static_cast<size_t>(params.Integer("tuning_samples", 1000, 100, 1000000))) {
+    model_ = MakeModel(params, params.Positive("loss_scale", 2.0));
+    if (components_ > 1) loss_ = nullptr;  // the mixture is the robust model
+  }
 
   void Build(FactorContext& context) override {
     const graph::NodeInput& input = context.input();
@@ -202,18 +293,122 @@ class UwbRangeBuilder : public FactorBuilder {
       std::vector<graph::StateKey> keys = {node};
       if (height) keys.push_back(*height);
       if (anchor_bias_) keys.push_back(context.RangeBias(r.anchor, bias_prior_sigma_m_));
-      ceres::CostFunction* cost = height ? UwbRangeFactor::CreateWithHeight(z, mount, anchor_bias_)
-                                  : anchor_bias_ ? UwbRangeFactor::CreateWithBias(z, mount)
-                                                 : UwbRangeFactor::Create(z, mount);
-      context.Add("uwb_range", cost, loss_, keys, Gate(z));
+      context.Add("uwb_range",
+                  UwbRangeFactor::CreateWithModel(z, mount, {height.has_value(), anchor_bias_},
+                                                  model_.get()),
+                  loss_, keys, Gate(z));
     }
   }
 
+  bool Retune(TuningContext& context) override {
+    if (model_ == nullptr) return false;
+    std::vector<double> errors;
+    if (!CollectErrors(context, &errors)) return false;
+    const RangeNoiseModel before = *model_;
+    RangeNoiseModel fitted = *model_;
+    // The first fit of a mixture: its components from the errors' robust spread.
+    const bool first = fitted.components.size() != components_;
+    // The window starts a mixture from half its samples (a few dozen errors give a
+    // Gaussian's two numbers, not a mixture's shape).
+    if (first && context.Sliding() && errors.size() < tuning_samples_ / 2) return false;
+    if (components_ == 1) {
+      // One Gaussian under the robust loss: the errors' median and robust spread (a
+      // plain std would follow the NLoS ranges the loss is there for).
+      if (errors.size() < static_cast<size_t>(graph::MixtureEmOptions{}.min_samples)) return false;
+      const auto [median, spread] = graph::RobustCentre(errors);
+      fitted.components = {{1.0, median, std::max(spread, graph::MixtureEmOptions{}.min_sigma_m)}};
+    } else {
+      if (first) fitted.components = StartComponents(graph::RobustCentre(errors));
+      // The window: one EM step per update with new errors (warm-started, it follows
+      // them over the updates at a bounded cost); the batch to convergence.
+      graph::MixtureEmOptions em;
+      if (context.Sliding()) em.max_iterations = 1;
+      if (!graph::FitMixture(errors, &fitted, em).fitted) return false;
+    }
+    fitted.huber_k = 0.0;
+    *model_ = fitted;
+    // Reported when it has moved (the window refits with every update: no strings built
+    // for each).
+    if (first || graph::ModelChange(reported_, *model_) > 0.01) {
+      reported_ = *model_;
+      for (size_t k = 0; k < model_->components.size(); ++k) {
+        const RangeNoiseModel::Component& c = model_->components[k];
+        const std::string name = "uwb_range k" + std::to_string(k) + " ";
+        context.ReportTuned(name + "weight", c.weight);
+        context.ReportTuned(name + "mean_m", c.mean_m);
+        context.ReportTuned(name + "sigma_m", c.sigma_m);
+      }
+    }
+    return first || graph::ModelChange(before, *model_) > 0.01;
+  }
+
  private:
-  // The innovation nu = range - |p_tag - a| against the prediction, S = h P h^T + sigma^2,
-  // P over (x, y, yaw, z_tag). Whitened (weight 1) by the factor itself, with its autodiff
-  // Jacobian J = d r / d (x, y, yaw, z_tag): r^2 / (J P J^T + 1) is the innovation's
-  // chi-square nu^2 / (h P h^T + sigma^2).
+  // noise_model: null for fixed; else one Gaussian at sigma_m (under a Huber bend at
+  // loss_scale for a mixture, which has no Ceres loss), the mixture's components from the
+  // first fit.
+  std::unique_ptr<RangeNoiseModel> MakeModel(const FactorParams& params, double loss_scale) {
+    const std::string kind =
+        params.Choice("noise_model", "fixed", {"fixed", "gaussian", "max_mixture", "sum_mixture"});
+    const int components = params.Integer("components", 2, 1, 8);
+    if (kind == "fixed") return nullptr;
+    components_ = kind == "gaussian" ? 1 : static_cast<size_t>(components);
+    auto model = std::make_unique<RangeNoiseModel>();
+    model->kind = kind == "max_mixture" ? RangeNoiseModel::Kind::kMaxMixture
+                                        : RangeNoiseModel::Kind::kSumMixture;
+    model->components = {{1.0, 0.0, sigma_m_}};
+    if (components_ > 1) model->huber_k = loss_scale;
+    return model;
+  }
+
+  // A mixture's start: the first component at the errors' centre and robust spread, each
+  // next one 3x wider and rarer.
+  std::vector<RangeNoiseModel::Component> StartComponents(std::pair<double, double> centre) const {
+    std::vector<RangeNoiseModel::Component> out;
+    const double spread = std::max(centre.second, 1e-3);
+    for (size_t k = 0; k < components_; ++k) {
+      const double weight = components_ == 1 ? 1.0 : (k == 0 ? 0.7 : 0.3 / (components_ - 1));
+      out.push_back({weight, centre.first, spread * std::pow(3.0, static_cast<double>(k))});
+    }
+    return out;
+  }
+
+  // The range errors to fit: the batch's all; the window's newest tuning_samples, each
+  // taken once, at the first retune where its node is in the older half of the window.
+  // False when the window has too few new ones since the last fit.
+  bool CollectErrors(TuningContext& context, std::vector<double>* errors) {
+    std::vector<std::pair<int64_t, double>> found;
+    int64_t oldest = std::numeric_limits<int64_t>::max(), newest = 0;
+    context.ForEachFactor("uwb_range", [&](const ceres::CostFunction& cost,
+                                           const double* const* values, int64_t t_ns) {
+      double e = 0.0;
+      if (!UwbRangeFactor::ErrorOf(cost, values, &e)) return;
+      found.emplace_back(t_ns, e);
+      oldest = std::min(oldest, t_ns);
+      newest = std::max(newest, t_ns);
+    });
+    if (!context.Sliding()) {
+      for (const auto& [t, e] : found) errors->push_back(e);
+      return true;
+    }
+    const int64_t halfway = newest - (newest - oldest) / 2;
+    for (const auto& [t, e] : found) {
+      if (t > sampled_until_ns_ && t <= halfway) {
+        recent_.push_back(e);
+        ++since_fit_;
+      }
+    }
+    sampled_until_ns_ = std::max(sampled_until_ns_, halfway);
+    while (recent_.size() > tuning_samples_) recent_.pop_front();
+    if (since_fit_ == 0) return false;
+    since_fit_ = 0;
+    errors->assign(recent_.begin(), recent_.end());
+    return true;
+  }
+
+  // The innovation nu = |p_tag - a| - range against the prediction, with variance h P h^T
+  // (P over (x, y, yaw, z_tag), h its autodiff Jacobian) plus the noise's: fixed,
+  // nu^2 / (h P h^T + sigma^2) <= gate_chi2 (the factor's whitened r^2 / (J P J^T + 1));
+  // with a model, any component's (RangeNoiseModel::Plausible).
   bool Passes(const UwbRangeMeasurement& z,
               const TagMount& mount,
               const double* x,
@@ -222,10 +417,12 @@ class UwbRangeBuilder : public FactorBuilder {
     using Jet = ceres::Jet<double, 4>;
     UwbRangeMeasurement unweighted = z;
     unweighted.weight = 1.0;
+    if (model_ != nullptr) unweighted.sigma_m = 1.0;
     const Jet pose[kPoseSize] = {Jet(x[0], 0), Jet(x[1], 1), Jet(x[2], 2)};
     const Jet height(z_tag, 3);
     Jet r;
-    if (!UwbRangeFactor(unweighted, mount, true)(pose, &height, &r)) return true;  // on the anchor
+    if (!UwbRangeFactor(unweighted, mount, {true, false})(pose, &height, &r)) return true;
+    if (model_ != nullptr) return model_->Plausible(r.a, r.v.dot(P * r.v), gate_chi2_);
     return r.a * r.a / (r.v.dot(P * r.v) + 1.0) <= gate_chi2_;
   }
 
@@ -244,6 +441,13 @@ class UwbRangeBuilder : public FactorBuilder {
   std::map<std::pair<std::string, std::string>, GateState> gate_;  // per (agent, anchor)
   bool anchor_bias_;
   double bias_prior_sigma_m_;
+  std::unique_ptr<RangeNoiseModel> model_;  // null: fixed noise; read by the factors
+  size_t components_ = 0;                   // the model's, once fitted
+  RangeNoiseModel reported_;                // as last reported (ReportTuned)
+  size_t tuning_samples_;
+  std::deque<double> recent_;  // the window's newest errors
+  size_t since_fit_ = 0;
+  int64_t sampled_until_ns_ = std::numeric_limits<int64_t>::min();
 };
 
 }  // namespace rovar::factors

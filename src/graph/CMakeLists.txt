@@ -2,6 +2,7 @@
 # adapter and marginalisation, the node inputs from a recording, the smoothers, config.
 target_sources(rovar_core PRIVATE
   acceleration_estimate.cpp
+  mixture_em.cpp
   factor_graph.cpp
   graph_core.cpp
   graph_inputs.cpp

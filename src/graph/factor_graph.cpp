@@ -76,6 +76,22 @@ void FactorGraph::AddFactor(const std::string& type,
   for (const VariableMap::iterator& v : it->variables) v->second.factors.push_back(it);
 }
 
+void FactorGraph::ForEachFactor(
+    const std::string& type,
+    const std::function<void(const ceres::CostFunction&, const double* const*, int64_t)>& visit)
+    const {
+  const auto known = types_.find(type);
+  if (known == types_.end()) return;
+  std::vector<const double*> values;
+  for (const Factor& factor : factors_) {
+    if (factor.type != &*known) continue;
+    values.clear();
+    for (const VariableMap::iterator& v : factor.variables)
+      values.push_back(v->second.value.data());
+    visit(*factor.cost, values.data(), factor.variables.front()->first.t_ns);
+  }
+}
+
 void FactorGraph::RemoveFactor(FactorList::iterator it) {
   if (problem_ != nullptr) problem_->RemoveResidualBlock(it->id);
   for (const VariableMap::iterator& v : it->variables) {

@@ -14,6 +14,8 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <cstdint>
+#include <functional>
 #include <list>
 #include <map>
 #include <memory>
@@ -83,6 +85,13 @@ class FactorGraph {
   std::optional<Eigen::MatrixXd> DenseCovariance(const std::vector<StateKey>& keys) const;
   // Per-key marginal covariance blocks through ceres::Covariance (sparse; batch).
   std::map<StateKey, Eigen::MatrixXd> SparseCovariances(const std::vector<StateKey>& keys) const;
+
+  // Calls visit(cost, values, t_ns) for each factor of `type` (values in the cost's
+  // block order, t_ns: its first variable's time).
+  void ForEachFactor(
+      const std::string& type,
+      const std::function<void(const ceres::CostFunction&, const double* const*, int64_t)>& visit)
+      const;
 
   int NumFactors() const { return static_cast<int>(factors_.size()); }
   std::map<std::string, int> FactorCounts() const;

@@ -61,7 +61,7 @@ GraphCore::GraphCore(const SmootherOptions& options,
                      const FactorConfig& config,
                      std::map<std::string, factors::TagMount> mounts,
                      bool fast_removal)
-    : options_(options), mounts_(std::move(mounts)), graph_(fast_removal) {
+    : options_(options), mounts_(std::move(mounts)), graph_(fast_removal), sliding_(fast_removal) {
   std::string error;
   if (!options_.IsValid(&error)) throw DataError(error);
   for (const auto& [name, params] : config.factors) {
@@ -257,6 +257,12 @@ SolveSummary GraphCore::Solve(const SolveOptions& options) {
     }
   }
   return summary;
+}
+
+bool GraphCore::Retune() {
+  bool changed = false;
+  for (auto& [name, builder] : builders_) changed = builder->Retune(*this) || changed;
+  return changed;
 }
 
 int GraphCore::RejectOutliers() {
@@ -465,5 +471,9 @@ bool GraphCore::Added(const std::string& type) const {
 void GraphCore::CountRejected(const std::string& type) { ++stats_.rejected[type]; }
 
 void GraphCore::ReportTuned(const std::string& name, double value) { stats_.tuned[name] = value; }
+
+void GraphCore::ForEachFactor(const std::string& type, const FactorVisitor& visit) const {
+  graph_.ForEachFactor(type, visit);
+}
 
 }  // namespace rovar::graph

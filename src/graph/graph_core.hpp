@@ -16,9 +16,10 @@
 
 namespace rovar::graph {
 
-class GraphCore : public factors::FactorContext {
+class GraphCore : public factors::FactorContext, public factors::TuningContext {
  public:
-  // fast_removal: FactorGraph's (windows true, the batch false).
+  // fast_removal: FactorGraph's, and TuningContext::Sliding() (windows true, the batch
+  // false).
   GraphCore(const SmootherOptions& options,
             const FactorConfig& config,
             std::map<std::string, factors::TagMount> mounts,
@@ -31,6 +32,8 @@ class GraphCore : public factors::FactorContext {
   // max_nodes), except while the agent initialises (SmootherOptions::init_*).
   void MarginalizeOld(double lag_s, int max_nodes, double init_yaw_sigma_rad, double init_max_s);
   SolveSummary Solve(const SolveOptions& options);
+  // Each builder's Retune at the current solution; true when any asks for a new solve.
+  bool Retune();
   // Drops the factors over their outlier_chi2 at the current estimate (counted as
   // rejected by type); returns how many.
   int RejectOutliers();
@@ -76,6 +79,10 @@ class GraphCore : public factors::FactorContext {
   void CountRejected(const std::string& type) override;
   void ReportTuned(const std::string& name, double value) override;
 
+  // --- factors::TuningContext ---
+  void ForEachFactor(const std::string& type, const FactorVisitor& visit) const override;
+  bool Sliding() const override { return sliding_; }
+
  private:
   struct AgentState {
     std::deque<int64_t> node_times;  // in the graph, oldest first
@@ -108,6 +115,7 @@ class GraphCore : public factors::FactorContext {
   const NodeInput* input_ = nullptr;  // while building a node
   std::vector<std::string> added_;    // the factor types added for it
   std::optional<Eigen::Matrix4d> predicted_cov_;
+  bool sliding_;  // a window (fast removal), not a batch
 };
 
 }  // namespace rovar::graph

@@ -24,7 +24,10 @@ FactorConfig FactorConfig::Default() {
                                                                 {"gate_chi2", "16"},
                                                                 {"gate_reset_s", "2"},
                                                                 {"anchor_bias", "false"},
-                                                                {"bias_prior_sigma_m", "0.1"}}));
+                                                                {"bias_prior_sigma_m", "0.1"},
+                                                                {"noise_model", "fixed"},
+                                                                {"components", "2"},
+                                                                {"tuning_samples", "1000"}}));
   config.factors.emplace_back("vo_motion", params("vo_motion", {{"sigma_xy_min_m", "0.003"},
                                                                 {"sigma_xy_per_m", "0.015"},
                                                                 {"sigma_yaw_min_rad", "0.001"},
@@ -52,6 +55,18 @@ FactorConfig FactorConfig::Default() {
   return config;
 }
 
+void FactorConfig::Set(const std::string& factor,
+                       const std::string& key,
+                       const std::string& value) {
+  for (auto& [name, params] : factors) {
+    if (name == factor) {
+      params = params.With(key, value);
+      return;
+    }
+  }
+  throw DataError("FactorConfig::Set: no factor " + factor + " in the configuration");
+}
+
 bool SmootherOptions::IsValid(std::string* error) const {
   const char* why = nullptr;
   if (!(lag_s > 0.0) || lag_s > 3600.0) {
@@ -66,8 +81,8 @@ bool SmootherOptions::IsValid(std::string* error) const {
     why = "max_solve_time_s must be >= 0";
   } else if (!(covariance_scale > 0.0) || !std::isfinite(covariance_scale)) {
     why = "covariance_scale must be finite and > 0";
-  } else if (batch_threads < 1) {
-    why = "batch_threads must be >= 1";
+  } else if (batch_threads < 1 || batch_max_retunes < 0) {
+    why = "batch_threads must be >= 1 and batch_max_retunes >= 0";
   } else if (!(first_position_sigma_m > 0.0) || !(first_yaw_sigma_rad > 0.0) ||
              !std::isfinite(first_position_sigma_m) || !std::isfinite(first_yaw_sigma_rad)) {
     why = "first_position_sigma_m and first_yaw_sigma_rad must be finite and > 0";
@@ -107,6 +122,7 @@ std::optional<NodeEstimate> WindowSmoother::Update(const NodeInput& input) {
   solve.linear_solver = ceres::SPARSE_NORMAL_CHOLESKY;
   solve.sparse_library = ceres::SUITE_SPARSE;
   core_->Solve(solve);
+  core_->Retune();  // self-tuned noise models: from the window's newest errors
   if (options_.newest_covariance) core_->UpdateNewestCovariance(input.agent);
   std::optional<NodeEstimate> newest = core_->Newest(input.agent);
   if (newest && newest->cov) *newest->cov *= options_.covariance_scale;
@@ -194,6 +210,13 @@ std::vector<NodeEstimate> BatchSmoother::Estimate() {
   const auto start = std::chrono::steady_clock::now();
   if (core_->stats().solves == 0) core_->AlignInitialGuesses();  // the first solve only
   SolveSummary summary = core_->Solve(solve);
+  // Self-tuned noise models: fit to the errors at the solution, solve again, until they
+  // settle (Pfeifer et al. 2019's alternation).
+  int retunes = 0;
+  while (retunes < options_.batch_max_retunes && core_->Retune()) {
+    summary = core_->Solve(solve);
+    ++retunes;
+  }
   // Outliers (factors over their outlier_chi2 at the solution, e.g. NLoS ranges) out,
   // then solve again from there.
   const int outliers = core_->RejectOutliers();
@@ -201,8 +224,9 @@ std::vector<NodeEstimate> BatchSmoother::Estimate() {
   last_solve_s_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   LOG(INFO) << "batch smoother: " << core_->stats().nodes << " nodes, "
             << core_->graph().NumFactors() << " factors, " << summary.iterations << " iterations, "
-            << outliers << " outliers removed, cost " << summary.initial_cost << " -> "
-            << summary.final_cost << " in " << last_solve_s_ << " s (" << summary.message << ")";
+            << retunes << " noise re-estimates, " << outliers << " outliers removed, cost "
+            << summary.initial_cost << " -> " << summary.final_cost << " in " << last_solve_s_
+            << " s (" << summary.message << ")";
   std::vector<NodeEstimate> out = core_->AllNodes();
   if (options_.batch_covariances) {
     std::vector<StateKey> keys;

@@ -253,5 +253,114 @@ TEST(UwbRangeFactorTest, IsValidRejectsBadMeasurements) {
   EXPECT_DEATH(UwbRangeFactor::Create(z, TagMount{}), "sigma_m");
 }
 
+// A two-component model: a narrow LoS one and a wide, long NLoS one.
+RangeNoiseModel TwoComponents(RangeNoiseModel::Kind kind) {
+  RangeNoiseModel model;
+  model.kind = kind;
+  model.components = {{0.8, 0.02, 0.05}, {0.2, 0.4, 0.3}};
+  return model;
+}
+
+double HalfSquaredNorm(const RangeNoiseModel& model, double e) {
+  double r[2];
+  model.Whiten(e, r);
+  return 0.5 * (r[0] * r[0] + r[1] * r[1]);
+}
+
+// 0.5 |r|^2 is -ln p(e) up to one constant: the sum-mixture's p, the max-mixture's
+// largest weighted component; a Gaussian is (e - mu) / s with r1 = 0.
+TEST(RangeNoiseModelTest, TheResidualsAreTheNegativeLogLikelihood) {
+  const auto density = [](const RangeNoiseModel::Component& c, double e) {
+    const double u = (e - c.mean_m) / c.sigma_m;
+    return c.weight / c.sigma_m * std::exp(-0.5 * u * u);
+  };
+  const RangeNoiseModel sum = TwoComponents(RangeNoiseModel::Kind::kSumMixture);
+  const RangeNoiseModel max = TwoComponents(RangeNoiseModel::Kind::kMaxMixture);
+  std::string error;
+  EXPECT_TRUE(sum.IsValid(&error)) << error;
+  const double e0 = 0.0;
+  for (double e : {-0.3, -0.05, 0.01, 0.12, 0.25, 0.5, 1.5}) {
+    const double p_sum = density(sum.components[0], e) + density(sum.components[1], e);
+    const double p0_sum = density(sum.components[0], e0) + density(sum.components[1], e0);
+    EXPECT_NEAR(HalfSquaredNorm(sum, e) - HalfSquaredNorm(sum, e0), -std::log(p_sum / p0_sum), 1e-6)
+        << e;
+    const double p_max = std::max(density(max.components[0], e), density(max.components[1], e));
+    const double p0_max = std::max(density(max.components[0], e0), density(max.components[1], e0));
+    EXPECT_NEAR(HalfSquaredNorm(max, e) - HalfSquaredNorm(max, e0), -std::log(p_max / p0_max), 1e-9)
+        << e;
+  }
+  RangeNoiseModel gaussian;
+  gaussian.components = {{1.0, 0.1, 0.2}};
+  double r[2];
+  gaussian.Whiten(0.5, r);
+  EXPECT_NEAR(r[0], 2.0, 1e-12);
+  EXPECT_EQ(r[1], 0.0);
+  // The gate: plausible under either component.
+  EXPECT_TRUE(sum.Plausible(0.1, 0.0, 9.0));   // LoS: 0.08 / 0.05 = 1.6 sigma
+  EXPECT_TRUE(sum.Plausible(1.2, 0.0, 9.0));   // NLoS: 0.8 / 0.3 = 2.7 sigma
+  EXPECT_FALSE(sum.Plausible(1.5, 0.0, 9.0));  // 3.7 sigma of the wider one
+  EXPECT_TRUE(sum.Plausible(1.5, 0.1, 9.0));   // ... but the prediction is uncertain
+  gaussian.components[0].weight = 0.5;
+  EXPECT_FALSE(gaussian.IsValid(&error));
+  EXPECT_NE(error.find("summing to 1"), std::string::npos);
+}
+
+// With a model: two residuals, the weight scales both, Jacobians check in every layout,
+// and ErrorOf reads the range error back (for any cost made here, none other). The
+// dominant component switches where two densities cross (the cost is continuous there,
+// its split into r0 and r1 is not), so the numeric steps start small.
+TEST(RangeNoiseModelTest, FactorsWithAModelCheckAndGiveTheirErrorBack) {
+  std::mt19937 rng(11);
+  JacobianCheckOptions small_steps;
+  small_steps.ridders_relative_initial_step_size = 1e-6;
+  small_steps.relative_precision = 1e-6;
+  for (RangeNoiseModel::Kind kind :
+       {RangeNoiseModel::Kind::kSumMixture, RangeNoiseModel::Kind::kMaxMixture}) {
+    const RangeNoiseModel model = TwoComponents(kind);
+    for (int i = 0; i < 6; ++i) {
+      RandomCase c = Draw(rng);
+      // Errors where both components count (the second row of the Jacobian is not ~0).
+      std::uniform_real_distribution<double> error(-0.15, 0.9);
+      c.z.range_m = Distance(c.pose, c.mount, c.z.p_w_anchor) + c.bias_m - error(rng);
+      const double z_tag = c.mount.tag_height_m;
+      const double e = Distance(c.pose, c.mount, c.z.p_w_anchor) + c.bias_m - c.z.range_m;
+      double expected[2];
+      model.Whiten(e, expected);
+      for (const RangeBlocks blocks :
+           {RangeBlocks{false, false}, RangeBlocks{false, true}, RangeBlocks{true, true}}) {
+        std::unique_ptr<ceres::CostFunction> cost(
+            UwbRangeFactor::CreateWithModel(c.z, c.mount, blocks, &model));
+        std::vector<const double*> params = {c.pose.data()};
+        if (blocks.height) params.push_back(&z_tag);
+        if (blocks.bias) params.push_back(&c.bias_m);
+        const double e_here = blocks.bias ? e : e - c.bias_m;
+        double r[2];
+        ASSERT_EQ(cost->num_residuals(), 2);
+        ASSERT_TRUE(cost->Evaluate(params.data(), r, nullptr));
+        double unweighted[2];
+        model.Whiten(e_here, unweighted);
+        EXPECT_NEAR(r[0], c.z.weight * unweighted[0], 1e-9);
+        EXPECT_NEAR(r[1], c.z.weight * unweighted[1], 1e-9);
+        double back = 0.0;
+        ASSERT_TRUE(UwbRangeFactor::ErrorOf(*cost, params.data(), &back));
+        EXPECT_NEAR(back, e_here, 1e-12);
+        EXPECT_TRUE(CheckJacobians(*cost, params, small_steps)) << "state " << i;
+      }
+      std::unique_ptr<ceres::CostFunction> fixed(UwbRangeFactor::CreateWithBias(c.z, c.mount));
+      const double* both[] = {c.pose.data(), &c.bias_m};
+      double back = 0.0;
+      ASSERT_TRUE(UwbRangeFactor::ErrorOf(*fixed, both, &back));
+      EXPECT_NEAR(back, e, 1e-12);
+    }
+  }
+  std::unique_ptr<ceres::CostFunction> other(
+      new ceres::AutoDiffCostFunction<UwbRangeFactor, 1, kPoseSize, kPoseSize>(
+          new UwbRangeFactor(UwbRangeMeasurement{}, TagMount{})));
+  const Pose pose = {1.0, 0.0, 0.0};
+  const double* params[] = {pose.data(), pose.data()};
+  double e = 0.0;
+  EXPECT_FALSE(UwbRangeFactor::ErrorOf(*other, params, &e));
+}
+
 }  // namespace
 }  // namespace rovar::factors

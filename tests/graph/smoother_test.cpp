@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <map>
 #include <optional>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -311,6 +312,54 @@ TEST(Smoothers, OneRangeAnEpochOnTheRealLibrsfRobot) {
   EXPECT_LT(Quantile(window, 0.5), 0.3);
 }
 
+// The factor table with uwb_range's noise model set (the shipped settings otherwise).
+FactorConfig WithRangeNoise(const std::string& noise_model) {
+  FactorConfig config = FactorConfig::Default();
+  config.Set("uwb_range", "noise_model", noise_model);
+  EXPECT_THROW(config.Set("wheel_odometry", "sigma_m", "1"), DataError);
+  return config;
+}
+
+// Every range reads 0.3 m long (a device's constant delay) and is 2x noisier than the
+// configured sigma: the self-tuned models move to the common bias (e = predicted -
+// measured: -0.3) and the scale from the errors at the solution, batch and window, and
+// track better than the fixed model that assumes neither.
+TEST(Smoothers, SelfTunedRangeNoiseFindsACommonBiasAndTheScale) {
+  Recording rec = Office("favorable", 2);
+  std::mt19937 rng(9);
+  std::normal_distribution<double> extra(0.0, 0.17);  // sqrt(0.2^2 - 0.1^2)
+  for (UwbRange& u : rec.uwb) u.range_m += 0.3 + extra(rng);
+  const std::vector<NodeInput> inputs = BuildNodeInputs(rec);
+  const auto batch = [&](const std::string& model, SmootherStats* stats) {
+    BatchSmoother smoother(SmootherOptions{}, WithRangeNoise(model), Mounts(rec));
+    for (const NodeInput& input : inputs) smoother.Update(input);
+    const std::vector<double> errors = Errors(smoother.Estimate(), rec);
+    *stats = smoother.stats();
+    return Quantile(errors, 0.5);
+  };
+  SmootherStats fixed_stats, gaussian_stats, mixture_stats, window_stats;
+  const double fixed = batch("fixed", &fixed_stats);
+  const double gaussian = batch("gaussian", &gaussian_stats);
+  const double mixture = batch("sum_mixture", &mixture_stats);
+  const double window_fixed = Quantile(Errors(RunWindow(inputs, rec), rec), 0.5);
+  const double window =
+      Quantile(Errors(RunWindow(inputs, rec, WithRangeNoise("gaussian"), &window_stats), rec), 0.5);
+  std::printf(
+      "biased ranges: batch median fixed %.3f, gaussian %.3f, sum_mixture %.3f; window "
+      "fixed %.3f, gaussian %.3f m\n",
+      fixed, gaussian, mixture, window_fixed, window);
+  EXPECT_TRUE(fixed_stats.tuned.empty());
+  // The positions take up part of the bias at each solve, so the alternation approaches
+  // it from 0: -0.24 after 10 rounds, the window -0.18 (it sees its newest errors only).
+  EXPECT_NEAR(gaussian_stats.tuned.at("uwb_range k0 mean_m"), -0.27, 0.05);
+  EXPECT_NEAR(gaussian_stats.tuned.at("uwb_range k0 sigma_m"), 0.2, 0.06);
+  EXPECT_NEAR(window_stats.tuned.at("uwb_range k0 mean_m"), -0.22, 0.07);
+  ASSERT_EQ(mixture_stats.tuned.count("uwb_range k1 weight"), 1u);
+  EXPECT_LT(gaussian, 0.7 * fixed);
+  EXPECT_LT(mixture, 0.7 * fixed);
+  EXPECT_LT(window, 0.8 * window_fixed);
+}
+
 // ---- configuration ---------------------------------------------------------------------
 
 TEST(GraphConfig, CommittedFileLoadsAndMatchesTheDefaults) {
@@ -363,7 +412,7 @@ TEST(GraphConfig, StrictErrorsNameTheKey) {
       "init_max_iterations: 10, "
       "max_iterations: 3, max_solve_time_s: 0, "
       "newest_covariance: true, covariance_scale: 5.5, max_output_sigma_m: 5}\nbatch: "
-      "{max_iterations: 50, covariances: false, threads: 1}\n"
+      "{max_iterations: 50, covariances: false, threads: 1, max_retunes: 10}\n"
       "nodes: {fill_rate_hz: 5, horizon_s: 30, vo_gap_s: 0.5, vo_gap_intervals: 5, "
       "first_position_sigma_m: 5, first_yaw_sigma_rad: 3, "
       "no_vo_sigma_mps: 1.5, height_walk_sigma_m: 0.5}\n";
@@ -377,6 +426,10 @@ TEST(GraphConfig, StrictErrorsNameTheKey) {
                     "> 0");
   ExpectConfigError(base + "factors: {uwb_range: {loss: tukey}}\n", "factors.uwb_range.loss",
                     "huber");
+  ExpectConfigError(base + "factors: {uwb_range: {noise_model: student}}\n",
+                    "factors.uwb_range.noise_model", "fixed | gaussian | max_mixture");
+  ExpectConfigError(base + "factors: {uwb_range: {components: 2.5}}\n",
+                    "factors.uwb_range.components", "an integer in [1, 8]");
   ExpectConfigError(base + "factors: {wheel_odometry: {}}\n", "factors.wheel_odometry",
                     "unknown factor type");
   ExpectConfigError(base + "factors: {}\nspeed: 3\n", "speed", "unknown key");

@@ -36,6 +36,8 @@ struct FactorConfig {
   // uwb_range, vo_motion, inter_agent_range and learned_prior (which adds nothing without
   // a learned prior on the inputs) with their defaults.
   static FactorConfig Default();
+  // Sets one parameter of the factor type `factor` (DataError when it is not listed).
+  void Set(const std::string& factor, const std::string& key, const std::string& value);
 };
 
 struct SmootherOptions {
@@ -60,6 +62,9 @@ struct SmootherOptions {
   int batch_max_iterations = 50;
   bool batch_covariances = false;  // marginal (x, y) covariances of every node
   int batch_threads = 1;
+  // Rounds of re-estimating self-tuned noise models (FactorBuilder::Retune) and solving
+  // again, at most, after the first solve; 0: the models stay as configured.
+  int batch_max_retunes = 10;
   // --- both ---
   double first_position_sigma_m = 5.0;
   double first_yaw_sigma_rad = 3.0;

@@ -1,0 +1,46 @@
+#pragma once
+// Expectation-maximisation of a range noise model (factors/range_noise_model.hpp) from
+// range errors at a solution (Pfeifer et al., ICRA 2019: solve, fit, solve again).
+//
+// E-step: responsibilities g_ik = w_k N(e_i; mu_k, s_k^2) / sum_j w_j N(e_i; mu_j, s_j^2);
+// M-step: w_k = mean_i g_ik, mu_k = sum_i g_ik e_i / sum_i g_ik, s_k^2 = sum_i g_ik (e_i -
+// mu_k)^2 / sum_i g_ik; until the mean log-likelihood changes by less than tolerance.
+// Warm-started from the model's components (K stays). Two guards keep a component from
+// collapsing onto a few errors (a solution fits some ranges exactly, e.g. where a node
+// has a single range): s_k >= max(min_sigma_m, min_sigma_of_spread * 1.4826 MAD(e)) and
+// w_k >= min_weight. Fewer than min_samples errors: the model is left as it is.
+
+#include <utility>
+#include <vector>
+
+#include "factors/range_noise_model.hpp"
+
+namespace rovar::graph {
+
+struct MixtureEmOptions {
+  int max_iterations = 100;
+  double tolerance = 1e-7;           // on the mean log-likelihood per error
+  double min_sigma_m = 1e-3;         // an absolute floor (the ranging resolution is ~1 cm)
+  double min_sigma_of_spread = 0.1;  // times the errors' robust std (1.4826 MAD)
+  double min_weight = 1e-3;
+  int min_samples = 40;
+};
+
+struct MixtureEmResult {
+  bool fitted = false;  // false: too few errors, the model unchanged
+  int iterations = 0;
+  double mean_log_likelihood = 0.0;
+};
+
+MixtureEmResult FitMixture(const std::vector<double>& errors_m,
+                           factors::RangeNoiseModel* model,
+                           const MixtureEmOptions& options = {});
+
+// The median and the robust std (1.4826 MAD) of x; (0, 0) for none.
+std::pair<double, double> RobustCentre(std::vector<double> x);
+
+// The largest change between two models of the same K, in units a caller can threshold:
+// max over components of |dmu| / s, |ds| / s and |dw| (s: the old sigma).
+double ModelChange(const factors::RangeNoiseModel& before, const factors::RangeNoiseModel& after);
+
+}  // namespace rovar::graph

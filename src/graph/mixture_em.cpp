@@ -1,0 +1,86 @@
+#include "rovar/graph/mixture_em.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "factors/pose2.hpp"
+
+namespace rovar::graph {
+std::pair<double, double> RobustCentre(std::vector<double> x) {
+  if (x.empty()) return {0.0, 0.0};
+  const auto mid = x.begin() + static_cast<std::ptrdiff_t>(x.size() / 2);
+  std::nth_element(x.begin(), mid, x.end());
+  const double median = *mid;
+  for (double& v : x) v = std::abs(v - median);
+  std::nth_element(x.begin(), mid, x.end());
+  return {median, 1.4826 * *mid};
+}
+
+MixtureEmResult FitMixture(const std::vector<double>& errors_m,
+                           factors::RangeNoiseModel* model,
+                           const MixtureEmOptions& options) {
+  MixtureEmResult result;
+  std::vector<factors::RangeNoiseModel::Component>& comps = model->components;
+  const size_t n = errors_m.size(), k_count = comps.size();
+  if (n < static_cast<size_t>(std::max(options.min_samples, 1)) || k_count == 0) return result;
+  const double sigma_floor =
+      std::max(options.min_sigma_m, options.min_sigma_of_spread * RobustCentre(errors_m).second);
+  const double log_sqrt_2pi = 0.5 * std::log(2.0 * factors::kPi);
+  std::vector<double> log_p(k_count), sum_g(k_count), sum_ge(k_count), sum_gee(k_count);
+  double previous = -INFINITY;
+  for (result.iterations = 1; result.iterations <= options.max_iterations; ++result.iterations) {
+    std::fill(sum_g.begin(), sum_g.end(), 0.0);
+    std::fill(sum_ge.begin(), sum_ge.end(), 0.0);
+    std::fill(sum_gee.begin(), sum_gee.end(), 0.0);
+    double total_log_likelihood = 0.0;
+    for (double e : errors_m) {
+      double top = -INFINITY;
+      for (size_t k = 0; k < k_count; ++k) {
+        const double u = (e - comps[k].mean_m) / comps[k].sigma_m;
+        log_p[k] = std::log(comps[k].weight / comps[k].sigma_m) - log_sqrt_2pi - 0.5 * u * u;
+        top = std::max(top, log_p[k]);
+      }
+      double norm = 0.0;
+      for (size_t k = 0; k < k_count; ++k) norm += std::exp(log_p[k] - top);
+      total_log_likelihood += top + std::log(norm);
+      for (size_t k = 0; k < k_count; ++k) {
+        const double g = std::exp(log_p[k] - top) / norm;
+        sum_g[k] += g;
+        sum_ge[k] += g * e;
+        sum_gee[k] += g * e * e;
+      }
+    }
+    result.mean_log_likelihood = total_log_likelihood / static_cast<double>(n);
+    double weight_sum = 0.0;
+    for (size_t k = 0; k < k_count; ++k) {
+      factors::RangeNoiseModel::Component& c = comps[k];
+      if (sum_g[k] > 1e-12) {
+        c.mean_m = sum_ge[k] / sum_g[k];
+        const double var = std::max(sum_gee[k] / sum_g[k] - c.mean_m * c.mean_m, 0.0);
+        c.sigma_m = std::max(std::sqrt(var), sigma_floor);
+      }
+      c.weight = std::max(sum_g[k] / static_cast<double>(n), options.min_weight);
+      weight_sum += c.weight;
+    }
+    for (auto& c : comps) c.weight /= weight_sum;
+    if (std::abs(result.mean_log_likelihood - previous) < options.tolerance) break;
+    previous = result.mean_log_likelihood;
+  }
+  result.iterations = std::min(result.iterations, options.max_iterations);
+  result.fitted = true;
+  return result;
+}
+
+double ModelChange(const factors::RangeNoiseModel& before, const factors::RangeNoiseModel& after) {
+  double change = 0.0;
+  const size_t k_count = std::min(before.components.size(), after.components.size());
+  for (size_t k = 0; k < k_count; ++k) {
+    const auto& b = before.components[k];
+    const auto& a = after.components[k];
+    change = std::max({change, std::abs(a.mean_m - b.mean_m) / b.sigma_m,
+                       std::abs(a.sigma_m - b.sigma_m) / b.sigma_m, std::abs(a.weight - b.weight)});
+  }
+  return change;
+}
+
+}  // namespace rovar::graph
