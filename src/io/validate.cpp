@@ -35,9 +35,16 @@ std::string Seconds(int64_t t_ns) {
   return buffer;
 }
 
+// The geometry of the anchors the ranges name (anchors.csv may list more than are heard:
+// those give no position); all of them when there are no ranges.
 void CheckAnchorGeometry(const Recording& recording, std::vector<RecordingFinding>* out) {
+  std::set<std::string> heard;
+  for (const UwbRange& r : recording.uwb) heard.insert(r.anchor);
   std::vector<Eigen::Vector2d> distinct;
+  size_t ranged = 0;
   for (const Anchor& a : recording.anchors) {
+    if (!heard.empty() && heard.count(a.id) == 0) continue;
+    ++ranged;
     const Eigen::Vector2d p = a.p_w_anchor.head<2>();
     const bool seen = std::any_of(distinct.begin(), distinct.end(), [&](const Eigen::Vector2d& q) {
       return (p - q).norm() < kSamePositionM;
@@ -45,9 +52,13 @@ void CheckAnchorGeometry(const Recording& recording, std::vector<RecordingFindin
     if (!seen) distinct.push_back(p);
   }
   if (distinct.size() < 3) {
+    const std::string of = ranged == recording.anchors.size()
+                               ? std::to_string(ranged) + " anchor(s)"
+                               : std::to_string(ranged) + " of the " +
+                                     std::to_string(recording.anchors.size()) +
+                                     " anchors ranged in uwb.csv";
     out->push_back({true, "anchors.csv",
-                    std::to_string(recording.anchors.size()) + " anchor(s) at " +
-                        std::to_string(distinct.size()) +
+                    of + " at " + std::to_string(distinct.size()) +
                         " distinct position(s) in the plane: a planar position needs at least 3 "
                         "anchors not on one line (it is unobservable from ranges)"});
     return;

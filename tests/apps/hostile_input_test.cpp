@@ -127,6 +127,12 @@ const std::vector<Case>& Cases() {
          });
        },
        "track --method rf --data {rec} --out {out}", 1, "a planar position needs at least 3"},
+      {"OneAnchorRanged",  // anchors.csv lists them all, the ranges name one
+       [](const std::string& rec) {
+         EditRows(rec + "/uwb.csv", [](const std::string& l) { return WithField(l, 2, "H0"); });
+       },
+       "track --method rovar-graph --data {rec} --out {out}", 1,
+       "1 of the 6 anchors ranged in uwb.csv at 1 distinct position(s)"},
       {"CollinearAnchors",
        [](const std::string& rec) {
          EditRows(rec + "/anchors.csv",
