@@ -166,6 +166,32 @@ TEST(Smoothers, SurvivesATenSecondUwbOutage) {
   EXPECT_LT(after, 0.3);   // recovered
 }
 
+// The first 10 s only NLoS: every range 0.5-2.5 m long (a start behind a wall). Both
+// smoothers are off while it lasts (the ranges agree on no position; the tracker cannot
+// tell) and recover once LoS returns: the window within a few seconds (the gate's
+// per-anchor reset), the batch at once.
+TEST(Smoothers, RecoversFromAStartWhereEveryRangeIsNlos) {
+  Recording rec = Office("practical", 4);
+  const int64_t t0 = rec.uwb.front().t_ns;
+  std::mt19937 rng(4);
+  std::uniform_real_distribution<double> excess(0.5, 2.5);
+  for (UwbRange& r : rec.uwb) {
+    if (r.t_ns < t0 + 10 * kNsPerSecond) r.range_m += excess(rng);
+  }
+  const std::vector<NodeInput> inputs = BuildNodeInputs(rec);
+  const std::vector<NodeEstimate> window = RunWindow(inputs, rec);
+  const std::vector<NodeEstimate> batch = RunBatch(inputs, rec);
+  const double window_after = MedianAfter(window, rec, 15.0, 1e9);
+  const double batch_after = MedianAfter(batch, rec, 11.0, 1e9);
+  std::printf(
+      "NLoS start (0-10 s): median error during %.3f (window) %.3f (batch), window after "
+      "15 s %.3f, batch after 11 s %.3f m\n",
+      MedianAfter(window, rec, 0.0, 10.0), MedianAfter(batch, rec, 0.0, 10.0), window_after,
+      batch_after);
+  EXPECT_LT(window_after, 0.15);
+  EXPECT_LT(batch_after, 0.15);
+}
+
 TEST(Smoothers, SurvivesAFiveSecondVoLoss) {
   Recording rec = Office();
   const int64_t t0 = rec.vo.front().t_ns;
