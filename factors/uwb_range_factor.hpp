@@ -304,7 +304,6 @@ class UwbRangeBuilder : public FactorBuilder {
     if (model_ == nullptr) return false;
     std::vector<double> errors;
     if (!CollectErrors(context, &errors)) return false;
-    const RangeNoiseModel before = *model_;
     RangeNoiseModel fitted = *model_;
     // The first fit of a mixture: its components from the errors' robust spread.
     const bool first = fitted.components.size() != components_;
@@ -312,20 +311,17 @@ class UwbRangeBuilder : public FactorBuilder {
     // Gaussian's two numbers, not a mixture's shape).
     if (first && context.Sliding() && errors.size() < tuning_samples_ / 2) return false;
     if (components_ == 1) {
-      // One Gaussian under the robust loss: the errors' median and robust spread (a
-      // plain std would follow the NLoS ranges the loss is there for).
-      if (errors.size() < static_cast<size_t>(graph::MixtureEmOptions{}.min_samples)) return false;
-      const auto [median, spread] = graph::RobustCentre(errors);
-      fitted.components = {{1.0, median, std::max(spread, graph::MixtureEmOptions{}.min_sigma_m)}};
+      if (!graph::FitRobustGaussian(errors, &fitted)) return false;
     } else {
       if (first) fitted.components = StartComponents(graph::RobustCentre(errors));
       // The window: one EM step per update with new errors (warm-started, it follows
       // them over the updates at a bounded cost); the batch to convergence.
       graph::MixtureEmOptions em;
       if (context.Sliding()) em.max_iterations = 1;
-      if (!graph::FitMixture(errors, &fitted, em).fitted) return false;
+      if (!graph::FitMixture(errors, &fitted, em)) return false;
     }
     fitted.huber_k = 0.0;
+    const bool changed = first || graph::ModelChange(*model_, fitted) > 0.01;
     *model_ = fitted;
     // Reported when it has moved (the window refits with every update: no strings built
     // for each).
@@ -339,7 +335,7 @@ class UwbRangeBuilder : public FactorBuilder {
         context.ReportTuned(name + "sigma_m", c.sigma_m);
       }
     }
-    return first || graph::ModelChange(before, *model_) > 0.01;
+    return changed;
   }
 
  private:

@@ -6,6 +6,7 @@
 #include "factors/pose2.hpp"
 
 namespace rovar::graph {
+
 std::pair<double, double> RobustCentre(std::vector<double> x) {
   if (x.empty()) return {0.0, 0.0};
   const auto mid = x.begin() + static_cast<std::ptrdiff_t>(x.size() / 2);
@@ -16,19 +17,18 @@ std::pair<double, double> RobustCentre(std::vector<double> x) {
   return {median, 1.4826 * *mid};
 }
 
-MixtureEmResult FitMixture(const std::vector<double>& errors_m,
-                           factors::RangeNoiseModel* model,
-                           const MixtureEmOptions& options) {
-  MixtureEmResult result;
+bool FitMixture(const std::vector<double>& errors_m,
+                factors::RangeNoiseModel* model,
+                const MixtureEmOptions& options) {
   std::vector<factors::RangeNoiseModel::Component>& comps = model->components;
   const size_t n = errors_m.size(), k_count = comps.size();
-  if (n < static_cast<size_t>(std::max(options.min_samples, 1)) || k_count == 0) return result;
+  if (n < static_cast<size_t>(std::max(options.min_samples, 1)) || k_count == 0) return false;
   const double sigma_floor =
       std::max(options.min_sigma_m, options.min_sigma_of_spread * RobustCentre(errors_m).second);
   const double log_sqrt_2pi = 0.5 * std::log(2.0 * factors::kPi);
   std::vector<double> log_p(k_count), sum_g(k_count), sum_ge(k_count), sum_gee(k_count);
   double previous = -INFINITY;
-  for (result.iterations = 1; result.iterations <= options.max_iterations; ++result.iterations) {
+  for (int iteration = 0; iteration < options.max_iterations; ++iteration) {
     std::fill(sum_g.begin(), sum_g.end(), 0.0);
     std::fill(sum_ge.begin(), sum_ge.end(), 0.0);
     std::fill(sum_gee.begin(), sum_gee.end(), 0.0);
@@ -50,7 +50,7 @@ MixtureEmResult FitMixture(const std::vector<double>& errors_m,
         sum_gee[k] += g * e * e;
       }
     }
-    result.mean_log_likelihood = total_log_likelihood / static_cast<double>(n);
+    const double mean_log_likelihood = total_log_likelihood / static_cast<double>(n);
     double weight_sum = 0.0;
     for (size_t k = 0; k < k_count; ++k) {
       factors::RangeNoiseModel::Component& c = comps[k];
@@ -63,12 +63,19 @@ MixtureEmResult FitMixture(const std::vector<double>& errors_m,
       weight_sum += c.weight;
     }
     for (auto& c : comps) c.weight /= weight_sum;
-    if (std::abs(result.mean_log_likelihood - previous) < options.tolerance) break;
-    previous = result.mean_log_likelihood;
+    if (std::abs(mean_log_likelihood - previous) < options.tolerance) break;
+    previous = mean_log_likelihood;
   }
-  result.iterations = std::min(result.iterations, options.max_iterations);
-  result.fitted = true;
-  return result;
+  return true;
+}
+
+bool FitRobustGaussian(const std::vector<double>& errors_m,
+                       factors::RangeNoiseModel* model,
+                       const MixtureEmOptions& options) {
+  if (errors_m.size() < static_cast<size_t>(std::max(options.min_samples, 1))) return false;
+  const auto [median, spread] = RobustCentre(errors_m);
+  model->components = {{1.0, median, std::max(spread, options.min_sigma_m)}};
+  return true;
 }
 
 double ModelChange(const factors::RangeNoiseModel& before, const factors::RangeNoiseModel& after) {

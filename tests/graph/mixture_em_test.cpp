@@ -29,8 +29,7 @@ TEST(MixtureEm, RecoversALosAndAnNlosComponent) {
   std::vector<double> errors;
   for (int i = 0; i < 20000; ++i) errors.push_back(is_nlos(rng) ? nlos(rng) : los(rng));
   RangeNoiseModel model = Start(2, 0.1);
-  const MixtureEmResult result = FitMixture(errors, &model);
-  ASSERT_TRUE(result.fitted);
+  ASSERT_TRUE(FitMixture(errors, &model));
   const auto& a = model.components[0];
   const auto& b = model.components[1];
   EXPECT_NEAR(a.weight, 0.8, 0.02);
@@ -42,7 +41,7 @@ TEST(MixtureEm, RecoversALosAndAnNlosComponent) {
   EXPECT_TRUE(model.IsValid(&error)) << error;
   // One component: the mean and the standard deviation.
   RangeNoiseModel gaussian = Start(1, 0.1);
-  ASSERT_TRUE(FitMixture(errors, &gaussian).fitted);
+  ASSERT_TRUE(FitMixture(errors, &gaussian));
   double mean = 0.0, var = 0.0;
   for (double e : errors) mean += e / static_cast<double>(errors.size());
   for (double e : errors) var += (e - mean) * (e - mean) / static_cast<double>(errors.size());
@@ -60,12 +59,12 @@ TEST(MixtureEm, AComponentDoesNotCollapseOntoExactFits) {
   std::vector<double> errors;
   for (int i = 0; i < 3000; ++i) errors.push_back(i % 3 == 0 ? 0.0 : noise(rng));
   RangeNoiseModel model = Start(2, 0.1);
-  ASSERT_TRUE(FitMixture(errors, &model).fitted);
+  ASSERT_TRUE(FitMixture(errors, &model));
   for (const auto& c : model.components)
     EXPECT_GE(c.sigma_m, 0.004) << c.weight;  // 1e-3 without the guard
   RangeNoiseModel untouched = Start(2, 0.1);
   const std::vector<double> few(errors.begin(), errors.begin() + 20);
-  EXPECT_FALSE(FitMixture(few, &untouched).fitted);
+  EXPECT_FALSE(FitMixture(few, &untouched));
   EXPECT_EQ(ModelChange(Start(2, 0.1), untouched), 0.0);
 }
 

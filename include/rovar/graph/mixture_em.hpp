@@ -26,15 +26,18 @@ struct MixtureEmOptions {
   int min_samples = 40;
 };
 
-struct MixtureEmResult {
-  bool fitted = false;  // false: too few errors, the model unchanged
-  int iterations = 0;
-  double mean_log_likelihood = 0.0;
-};
+// EM of the model's components (K >= 1) from the errors; false (the model unchanged)
+// for fewer than min_samples errors.
+bool FitMixture(const std::vector<double>& errors_m,
+                factors::RangeNoiseModel* model,
+                const MixtureEmOptions& options = {});
 
-MixtureEmResult FitMixture(const std::vector<double>& errors_m,
-                           factors::RangeNoiseModel* model,
-                           const MixtureEmOptions& options = {});
+// One Gaussian that a robust loss goes with: the errors' median and robust spread (at
+// least min_sigma_m), not EM's mean and std, which follow the outliers the loss is there
+// for; false (unchanged) for fewer than min_samples errors.
+bool FitRobustGaussian(const std::vector<double>& errors_m,
+                       factors::RangeNoiseModel* model,
+                       const MixtureEmOptions& options = {});
 
 // The median and the robust std (1.4826 MAD) of x; (0, 0) for none.
 std::pair<double, double> RobustCentre(std::vector<double> x);
