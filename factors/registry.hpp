@@ -43,8 +43,11 @@ inline std::unique_ptr<FactorBuilder> MakeFactorBuilder(const std::string& name,
   std::string known;
   for (const FactorType& type : FactorTypes()) {
     if (name == type.name) {
-      std::unique_ptr<FactorBuilder> builder = type.make(params);
-      params.CheckAllUsed();
+      // Read from a copy: reading records the keys used, and the batch makes its agents'
+      // builders from one config in parallel threads (a shared record raced: a crash).
+      const FactorParams own = params;
+      std::unique_ptr<FactorBuilder> builder = type.make(own);
+      own.CheckAllUsed();
       return builder;
     }
     known += (known.empty() ? "" : ", ") + std::string(type.name);

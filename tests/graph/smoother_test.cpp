@@ -12,6 +12,7 @@
 #include <optional>
 #include <random>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "rovar/baselines/rf_only.hpp"
@@ -466,6 +467,22 @@ TEST(GraphConfig, StrictErrorsNameTheKey) {
   std::string bad_lag = base;
   bad_lag.replace(bad_lag.find("lag_s: 2"), 8, "lag_s: x");
   ExpectConfigError(bad_lag + "factors: {}\n", "lag_s", "expected a number");
+}
+
+// The batch builds its agents' smoothers from one config in parallel threads: building
+// reads the params (and records the keys read) without writing the shared config (a
+// shared record once raced: a crash on a 3-agent recording; ASan sees the race).
+TEST(GraphConfig, SmoothersBuildFromOneConfigInParallelThreads) {
+  const FactorConfig config = FactorConfig::Default();
+  const std::map<std::string, factors::TagMount> mounts = {{"a0", factors::TagMount{}}};
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 4; ++t) {
+    threads.emplace_back([&] {
+      for (int i = 0; i < 50; ++i) BatchSmoother batch(SmootherOptions{}, config, mounts);
+    });
+  }
+  for (std::thread& t : threads) t.join();
+  BatchSmoother after(SmootherOptions{}, config, mounts);  // the config is as it was
 }
 
 TEST(GraphConfig, AResearchFactorJoinsByConfigurationAlone) {
