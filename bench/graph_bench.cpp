@@ -14,8 +14,9 @@
 //    p99 <= 2 ms); rmse_m of the newest estimates against the truth (a sanity check),
 //    window_nodes, gated (ranges rejected by the chi-square gate). imu:1 - UWB + a 200 Hz
 //    IMU instead of the VO (the imu factor of FactorConfig::Default; the case).
-//    noise:1 - the range noise estimated (uwb_range noise_model: sum_mixture): the
-//    window's refits of its newest errors included.
+//    noise:0 - FactorConfig::Default's range noise (auto: sigma_m until the errors refute
+//    it; its look at the window's errors included); noise:1 - a mixture estimated
+//    (uwb_range noise_model: sum_mixture), its refits included.
 // 2. BM_Batch/minutes/joint/imu: graph::BatchSmoother on minutes x 3 agents at 15 Hz.
 //    joint:0 - one BatchSmoother per agent (as the tracker does without inter-agent
 //    ranges), run one after the other, all three kept alive until the end (the memory of

@@ -43,14 +43,18 @@ factors:
   # gate. anchor_bias: true halves the practical errors (0.038 / 0.034 m: the NLoS
   # anchors' excess is nearly constant) but triples the favorable one (0.112 m), so it
   # is off by default.
-  # noise_model: fixed (sigma_m) or estimated from the recording by EM: gaussian (a
-  # scale and a bias common to all anchors), max_mixture | sum_mixture (`components`
-  # Gaussians, no robust loss). Estimated, the real recordings gain (libRSF 0.067 ->
-  # 0.040 m, LIAS fast 0.201 -> 0.082, batch) and the simulated ones lose (office-3
-  # practical 0.028 -> 0.067), so fixed stays the default; see the README.
+  # noise_model: fixed (sigma_m), or estimated from the recording: gaussian (a scale and
+  # a bias common to all anchors, the robust spread and median of the range errors at the
+  # solution), max_mixture | sum_mixture (`components` Gaussians by EM, no robust loss),
+  # or auto (the default): sigma_m until the errors at the solution refute it (in every
+  # quarter of them a common bias over half their spread, or a spread over 2 sigma_m),
+  # then gaussian. Batch: auto keeps every simulated and most real recordings exactly as
+  # fixed has them and gains where a device's ranges read long (libRSF 0.072 -> 0.028 m,
+  # LIAS fast 0.201 -> 0.082); always estimating (gaussian) loses on the simulator
+  # (office-3 practical 0.028 -> 0.067). See the README.
   uwb_range: {sigma_m: 0.1, loss: huber, loss_scale: 1, gate_chi2: 16, gate_reset_s: 2,
               anchor_bias: false, bias_prior_sigma_m: 0.1,
-              noise_model: fixed, components: 2, tuning_samples: 1000}
+              noise_model: auto, components: 2, tuning_samples: 1000}
   vo_motion: {sigma_xy_min_m: 0.003, sigma_xy_per_m: 0.015, sigma_yaw_min_rad: 0.001,
               sigma_yaw_per_rad: 0.01, sigma_yaw_per_m: 0.003}
   inter_agent_range: {sigma_m: 0.1, max_dt_s: 0.1}

@@ -41,6 +41,10 @@ class FactorContext {
   virtual std::optional<graph::StateKey> NodeNear(const std::string& agent,
                                                   int64_t t_ns,
                                                   int64_t max_dt_ns) const = 0;
+  // The agent's two pose nodes in the window around t_ns: the newest at or before it and
+  // the next one after it (t_before <= t_ns < t_after), if both exist.
+  virtual std::optional<std::pair<graph::StateKey, graph::StateKey>> NodesAround(
+      const std::string& agent, int64_t t_ns) const = 0;
   // Current estimate of a variable (the initial guess for the new node).
   virtual const double* Value(const graph::StateKey& key) const = 0;
   virtual bool Has(const graph::StateKey& key) const = 0;

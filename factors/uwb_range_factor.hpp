@@ -3,24 +3,28 @@
 //
 //   e = |p_w_tag(pose_w_b, z_tag) - p_w_anchor| + bias_m - range_m      (the range error)
 //   fixed noise:   r = weight * e / sigma_m                                   (1 residual)
-//   a noise model: r = weight * model.Whiten(e)       (2 residuals; range_noise_model.hpp)
+//   one Gaussian:  r = weight * (e - mu) / s        (1 residual; the model's kGaussian)
+//   a mixture:     r = weight * model.Whiten(e)       (2 residuals; range_noise_model.hpp)
 //
 // p_w_tag as in factors/pose2.hpp (TagPosition: tag height and rotated horizontal lever
 // arm). Blocks:
 //   Create:          pose_w_b [3: x, y, yaw]                               -> <1, 3>
 //   CreateWithBias:  pose_w_b [3], bias_m [1: metres]                      -> <1, 3, 1>
 //   CreateWithHeight: pose_w_b [3], z_tag [1: metres] (, bias_m [1])       -> <1, 3, 1(, 1)>
-//   CreateWithModel: as the layout says, with the noise model           -> <2, 3(, 1)(, 1)>
-// z_tag is the node's tag height state (graph::StateKind::kHeight); without it the tag
-// sits at the mount's fixed height. bias_m is a per-anchor constant range bias state
-// (the real datasets have +0.1..0.75 m, ranges read long); without it the bias is 0.
-// World frame, metres, radians, no manifold. weight (>= 0, default 1) is the learned
-// per-epoch factor weight a_rf. No robust loss inside: pass one to AddResidualBlock. The
-// model is read at every evaluation (not copied), so a builder that re-estimates it
-// (graph/mixture_em.hpp) changes its factors' cost; it must outlive them. ErrorOf reads
-// e back from a cost function made here. The evaluation fails (returns
-// false) when the tag sits on the anchor, |p_w_tag - p_w_anchor|^2 < 1e-12, where the
-// range has no derivative.
+//   CreateWithModel: as RangeBlocks says (previous: a second pose), 1 residual for the
+//                    fixed noise or one Gaussian, 2 for a mixture -> <1|2, 3(, 3)(, 1)(, 1)>
+// With a second pose (the node before, pose_before) the range is at its own time between
+// the two: the body is at (x, y) + s ((x, y)_before - (x, y)) with the later node's yaw,
+// s = UwbRangeMeasurement::previous_share. z_tag is the node's tag height state
+// (graph::StateKind::kHeight); without it the tag sits at the mount's fixed height.
+// bias_m is a per-anchor constant range bias state (the real datasets have +0.1..0.75 m,
+// ranges read long); without it the bias is 0. World frame, metres, radians, no
+// manifold. weight (>= 0, default 1) is the learned per-epoch factor weight a_rf. No
+// robust loss inside: pass one to AddResidualBlock. The model is read at every
+// evaluation (not copied), so a builder that re-estimates it (graph/mixture_em.hpp)
+// changes its factors' cost; it must outlive them. ErrorOf reads e back from a cost
+// function made here. The evaluation fails (returns false) when the tag sits on the
+// anchor, |p_w_tag - p_w_anchor|^2 < 1e-12, where the range has no derivative.
 
 #include <ceres/autodiff_cost_function.h>
 #include <ceres/cost_function.h>
@@ -28,6 +32,7 @@
 #include <glog/logging.h>
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <deque>
@@ -35,6 +40,7 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -50,17 +56,23 @@ struct UwbRangeMeasurement {
   double range_m = 0.0;                                  // measured range, m
   double sigma_m = 0.1;                                  // range noise std, m (fixed noise)
   double weight = 1.0;                                   // factor weight a_rf, >= 0
+  // With RangeBlocks::previous: where the range time lies between the two nodes, the
+  // share of the earlier one in [0, 1] ((t_after - t_range) / (t_after - t_before)).
+  double previous_share = 0.0;
 };
 
-// The blocks after the pose: the tag height state, then the anchor's bias state.
+// The blocks after the pose: the earlier node's pose (the range at its own time between
+// the two), the tag height state, then the anchor's bias state.
 struct RangeBlocks {
   bool height = false;
   bool bias = false;
+  bool previous = false;
 };
 
-// The functor: kResiduals 1 for the fixed noise, 2 with a model (UwbRangeFactor makes
-// them; the model pointer is used only with 2).
-template <int kResiduals>
+// The functor: kResiduals 1 for the fixed noise or one Gaussian, 2 for a mixture
+// (UwbRangeFactor makes them); kBetween: the second block is the pose
+// before (RangeBlocks::previous).
+template <int kResiduals, bool kBetween = false>
 class UwbRangeFunctor {
  public:
   static_assert(kResiduals == 1 || kResiduals == 2, "1 (fixed noise) or 2 (a model)");
@@ -76,55 +88,25 @@ class UwbRangeFunctor {
         range_m_(z.range_m),
         weight_(z.weight),
         scale_(z.weight / z.sigma_m),
+        share_(z.previous_share),
         blocks_(blocks),
         model_(model) {}
 
-  // At the mount's height, without a bias state.
-  template <typename T>
-  bool operator()(const T* pose_w_b, T* residual) const {
-    return Whiten(pose_w_b, T(mount_.tag_height_m), T(0.0), residual);
-  }
-
-  // With one more block: the height state z_tag[1] or the per-anchor bias state bias_m[1].
-  template <typename T>
-  bool operator()(const T* pose_w_b, const T* block, T* residual) const {
-    if (blocks_.height) return Whiten(pose_w_b, block[0], T(0.0), residual);
-    return Whiten(pose_w_b, T(mount_.tag_height_m), block[0], residual);
-  }
-
-  // With the height state z_tag[1] and the bias state bias_m[1].
-  template <typename T>
-  bool operator()(const T* pose_w_b, const T* z_tag, const T* bias_m, T* residual) const {
-    return Whiten(pose_w_b, z_tag[0], bias_m[0], residual);
-  }
-
-  // The range error e at the blocks' values (in the factor's block order).
-  bool Error(const double* const* values, double* error_m) const {
-    const double z_tag = blocks_.height ? values[1][0] : mount_.tag_height_m;
-    const double bias_m = blocks_.bias ? values[blocks_.height ? 2 : 1][0] : 0.0;
-    return Error(values[0], z_tag, bias_m, error_m);
-  }
-
- private:
-  template <typename T>
-  bool Error(const T* pose_w_b, const T& z_tag, const T& bias_m, T* error_m) const {
-    using std::sqrt;
-    T p_w_tag[3];
-    TagPosition(pose_w_b, z_tag, mount_, p_w_tag);
-    const T d[3] = {p_w_tag[0] - p_w_anchor_.x(), p_w_tag[1] - p_w_anchor_.y(),
-                    p_w_tag[2] - p_w_anchor_.z()};
-    const T d_sq = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-    if (d_sq < kMinDistanceSq) return false;
-    *error_m = sqrt(d_sq) + bias_m - range_m_;
-    return true;
-  }
-
-  template <typename T>
-  bool Whiten(const T* pose_w_b, const T& z_tag, const T& bias_m, T* residual) const {
+  // (pose_w_b, [pose_before], [z_tag], [bias_m], residual), as RangeBlocks says.
+  template <typename T, typename... Rest>
+  bool operator()(const T* pose_w_b, Rest... rest) const {
+    static_assert(sizeof...(Rest) >= 1 && sizeof...(Rest) <= 4, "1 to 4 blocks and a residual");
+    const T* const blocks[] = {pose_w_b, rest...};  // the residual last
+    T* residual = std::get<sizeof...(Rest) - 1>(std::tie(rest...));
     T e;
-    if (!Error(pose_w_b, z_tag, bias_m, &e)) return false;
+    if (!ErrorAt<sizeof...(Rest)>(blocks, &e)) return false;
     if constexpr (kResiduals == 1) {
-      residual[0] = scale_ * e;
+      if (model_ == nullptr) {
+        residual[0] = scale_ * e;
+      } else {
+        const RangeNoiseModel::Component& c = model_->components[0];
+        residual[0] = weight_ * (e - c.mean_m) / c.sigma_m;
+      }
     } else {
       model_->Whiten(e, residual);
       residual[0] *= weight_;
@@ -133,13 +115,45 @@ class UwbRangeFunctor {
     return true;
   }
 
+  // The range error e at the blocks' values (in the factor's block order).
+  bool Error(const double* const* values, double* error_m) const {
+    return ErrorAt<4>(values, error_m);
+  }
+
+ private:
+  // The error from the first kBlocks of `blocks` (the layout from kBetween and blocks_).
+  template <int kBlocks, typename T>
+  bool ErrorAt(const T* const* blocks, T* error_m) const {
+    using std::sqrt;
+    const T* pose = blocks[0];
+    T at[kPoseSize] = {pose[0], pose[1], pose[2]};  // the body at the range time
+    int next = 1;
+    if constexpr (kBetween) {
+      const T* before = blocks[next++];
+      at[0] += share_ * (before[0] - pose[0]);
+      at[1] += share_ * (before[1] - pose[1]);
+    }
+    const bool height = blocks_.height && next < kBlocks;
+    const T z_tag = height ? blocks[next++][0] : T(mount_.tag_height_m);
+    const T bias_m = blocks_.bias && next < kBlocks ? blocks[next][0] : T(0.0);
+    T p_w_tag[3];
+    TagPosition(at, z_tag, mount_, p_w_tag);
+    const T d[3] = {p_w_tag[0] - p_w_anchor_.x(), p_w_tag[1] - p_w_anchor_.y(),
+                    p_w_tag[2] - p_w_anchor_.z()};
+    const T d_sq = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+    if (d_sq < kMinDistanceSq) return false;
+    *error_m = sqrt(d_sq) + bias_m - range_m_;
+    return true;
+  }
+
   Eigen::Vector3d p_w_anchor_;
   TagMount mount_;
   double range_m_;
   double weight_;
   double scale_;  // weight / sigma_m (fixed noise)
+  double share_;  // previous_share
   RangeBlocks blocks_;
-  const RangeNoiseModel* model_;  // with kResiduals 2
+  const RangeNoiseModel* model_;  // null: sigma_m; kGaussian: 1 residual; else 2
 };
 
 class UwbRangeFactor : public UwbRangeFunctor<1> {
@@ -149,13 +163,11 @@ class UwbRangeFactor : public UwbRangeFunctor<1> {
   // The range error e of a cost function made here, at the blocks' values; false for
   // another cost function or where e has no value (the tag on the anchor).
   static bool ErrorOf(const ceres::CostFunction& cost, const double* const* values, double* e) {
-    return ErrorIf<1, kPoseSize>(cost, values, e) || ErrorIf<1, kPoseSize, 1>(cost, values, e) ||
-           ErrorIf<1, kPoseSize, 1, 1>(cost, values, e) || ErrorIf<2, kPoseSize>(cost, values, e) ||
-           ErrorIf<2, kPoseSize, 1>(cost, values, e) ||
-           ErrorIf<2, kPoseSize, 1, 1>(cost, values, e);
+    return cost.num_residuals() == 1 ? ErrorOfLayout<1>(cost, values, e)
+                                     : ErrorOfLayout<2>(cost, values, e);
   }
 
-  // Finite numbers, sigma_m > 0, weight >= 0, range_m >= 0.
+  // Finite numbers, sigma_m > 0, weight >= 0, range_m >= 0, previous_share in [0, 1].
   static bool IsValid(const UwbRangeMeasurement& z, std::string* error) {
     const char* problem = nullptr;
     if (!z.p_w_anchor.allFinite() || !std::isfinite(z.range_m) || !std::isfinite(z.sigma_m) ||
@@ -167,6 +179,8 @@ class UwbRangeFactor : public UwbRangeFunctor<1> {
       problem = "UwbRangeMeasurement: weight must be >= 0";
     } else if (!(z.range_m >= 0.0)) {
       problem = "UwbRangeMeasurement: range_m must be >= 0";
+    } else if (!(z.previous_share >= 0.0 && z.previous_share <= 1.0)) {
+      problem = "UwbRangeMeasurement: previous_share must be in [0, 1]";
     }
     if (problem != nullptr && error != nullptr) *error = problem;
     return problem == nullptr;
@@ -185,7 +199,8 @@ class UwbRangeFactor : public UwbRangeFunctor<1> {
                                                bool with_bias) {
     return CreateWithModel(z, mount, {true, with_bias}, nullptr);
   }
-  // model null: the fixed noise sigma_m (1 residual); else the model's 2 residuals.
+  // model null: the fixed noise sigma_m (1 residual); a kGaussian model: 1 residual; a
+  // mixture: 2.
   static ceres::CostFunction* CreateWithModel(const UwbRangeMeasurement& z,
                                               const TagMount& mount,
                                               RangeBlocks blocks,
@@ -194,55 +209,99 @@ class UwbRangeFactor : public UwbRangeFunctor<1> {
     CHECK(IsValid(z, &error)) << error;
     CHECK(mount.IsValid(&error)) << error;
     CHECK(model == nullptr || model->IsValid(&error)) << error;
-    if (model == nullptr) return Make<1>(new UwbRangeFunctor<1>(z, mount, blocks), blocks);
-    return Make<2>(new UwbRangeFunctor<2>(z, mount, blocks, model), blocks);
+    if (model == nullptr || model->kind == RangeNoiseModel::Kind::kGaussian) {
+      return blocks.previous ? Make<1, true>(z, mount, blocks, model)
+                             : Make<1, false>(z, mount, blocks, model);
+    }
+    return blocks.previous ? Make<2, true>(z, mount, blocks, model)
+                           : Make<2, false>(z, mount, blocks, model);
   }
 
  private:
-  template <int kResiduals, int... kBlocks>
-  using Cost = ceres::AutoDiffCostFunction<UwbRangeFunctor<kResiduals>, kResiduals, kBlocks...>;
+  template <int kResiduals, bool kBetween, int... kBlocks>
+  using Cost =
+      ceres::AutoDiffCostFunction<UwbRangeFunctor<kResiduals, kBetween>, kResiduals, kBlocks...>;
 
-  template <int kResiduals>
-  static ceres::CostFunction* Make(UwbRangeFunctor<kResiduals>* f, RangeBlocks blocks) {
-    if (blocks.height && blocks.bias) return new Cost<kResiduals, kPoseSize, 1, 1>(f);
-    if (blocks.height || blocks.bias) return new Cost<kResiduals, kPoseSize, 1>(f);
-    return new Cost<kResiduals, kPoseSize>(f);
+  template <int kResiduals, bool kBetween>
+  static ceres::CostFunction* Make(const UwbRangeMeasurement& z,
+                                   const TagMount& mount,
+                                   RangeBlocks blocks,
+                                   const RangeNoiseModel* model) {
+    auto* f = new UwbRangeFunctor<kResiduals, kBetween>(z, mount, blocks, model);
+    const int scalars = blocks.height + blocks.bias;
+    if constexpr (kBetween) {
+      if (scalars == 2) return new Cost<kResiduals, true, kPoseSize, kPoseSize, 1, 1>(f);
+      if (scalars == 1) return new Cost<kResiduals, true, kPoseSize, kPoseSize, 1>(f);
+      return new Cost<kResiduals, true, kPoseSize, kPoseSize>(f);
+    } else {
+      if (scalars == 2) return new Cost<kResiduals, false, kPoseSize, 1, 1>(f);
+      if (scalars == 1) return new Cost<kResiduals, false, kPoseSize, 1>(f);
+      return new Cost<kResiduals, false, kPoseSize>(f);
+    }
   }
 
-  template <int kResiduals, int... kBlocks>
+  // The layout from the block sizes, then one cast to check it is ours.
+  template <int kResiduals>
+  static bool ErrorOfLayout(const ceres::CostFunction& cost,
+                            const double* const* values,
+                            double* e) {
+    const std::vector<int32_t>& sizes = cost.parameter_block_sizes();
+    if (sizes.empty() || sizes.size() > 4 || sizes[0] != kPoseSize) return false;
+    const bool previous = sizes.size() > 1 && sizes[1] == kPoseSize;
+    switch (sizes.size() - (previous ? 2 : 1)) {
+      case 0:
+        return previous ? ErrorIf<kResiduals, true, kPoseSize, kPoseSize>(cost, values, e)
+                        : ErrorIf<kResiduals, false, kPoseSize>(cost, values, e);
+      case 1:
+        return previous ? ErrorIf<kResiduals, true, kPoseSize, kPoseSize, 1>(cost, values, e)
+                        : ErrorIf<kResiduals, false, kPoseSize, 1>(cost, values, e);
+      case 2:
+        return previous ? ErrorIf<kResiduals, true, kPoseSize, kPoseSize, 1, 1>(cost, values, e)
+                        : ErrorIf<kResiduals, false, kPoseSize, 1, 1>(cost, values, e);
+    }
+    return false;
+  }
+
+  template <int kResiduals, bool kBetween, int... kBlocks>
   static bool ErrorIf(const ceres::CostFunction& cost, const double* const* values, double* e) {
-    const auto* typed = dynamic_cast<const Cost<kResiduals, kBlocks...>*>(&cost);
+    const auto* typed = dynamic_cast<const Cost<kResiduals, kBetween, kBlocks...>*>(&cost);
     return typed != nullptr && typed->functor().Error(values, e);
   }
 };
 
 // ---- builder (factors/registry.hpp: "uwb_range") ------------------------------------
-// One factor per selected range of the node's epoch: the anchor moved by the tag's
-// motion offset between the range time and the node time (|p_tag + o - a| =
-// |p_tag - (a - o)|), weight a_rf (per anchor where known; 0: no factor), a robust loss,
-// and a chi-square gate against the predicted pose when the smoother has a prediction.
+// One factor per selected range of the node's epoch, at the range's own time. A range
+// since the agent's previous node is on the node, the anchor moved by the epoch's
+// propagated offset o (|p_tag + o - a| = |p_tag - (a - o)|; rf/epochs.hpp), as is every
+// range of an agent's first node or a restart. A range older than the previous node (an
+// epoch longer than a node interval: libRSF's robot ranges its 4 anchors over half a
+// second, with 5 Hz nodes between) is between the two nodes around it, on the motion
+// the graph estimates there, where the offset would extrapolate the fixes' velocity.
+// Weight a_rf (per anchor where known; 0: no factor), a robust loss, and a chi-square
+// gate against the predicted pose when the smoother has a prediction.
 // The gate can lock an estimate out: once it has drifted off (a drone far from the tag
 // height the planar state assumes, a long NLoS stretch), every range is gated and
 // nothing brings it back (while the other anchors' ranges may still pass). So when
 // every range of one anchor has failed the gate for gate_reset_s, that anchor's ranges
 // go in ungated (under the robust loss) until one passes again: the window re-acquires.
 //
-// The noise: fixed (sigma_m, or a range's own sigma) or a model estimated from the
-// recording (range_noise_model.hpp), started from sigma_m and re-fitted by EM
-// (graph/mixture_em.hpp) to the ranges' errors at the solution: the batch alternates
-// solve and fit until the model settles; the window takes each range's error once, as
-// its node passes halfway through the window, and with each update that brings new ones
-// makes one EM step over its newest tuning_samples errors. gaussian: one component (a
-// scale and a bias common to all anchors: the errors' median and robust spread);
-// max_mixture / sum_mixture: `components` of them (NLoS), without a robust loss (the
-// mixture is the robust model). The gate then asks whether any component explains the
-// innovation.
+// The noise: fixed (sigma_m, or a range's own sigma), a model estimated from the
+// recording (range_noise_model.hpp), or auto: sigma_m while the errors at the solution
+// agree with it, the estimated Gaussian where they refute it (Refutes). A model starts
+// from sigma_m and is re-fitted (graph/mixture_em.hpp) to the ranges' errors at the
+// solution: the batch alternates solve and fit until the model settles; the window
+// takes each range's error once, as its node passes halfway through the window, and
+// refits over its newest tuning_samples errors after every kRefitAfter new ones (a
+// mixture: one EM step). gaussian: one component (a scale and a bias common to all
+// anchors: the errors' median and robust spread); max_mixture / sum_mixture:
+// `components` of them (NLoS), without a robust loss (the mixture is the robust model).
+// The gate then asks whether any component explains the innovation.
 //
 // Params (config/tracker.yaml factors.uwb_range): sigma_m (0.1), loss (huber | cauchy |
 // none, huber), loss_scale (in sigmas, 2), gate_chi2 (0: off, 25), gate_reset_s (0: never,
 // 2), anchor_bias (false: a per-anchor constant bias state), bias_prior_sigma_m (0.5),
-// noise_model (fixed | gaussian | max_mixture | sum_mixture, fixed), components (2),
-// tuning_samples (1000).
+// noise_model (fixed | auto | gaussian | max_mixture | sum_mixture, auto), components
+// (2), tuning_samples (1000).
 class UwbRangeBuilder : public FactorBuilder {
  public:
   explicit UwbRangeBuilder(const FactorParams& params)
@@ -261,19 +320,18 @@ class UwbRangeBuilder : public FactorBuilder {
 
   void Build(FactorContext& context) override {
     const graph::NodeInput& input = context.input();
-    const graph::StateKey node = context.node();
-    const std::optional<graph::StateKey> height = context.Height(node);
     const TagMount mount = context.Mount(input.agent);
     const std::optional<Eigen::Matrix4d> predicted = context.PredictedCovariance();
-    const double* x = context.Value(node);
-    const double z_tag = height ? context.Value(*height)[0] : mount.tag_height_m;
     for (const rf::RangeObs& r : input.ranges) {
+      const Placement at = Place(context, r);
       UwbRangeMeasurement z;
-      z.p_w_anchor = r.p_w_anchor - r.offset_w;
+      z.p_w_anchor = r.p_w_anchor - at.offset_w;
       z.range_m = r.range_m;
       z.sigma_m = r.sigma_m > 0.0 ? r.sigma_m : sigma_m_;
       z.weight = input.weights.RangeWeight(r.anchor);
+      z.previous_share = at.share;
       if (!(z.weight > 0.0) || !UwbRangeFactor::IsValid(z, nullptr)) continue;
+      const std::optional<graph::StateKey> height = context.Height(at.node);
       // Lockout: this anchor's ranges all gated for gate_reset_s; then none gated until
       // one passes.
       GateState& gate = gate_[{input.agent, r.anchor}];
@@ -281,7 +339,9 @@ class UwbRangeBuilder : public FactorBuilder {
           input.t_ns - gate.gated_since_ns >= gate_reset_ns_) {
         gate.reacquiring = true;
       }
-      const bool passes = gate_chi2_ <= 0.0 || !predicted || Passes(z, mount, x, z_tag, *predicted);
+      const double z_tag = height ? context.Value(*height)[0] : mount.tag_height_m;
+      const bool passes =
+          gate_chi2_ <= 0.0 || !predicted || Passes(z, mount, at.body, z_tag, *predicted);
       if (passes) {
         gate.gated_since_ns = -1;
         gate.reacquiring = false;
@@ -290,12 +350,12 @@ class UwbRangeBuilder : public FactorBuilder {
         if (gate.gated_since_ns < 0) gate.gated_since_ns = input.t_ns;
         continue;
       }
-      std::vector<graph::StateKey> keys = {node};
+      std::vector<graph::StateKey> keys = {at.node};
+      if (at.before) keys.push_back(*at.before);
       if (height) keys.push_back(*height);
       if (anchor_bias_) keys.push_back(context.RangeBias(r.anchor, bias_prior_sigma_m_));
-      context.Add("uwb_range",
-                  UwbRangeFactor::CreateWithModel(z, mount, {height.has_value(), anchor_bias_},
-                                                  model_.get()),
+      const RangeBlocks blocks{height.has_value(), anchor_bias_, at.before.has_value()};
+      context.Add("uwb_range", UwbRangeFactor::CreateWithModel(z, mount, blocks, model_.get()),
                   loss_, keys, Gate(z));
     }
   }
@@ -308,10 +368,13 @@ class UwbRangeBuilder : public FactorBuilder {
     // The first fit of a mixture: its components from the errors' robust spread.
     const bool first = fitted.components.size() != components_;
     // The window starts a mixture from half its samples (a few dozen errors give a
-    // Gaussian's two numbers, not a mixture's shape).
+    // Gaussian's two numbers, and auto's test of them, not a mixture's shape).
     if (first && context.Sliding() && errors.size() < tuning_samples_ / 2) return false;
     if (components_ == 1) {
       if (!graph::FitRobustGaussian(errors, &fitted)) return false;
+      if (until_refuted_ && !Refutes(errors, fitted.components[0])) {
+        fitted.components = {{1.0, 0.0, sigma_m_}};
+      }
     } else {
       if (first) fitted.components = StartComponents(graph::RobustCentre(errors));
       // The window: one EM step per update with new errors (warm-started, it follows
@@ -339,21 +402,83 @@ class UwbRangeBuilder : public FactorBuilder {
   }
 
  private:
+  // Where a range's factor goes (see the builder's comment): on the new node with the
+  // epoch's propagated offset, or, older than the agent's previous node, between the
+  // two nodes around its time.
+  struct Placement {
+    graph::StateKey node;                   // the later node (its height, its pose block)
+    std::optional<graph::StateKey> before;  // the earlier node
+    double share = 0.0;                     // UwbRangeMeasurement::previous_share
+    Eigen::Vector3d offset_w = Eigen::Vector3d::Zero();  // without `before`: rf's
+    double body[kPoseSize] = {0.0, 0.0, 0.0};            // the body at the range time, now (gate)
+  };
+  static Placement Place(const FactorContext& context, const rf::RangeObs& r) {
+    const graph::NodeInput& input = context.input();
+    Placement out{context.node(), std::nullopt};
+    const int64_t t_ns = input.t_ns + r.dt_ns;
+    const auto around =
+        r.dt_ns < 0 && !input.restart ? context.NodesAround(input.agent, t_ns) : std::nullopt;
+    if (around && around->second != context.node()) {
+      out.node = around->second;
+      out.before = around->first;
+      out.share = static_cast<double>(around->second.t_ns - t_ns) /
+                  static_cast<double>(around->second.t_ns - around->first.t_ns);
+    } else {
+      out.offset_w = r.offset_w;
+    }
+    const double* x = context.Value(out.node);
+    const double* b = out.before ? context.Value(*out.before) : x;
+    for (int i = 0; i < kPoseSize; ++i) out.body[i] = x[i];
+    out.body[0] += out.share * (b[0] - x[0]);
+    out.body[1] += out.share * (b[1] - x[1]);
+    return out;
+  }
+
   // noise_model: null for fixed; else one Gaussian at sigma_m (under a Huber bend at
   // loss_scale for a mixture, which has no Ceres loss), the mixture's components from the
   // first fit.
   std::unique_ptr<RangeNoiseModel> MakeModel(const FactorParams& params, double loss_scale) {
-    const std::string kind =
-        params.Choice("noise_model", "fixed", {"fixed", "gaussian", "max_mixture", "sum_mixture"});
+    const std::string kind = params.Choice(
+        "noise_model", "auto", {"fixed", "auto", "gaussian", "max_mixture", "sum_mixture"});
     const int components = params.Integer("components", 2, 1, 8);
     if (kind == "fixed") return nullptr;
-    components_ = kind == "gaussian" ? 1 : static_cast<size_t>(components);
+    until_refuted_ = kind == "auto";
+    components_ = kind == "gaussian" || kind == "auto" ? 1 : static_cast<size_t>(components);
     auto model = std::make_unique<RangeNoiseModel>();
-    model->kind = kind == "max_mixture" ? RangeNoiseModel::Kind::kMaxMixture
-                                        : RangeNoiseModel::Kind::kSumMixture;
+    model->kind = components_ == 1        ? RangeNoiseModel::Kind::kGaussian
+                  : kind == "max_mixture" ? RangeNoiseModel::Kind::kMaxMixture
+                                          : RangeNoiseModel::Kind::kSumMixture;
     model->components = {{1.0, 0.0, sigma_m_}};
     if (components_ > 1) model->huber_k = loss_scale;
     return model;
+  }
+
+  // auto: whether the errors (time order) refute the configured noise (zero mean,
+  // sigma_m), alike in each quarter of them: a bias common to the anchors over half their
+  // robust spread, of one sign (a device's delay: the positions cannot take it up, so it
+  // shows at the solution), or a spread over twice sigma_m. A device's delay or noise
+  // is there throughout; an NLoS stretch or a bad start is not. A spread below sigma_m
+  // refutes nothing: the errors at the solution are smaller than the noise, as the
+  // positions take up part of it. Nor does a fit (of all of them) shifted or spread by
+  // more than 10 sigma_m (1 m): no device's noise, but NLoS or an estimate gone wrong,
+  // which a model fitted to its own errors would follow away (a window did, to 36 m).
+  bool Refutes(const std::vector<double>& errors, const RangeNoiseModel::Component& fit) const {
+    constexpr size_t kParts = 4;
+    constexpr double kMaxSigmas = 10.0;
+    if (std::abs(fit.mean_m) > kMaxSigmas * sigma_m_ || fit.sigma_m > kMaxSigmas * sigma_m_) {
+      return false;
+    }
+    bool biased = true, wide = true;
+    double first_mean = 0.0;
+    for (size_t k = 0; k < kParts; ++k) {
+      const std::vector<double> part(errors.begin() + k * errors.size() / kParts,
+                                     errors.begin() + (k + 1) * errors.size() / kParts);
+      const auto [mean, spread] = graph::RobustCentre(part);
+      if (k == 0) first_mean = mean;
+      biased = biased && std::abs(mean) > 0.5 * spread && mean * first_mean > 0.0;
+      wide = wide && spread > 2.0 * sigma_m_;
+    }
+    return biased || wide;
   }
 
   // A mixture's start: the first component at the errors' centre and robust spread, each
@@ -370,32 +495,42 @@ class UwbRangeBuilder : public FactorBuilder {
 
   // The range errors to fit: the batch's all; the window's newest tuning_samples, each
   // taken once, at the first retune where its node is in the older half of the window.
-  // False when the window has too few new ones since the last fit.
+  // False when the window has fewer than kRefitAfter new ones since the last fit.
   bool CollectErrors(TuningContext& context, std::vector<double>* errors) {
-    std::vector<std::pair<int64_t, double>> found;
-    int64_t oldest = std::numeric_limits<int64_t>::max(), newest = 0;
-    context.ForEachFactor("uwb_range", [&](const ceres::CostFunction& cost,
-                                           const double* const* values, int64_t t_ns) {
-      double e = 0.0;
-      if (!UwbRangeFactor::ErrorOf(cost, values, &e)) return;
-      found.emplace_back(t_ns, e);
-      oldest = std::min(oldest, t_ns);
-      newest = std::max(newest, t_ns);
-    });
-    if (!context.Sliding()) {
+    if (!context.Sliding()) {  // the batch: every error, in time order
+      std::vector<std::pair<int64_t, double>> found;
+      context.ForEachFactor("uwb_range", [&](const ceres::CostFunction& cost,
+                                             const double* const* values, int64_t t_ns) {
+        double e = 0.0;
+        if (UwbRangeFactor::ErrorOf(cost, values, &e)) found.emplace_back(t_ns, e);
+      });
+      std::stable_sort(found.begin(), found.end(),
+                       [](const auto& a, const auto& b) { return a.first < b.first; });
       for (const auto& [t, e] : found) errors->push_back(e);
       return true;
     }
+    // The window: the factors' times, then the errors of those that passed halfway.
+    int64_t oldest = std::numeric_limits<int64_t>::max();
+    int64_t newest = std::numeric_limits<int64_t>::min();
+    context.ForEachFactor("uwb_range",
+                          [&](const ceres::CostFunction&, const double* const*, int64_t t_ns) {
+                            oldest = std::min(oldest, t_ns);
+                            newest = std::max(newest, t_ns);
+                          });
+    if (newest < oldest) return false;
     const int64_t halfway = newest - (newest - oldest) / 2;
-    for (const auto& [t, e] : found) {
-      if (t > sampled_until_ns_ && t <= halfway) {
+    context.ForEachFactor("uwb_range", [&](const ceres::CostFunction& cost,
+                                           const double* const* values, int64_t t_ns) {
+      double e = 0.0;
+      if (t_ns > sampled_until_ns_ && t_ns <= halfway &&
+          UwbRangeFactor::ErrorOf(cost, values, &e)) {
         recent_.push_back(e);
         ++since_fit_;
       }
-    }
+    });
     sampled_until_ns_ = std::max(sampled_until_ns_, halfway);
     while (recent_.size() > tuning_samples_) recent_.pop_front();
-    if (since_fit_ == 0) return false;
+    if (since_fit_ < kRefitAfter) return false;
     since_fit_ = 0;
     errors->assign(recent_.begin(), recent_.end());
     return true;
@@ -411,8 +546,9 @@ class UwbRangeBuilder : public FactorBuilder {
               double z_tag,
               const Eigen::Matrix4d& P) const {
     using Jet = ceres::Jet<double, 4>;
-    UwbRangeMeasurement unweighted = z;
+    UwbRangeMeasurement unweighted = z;  // at x, the body at the range time
     unweighted.weight = 1.0;
+    unweighted.previous_share = 0.0;
     if (model_ != nullptr) unweighted.sigma_m = 1.0;
     const Jet pose[kPoseSize] = {Jet(x[0], 0), Jet(x[1], 1), Jet(x[2], 2)};
     const Jet height(z_tag, 3);
@@ -438,8 +574,11 @@ class UwbRangeBuilder : public FactorBuilder {
   bool anchor_bias_;
   double bias_prior_sigma_m_;
   std::unique_ptr<RangeNoiseModel> model_;  // null: fixed noise; read by the factors
-  size_t components_ = 0;                   // the model's, once fitted
-  RangeNoiseModel reported_;                // as last reported (ReportTuned)
+  // The window refits after this many new errors (half a second of 7 anchors at 15 Hz).
+  static constexpr size_t kRefitAfter = 50;
+  size_t components_ = 0;       // the model's, once fitted
+  bool until_refuted_ = false;  // auto: sigma_m until the errors refute it
+  RangeNoiseModel reported_;    // as last reported (ReportTuned)
   size_t tuning_samples_;
   std::deque<double> recent_;  // the window's newest errors
   size_t since_fit_ = 0;

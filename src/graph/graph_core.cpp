@@ -412,6 +412,16 @@ std::optional<StateKey> GraphCore::NodeNear(const std::string& agent,
   return best;
 }
 
+std::optional<std::pair<StateKey, StateKey>> GraphCore::NodesAround(const std::string& agent,
+                                                                    int64_t t_ns) const {
+  const auto it = agents_.find(agent);
+  if (it == agents_.end()) return std::nullopt;
+  const std::deque<int64_t>& times = it->second.node_times;
+  const auto after = std::upper_bound(times.begin(), times.end(), t_ns);
+  if (after == times.begin() || after == times.end()) return std::nullopt;
+  return std::make_pair(StateKey::Pose(agent, *std::prev(after)), StateKey::Pose(agent, *after));
+}
+
 const double* GraphCore::Value(const StateKey& key) const { return graph_.Value(key); }
 
 bool GraphCore::Has(const StateKey& key) const { return graph_.Has(key); }

@@ -62,6 +62,8 @@ class GraphCore : public factors::FactorContext, public factors::TuningContext {
   std::optional<StateKey> NodeNear(const std::string& agent,
                                    int64_t t_ns,
                                    int64_t max_dt_ns) const override;
+  std::optional<std::pair<StateKey, StateKey>> NodesAround(const std::string& agent,
+                                                           int64_t t_ns) const override;
   const double* Value(const StateKey& key) const override;
   bool Has(const StateKey& key) const override;
   void AddState(const StateKey& key, const double* initial) override;

@@ -25,7 +25,7 @@ FactorConfig FactorConfig::Default() {
                                                                 {"gate_reset_s", "2"},
                                                                 {"anchor_bias", "false"},
                                                                 {"bias_prior_sigma_m", "0.1"},
-                                                                {"noise_model", "fixed"},
+                                                                {"noise_model", "auto"},
                                                                 {"components", "2"},
                                                                 {"tuning_samples", "1000"}}));
   config.factors.emplace_back("vo_motion", params("vo_motion", {{"sigma_xy_min_m", "0.003"},

@@ -86,6 +86,7 @@ std::vector<AnchorReading> BuildAnchorReadings(const Recording& recording,
     reading.range.p_w_anchor = anchor->p_w_anchor;
     reading.range.range_m = r.range_m;
     if (!offsets_w.empty()) reading.range.offset_w = offsets_w[i];
+    reading.range.dt_ns = r.t_ns - epoch.t_ns;
     reading.rx_power_dbm = r.rx_power_dbm;
     reading.fp_power_dbm = r.fp_power_dbm;
     readings.push_back(std::move(reading));

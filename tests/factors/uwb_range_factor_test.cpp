@@ -172,6 +172,49 @@ TEST(UwbRangeFactorTest, TheHeightStateMatchesAFixedHeightAndItsJacobiansCheck) 
   EXPECT_NEAR(j_z, -1.0 / 0.5, 1e-12);
 }
 
+TEST(UwbRangeFactorTest, ARangeBetweenTwoNodesIsAtItsOwnTimeOnTheirMotion) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> step(-1.0, 1.0), share(0.0, 1.0);
+  for (int i = 0; i < 8; ++i) {
+    RandomCase c = Draw(rng);
+    c.z.previous_share = i == 0 ? 1.0 : share(rng);  // 1: at the earlier node
+    const Pose before = {c.pose[0] + step(rng), c.pose[1] + step(rng), c.pose[2] + step(rng)};
+    // The body at the range time: on the line between the nodes, with the later yaw.
+    const double s = c.z.previous_share;
+    const Pose at = {c.pose[0] + s * (before[0] - c.pose[0]),
+                     c.pose[1] + s * (before[1] - c.pose[1]), c.pose[2]};
+    const double z_tag = c.mount.tag_height_m;
+    UwbRangeMeasurement alone = c.z;
+    alone.previous_share = 0.0;
+    std::unique_ptr<ceres::CostFunction> reference(
+        UwbRangeFactor::CreateWithHeight(alone, c.mount, true));
+    const double expected = Residual(*reference, {at.data(), &z_tag, &c.bias_m});
+    for (const RangeBlocks blocks :
+         {RangeBlocks{false, false, true}, RangeBlocks{true, false, true},
+          RangeBlocks{false, true, true}, RangeBlocks{true, true, true}}) {
+      std::unique_ptr<ceres::CostFunction> cost(
+          UwbRangeFactor::CreateWithModel(c.z, c.mount, blocks, nullptr));
+      std::vector<const double*> params = {c.pose.data(), before.data()};
+      if (blocks.height) params.push_back(&z_tag);
+      if (blocks.bias) params.push_back(&c.bias_m);
+      ASSERT_EQ(cost->parameter_block_sizes().size(), params.size());
+      const double bias_term = blocks.bias ? 0.0 : c.z.weight * c.bias_m / c.z.sigma_m;
+      EXPECT_NEAR(Residual(*cost, params), expected - bias_term, 1e-9) << "state " << i;
+      EXPECT_TRUE(CheckJacobians(*cost, params)) << "state " << i;
+      double e = 0.0;
+      ASSERT_TRUE(UwbRangeFactor::ErrorOf(*cost, params.data(), &e));
+      EXPECT_NEAR(e * c.z.weight / c.z.sigma_m, expected - bias_term, 1e-9);
+    }
+  }
+  UwbRangeMeasurement z;
+  z.range_m = 1.0;
+  for (const double bad : {-0.1, 1.1, std::nan("")}) {
+    z.previous_share = bad;
+    std::string error;
+    EXPECT_FALSE(UwbRangeFactor::IsValid(z, &error)) << bad;
+  }
+}
+
 TEST(UwbRangeFactorTest, TagOnTheAnchorFailsTheEvaluation) {
   TagMount mount;
   mount.tag_height_m = 1.0;

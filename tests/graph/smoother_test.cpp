@@ -339,6 +339,48 @@ TEST(Smoothers, OneRangeAnEpochOnTheRealLibrsfRobot) {
   EXPECT_LT(Quantile(window, 0.5), 0.3);
 }
 
+// One anchor at a time, 8 ranges a second (libRSF's robot's pace): an epoch of four
+// spans half a second, 0.7 m of a walk. Each range is a factor at its own time, on the
+// motion the graph estimates between the nodes around it. Compared with the placement
+// before (at the epoch's time, the anchor moved by the offset of the multilateration's
+// velocity; kept for an agent's first node) and with the true offsets (the GT's motion):
+// the window gains most, the batch is as good as with the true motion.
+TEST(Smoothers, RangesOfASlowRoundAreAtTheirOwnTimes) {
+  Recording rec = Office("favorable", 4);
+  std::vector<UwbRange> thinned;
+  for (size_t i = 0; i < rec.uwb.size(); i += 13) thinned.push_back(rec.uwb[i]);
+  rec.uwb = thinned;
+  rec.meta.uwb_rate_hz = 0.0;  // the epochs from the stream's own rate
+  const std::vector<NodeInput> inputs = BuildNodeInputs(rec);
+  std::vector<NodeInput> rf_offsets = inputs, true_offsets = inputs;
+  const std::vector<GtSample> gt = eval::GtOfAgent(rec, rec.Agents().front());
+  int spread = 0;
+  for (size_t k = 0; k < inputs.size(); ++k) {
+    for (size_t j = 0; j < inputs[k].ranges.size(); ++j) {
+      const int64_t dt_ns = inputs[k].ranges[j].dt_ns;
+      spread += dt_ns < -SecondsToNs(0.2);
+      rf_offsets[k].ranges[j].dt_ns = true_offsets[k].ranges[j].dt_ns = 0;
+      Eigen::Vector2d at_range, at_node;
+      std::optional<double> z;
+      ASSERT_TRUE(eval::InterpolateGt(gt, inputs[k].t_ns + dt_ns, 0.1, &at_range, &z));
+      ASSERT_TRUE(eval::InterpolateGt(gt, inputs[k].t_ns, 0.1, &at_node, &z));
+      true_offsets[k].ranges[j].offset_w << at_range - at_node, 0.0;
+    }
+  }
+  ASSERT_GT(spread, 100);
+  const double own = Quantile(Errors(RunBatch(inputs, rec), rec), 0.5);
+  const double moved = Quantile(Errors(RunBatch(rf_offsets, rec), rec), 0.5);
+  const double truth = Quantile(Errors(RunBatch(true_offsets, rec), rec), 0.5);
+  const double window = Quantile(Errors(RunWindow(inputs, rec), rec), 0.5);
+  const double window_moved = Quantile(Errors(RunWindow(rf_offsets, rec), rec), 0.5);
+  std::printf(
+      "one anchor at a time, 8 Hz: batch median %.3f at the ranges' times, %.3f at the "
+      "epochs' (rf's offsets), %.3f with the true offsets; window %.3f / %.3f m\n",
+      own, moved, truth, window, window_moved);
+  EXPECT_LT(own, 1.15 * truth);
+  EXPECT_LT(window, 0.8 * window_moved);
+}
+
 // The factor table with uwb_range's noise model set (the shipped settings otherwise).
 FactorConfig WithRangeNoise(const std::string& noise_model) {
   FactorConfig config = FactorConfig::Default();
@@ -350,7 +392,9 @@ FactorConfig WithRangeNoise(const std::string& noise_model) {
 // Every range reads 0.3 m long (a device's constant delay) and is 2x noisier than the
 // configured sigma: the self-tuned models move to the common bias (e = predicted -
 // measured: -0.3) and the scale from the errors at the solution, batch and window, and
-// track better than the fixed model that assumes neither.
+// track better than the fixed model that assumes neither. auto (the default) finds the
+// configured noise refuted and is the Gaussian; on the same recording unmodified it
+// keeps the configured noise: the fixed model's estimates exactly.
 TEST(Smoothers, SelfTunedRangeNoiseFindsACommonBiasAndTheScale) {
   Recording rec = Office("favorable", 2);
   std::mt19937 rng(9);
@@ -364,11 +408,14 @@ TEST(Smoothers, SelfTunedRangeNoiseFindsACommonBiasAndTheScale) {
     *stats = smoother.stats();
     return Quantile(errors, 0.5);
   };
-  SmootherStats fixed_stats, gaussian_stats, mixture_stats, window_stats;
+  SmootherStats fixed_stats, gaussian_stats, mixture_stats, window_stats, auto_stats;
   const double fixed = batch("fixed", &fixed_stats);
   const double gaussian = batch("gaussian", &gaussian_stats);
   const double mixture = batch("sum_mixture", &mixture_stats);
-  const double window_fixed = Quantile(Errors(RunWindow(inputs, rec), rec), 0.5);
+  EXPECT_NEAR(batch("auto", &auto_stats), gaussian, 1e-9);
+  EXPECT_EQ(auto_stats.tuned, gaussian_stats.tuned);
+  const double window_fixed =
+      Quantile(Errors(RunWindow(inputs, rec, WithRangeNoise("fixed")), rec), 0.5);
   const double window =
       Quantile(Errors(RunWindow(inputs, rec, WithRangeNoise("gaussian"), &window_stats), rec), 0.5);
   std::printf(
@@ -385,6 +432,21 @@ TEST(Smoothers, SelfTunedRangeNoiseFindsACommonBiasAndTheScale) {
   EXPECT_LT(gaussian, 0.7 * fixed);
   EXPECT_LT(mixture, 0.7 * fixed);
   EXPECT_LT(window, 0.8 * window_fixed);
+
+  const Recording plain = Office("favorable", 2);
+  const std::vector<NodeInput> plain_inputs = BuildNodeInputs(plain);
+  std::vector<std::vector<NodeEstimate>> estimates;
+  for (const char* model : {"fixed", "auto"}) {
+    BatchSmoother smoother(SmootherOptions{}, WithRangeNoise(model), Mounts(plain));
+    for (const NodeInput& input : plain_inputs) smoother.Update(input);
+    estimates.push_back(smoother.Estimate());
+    EXPECT_TRUE(smoother.stats().tuned.empty()) << model;
+  }
+  ASSERT_EQ(estimates[0].size(), estimates[1].size());
+  for (size_t i = 0; i < estimates[0].size(); ++i) {
+    EXPECT_NEAR(estimates[0][i].x, estimates[1][i].x, 1e-9);
+    EXPECT_NEAR(estimates[0][i].y, estimates[1][i].y, 1e-9);
+  }
 }
 
 // ---- configuration ---------------------------------------------------------------------
@@ -454,7 +516,7 @@ TEST(GraphConfig, StrictErrorsNameTheKey) {
   ExpectConfigError(base + "factors: {uwb_range: {loss: tukey}}\n", "factors.uwb_range.loss",
                     "huber");
   ExpectConfigError(base + "factors: {uwb_range: {noise_model: student}}\n",
-                    "factors.uwb_range.noise_model", "fixed | gaussian | max_mixture");
+                    "factors.uwb_range.noise_model", "fixed | auto | gaussian | max_mixture");
   ExpectConfigError(base + "factors: {uwb_range: {components: 2.5}}\n",
                     "factors.uwb_range.components", "an integer in [1, 8]");
   ExpectConfigError(base + "factors: {wheel_odometry: {}}\n", "factors.wheel_odometry",

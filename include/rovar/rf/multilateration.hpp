@@ -11,6 +11,7 @@
 // arrive one anchor at a time; rf/epochs.hpp propagates the motion between them).
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -24,6 +25,9 @@ struct RangeObs {
   double sigma_m = 0.0;  // <= 0: MultilaterationOptions::range_sigma_m
   // p_w_tag(at range time) = p_w_tag(at fix time) + offset_w (world frame, metres).
   Eigen::Vector3d offset_w = Eigen::Vector3d::Zero();
+  // The range's time minus the fix's (the epoch's) time, ns (<= 0: the epoch time is its
+  // last range's); the factor graph places the range at its own time on its motion.
+  int64_t dt_ns = 0;
 };
 
 enum class MultilaterationStatus {
