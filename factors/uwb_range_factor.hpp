@@ -377,8 +377,8 @@ class UwbRangeBuilder : public FactorBuilder {
       }
     } else {
       if (first) fitted.components = StartComponents(graph::RobustCentre(errors));
-      // The window: one EM step per update with new errors (warm-started, it follows
-      // them over the updates at a bounded cost); the batch to convergence.
+      // The window: one EM step per refit (warm-started, it follows the errors over the
+      // updates at a bounded cost); the batch to convergence.
       graph::MixtureEmOptions em;
       if (context.Sliding()) em.max_iterations = 1;
       if (!graph::FitMixture(errors, &fitted, em)) return false;
@@ -386,8 +386,8 @@ class UwbRangeBuilder : public FactorBuilder {
     fitted.huber_k = 0.0;
     const bool changed = first || graph::ModelChange(*model_, fitted) > 0.01;
     *model_ = fitted;
-    // Reported when it has moved (the window refits with every update: no strings built
-    // for each).
+    // Reported when it has moved (the window refits every kRefitAfter errors: no strings
+    // built for each).
     if (first || graph::ModelChange(reported_, *model_) > 0.01) {
       reported_ = *model_;
       for (size_t k = 0; k < model_->components.size(); ++k) {
@@ -410,7 +410,7 @@ class UwbRangeBuilder : public FactorBuilder {
     std::optional<graph::StateKey> before;  // the earlier node
     double share = 0.0;                     // UwbRangeMeasurement::previous_share
     Eigen::Vector3d offset_w = Eigen::Vector3d::Zero();  // without `before`: rf's
-    double body[kPoseSize] = {0.0, 0.0, 0.0};            // the body at the range time, now (gate)
+    double body[kPoseSize] = {0.0, 0.0, 0.0};            // at the range time, now (gate)
   };
   static Placement Place(const FactorContext& context, const rf::RangeObs& r) {
     const graph::NodeInput& input = context.input();
