@@ -17,12 +17,12 @@
 // >= c_m's term; eps (1e-6) keeps the square root differentiable where r1 would be 0. A
 // Gaussian (K = 1) is r0 = (e - mu) / s and r1 = 0: the mean is a range bias common to
 // every anchor, s the noise scale; Kind::kGaussian (one component, always) has r0
-// alone, the range factor's one residual (uwb_range_factor.hpp). The means let the mixture model
-// NLoS ranges (long, with a wider spread) and a constant bias without a robust loss. Until a model
-// is fitted (its builder starts from one Gaussian at the configured sigma), huber_k > 0 bends a
-// Gaussian's r0 as Ceres's HuberLoss would: r0 = sign(u) sqrt(2 k |u| - k^2) for |u| > k,
-// so that a first solve far from the solution is not pulled by the Gaussian's quadratic
-// tails.
+// alone, the range factor's one residual (uwb_range_factor.hpp). The means let the
+// mixture model NLoS ranges (long, with a wider spread) and a constant bias without a
+// robust loss. Until a model is fitted (its builder starts from one Gaussian at the
+// configured sigma), huber_k > 0 bends a Gaussian's r0 as Ceres's HuberLoss would:
+// r0 = sign(u) sqrt(2 k |u| - k^2) for |u| > k, so that a first solve far from the
+// solution is not pulled by the Gaussian's quadratic tails.
 
 #include <algorithm>
 #include <cmath>

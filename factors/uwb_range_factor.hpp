@@ -99,7 +99,7 @@ class UwbRangeFunctor {
     const T* const blocks[] = {pose_w_b, rest...};  // the residual last
     T* residual = std::get<sizeof...(Rest) - 1>(std::tie(rest...));
     T e;
-    if (!ErrorAt<sizeof...(Rest)>(blocks, &e)) return false;
+    if (!ErrorAt(blocks, &e)) return false;
     if constexpr (kResiduals == 1) {
       if (model_ == nullptr) {
         residual[0] = scale_ * e;
@@ -117,12 +117,12 @@ class UwbRangeFunctor {
 
   // The range error e at the blocks' values (in the factor's block order).
   bool Error(const double* const* values, double* error_m) const {
-    return ErrorAt<4>(values, error_m);
+    return ErrorAt(values, error_m);
   }
 
  private:
-  // The error from the first kBlocks of `blocks` (the layout from kBetween and blocks_).
-  template <int kBlocks, typename T>
+  // The error from the blocks in the layout kBetween and blocks_ say.
+  template <typename T>
   bool ErrorAt(const T* const* blocks, T* error_m) const {
     using std::sqrt;
     const T* pose = blocks[0];
@@ -133,9 +133,8 @@ class UwbRangeFunctor {
       at[0] += share_ * (before[0] - pose[0]);
       at[1] += share_ * (before[1] - pose[1]);
     }
-    const bool height = blocks_.height && next < kBlocks;
-    const T z_tag = height ? blocks[next++][0] : T(mount_.tag_height_m);
-    const T bias_m = blocks_.bias && next < kBlocks ? blocks[next][0] : T(0.0);
+    const T z_tag = blocks_.height ? blocks[next++][0] : T(mount_.tag_height_m);
+    const T bias_m = blocks_.bias ? blocks[next][0] : T(0.0);
     T p_w_tag[3];
     TagPosition(at, z_tag, mount_, p_w_tag);
     const T d[3] = {p_w_tag[0] - p_w_anchor_.x(), p_w_tag[1] - p_w_anchor_.y(),
@@ -471,9 +470,9 @@ class UwbRangeBuilder : public FactorBuilder {
     bool biased = true, wide = true;
     double first_mean = 0.0;
     for (size_t k = 0; k < kParts; ++k) {
-      const std::vector<double> part(errors.begin() + k * errors.size() / kParts,
-                                     errors.begin() + (k + 1) * errors.size() / kParts);
-      const auto [mean, spread] = graph::RobustCentre(part);
+      const auto [mean, spread] =
+          graph::RobustCentre({errors.begin() + k * errors.size() / kParts,
+                               errors.begin() + (k + 1) * errors.size() / kParts});
       if (k == 0) first_mean = mean;
       biased = biased && std::abs(mean) > 0.5 * spread && mean * first_mean > 0.0;
       wide = wide && spread > 2.0 * sigma_m_;
@@ -493,41 +492,36 @@ class UwbRangeBuilder : public FactorBuilder {
     return out;
   }
 
-  // The range errors to fit: the batch's all; the window's newest tuning_samples, each
-  // taken once, at the first retune where its node is in the older half of the window.
-  // False when the window has fewer than kRefitAfter new ones since the last fit.
+  // The range errors to fit: the batch's all (in time order); the window's newest
+  // tuning_samples, each taken once, at the first retune where its node is in the older
+  // half of the window. False when the window has fewer than kRefitAfter new ones since
+  // the last fit.
   bool CollectErrors(TuningContext& context, std::vector<double>* errors) {
-    if (!context.Sliding()) {  // the batch: every error, in time order
-      std::vector<std::pair<int64_t, double>> found;
-      context.ForEachFactor("uwb_range", [&](const ceres::CostFunction& cost,
-                                             const double* const* values, int64_t t_ns) {
-        double e = 0.0;
-        if (UwbRangeFactor::ErrorOf(cost, values, &e)) found.emplace_back(t_ns, e);
-      });
+    const bool sliding = context.Sliding();
+    const int64_t after = sliding ? sampled_until_ns_ : std::numeric_limits<int64_t>::min();
+    std::vector<std::pair<int64_t, double>> found;  // (time, error) newer than `after`
+    int64_t oldest = std::numeric_limits<int64_t>::max();
+    int64_t newest = std::numeric_limits<int64_t>::min();
+    context.ForEachFactor("uwb_range", [&](const ceres::CostFunction& cost,
+                                           const double* const* values, int64_t t_ns) {
+      oldest = std::min(oldest, t_ns);
+      newest = std::max(newest, t_ns);
+      double e = 0.0;
+      if (t_ns > after && UwbRangeFactor::ErrorOf(cost, values, &e)) found.emplace_back(t_ns, e);
+    });
+    if (!sliding) {
       std::stable_sort(found.begin(), found.end(),
                        [](const auto& a, const auto& b) { return a.first < b.first; });
       for (const auto& [t, e] : found) errors->push_back(e);
       return true;
     }
-    // The window: the factors' times, then the errors of those that passed halfway.
-    int64_t oldest = std::numeric_limits<int64_t>::max();
-    int64_t newest = std::numeric_limits<int64_t>::min();
-    context.ForEachFactor("uwb_range",
-                          [&](const ceres::CostFunction&, const double* const*, int64_t t_ns) {
-                            oldest = std::min(oldest, t_ns);
-                            newest = std::max(newest, t_ns);
-                          });
     if (newest < oldest) return false;
     const int64_t halfway = newest - (newest - oldest) / 2;
-    context.ForEachFactor("uwb_range", [&](const ceres::CostFunction& cost,
-                                           const double* const* values, int64_t t_ns) {
-      double e = 0.0;
-      if (t_ns > sampled_until_ns_ && t_ns <= halfway &&
-          UwbRangeFactor::ErrorOf(cost, values, &e)) {
-        recent_.push_back(e);
-        ++since_fit_;
-      }
-    });
+    for (const auto& [t, e] : found) {
+      if (t > halfway) continue;
+      recent_.push_back(e);
+      ++since_fit_;
+    }
     sampled_until_ns_ = std::max(sampled_until_ns_, halfway);
     while (recent_.size() > tuning_samples_) recent_.pop_front();
     if (since_fit_ < kRefitAfter) return false;

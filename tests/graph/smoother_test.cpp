@@ -77,10 +77,15 @@ std::vector<NodeEstimate> RunWindow(const std::vector<NodeInput>& inputs,
   return newest;
 }
 
-std::vector<NodeEstimate> RunBatch(const std::vector<NodeInput>& inputs, const Recording& rec) {
-  BatchSmoother batch(SmootherOptions{}, FactorConfig::Default(), Mounts(rec));
+std::vector<NodeEstimate> RunBatch(const std::vector<NodeInput>& inputs,
+                                   const Recording& rec,
+                                   const FactorConfig& factors = FactorConfig::Default(),
+                                   SmootherStats* stats = nullptr) {
+  BatchSmoother batch(SmootherOptions{}, factors, Mounts(rec));
   for (const NodeInput& input : inputs) batch.Update(input);
-  return batch.Estimate();
+  std::vector<NodeEstimate> estimates = batch.Estimate();
+  if (stats) *stats = batch.stats();
+  return estimates;
 }
 
 TEST(Smoothers, WindowAndBatchBeatMultilaterationOnTheSimulatedOffice) {
@@ -340,11 +345,12 @@ TEST(Smoothers, OneRangeAnEpochOnTheRealLibrsfRobot) {
 }
 
 // One anchor at a time, 8 ranges a second (libRSF's robot's pace): an epoch of four
-// spans half a second, 0.7 m of a walk. Each range is a factor at its own time, on the
-// motion the graph estimates between the nodes around it. Compared with the placement
-// before (at the epoch's time, the anchor moved by the offset of the multilateration's
-// velocity; kept for an agent's first node) and with the true offsets (the GT's motion):
-// the window gains most, the batch is as good as with the true motion.
+// spans half a second, 0.7 m of a walk, with 5 Hz nodes inside it. A range older than
+// the previous node is a factor at its own time, on the motion the graph estimates
+// between the nodes around it. Compared with every range at its epoch's time, the anchor
+// moved by the offset of the multilateration's velocity (the placement before; kept for
+// ranges since the previous node), and with the true offsets (the GT's motion): the
+// window gains most, the batch is as good as with the true motion.
 TEST(Smoothers, RangesOfASlowRoundAreAtTheirOwnTimes) {
   Recording rec = Office("favorable", 4);
   std::vector<UwbRange> thinned;
@@ -402,11 +408,7 @@ TEST(Smoothers, SelfTunedRangeNoiseFindsACommonBiasAndTheScale) {
   for (UwbRange& u : rec.uwb) u.range_m += 0.3 + extra(rng);
   const std::vector<NodeInput> inputs = BuildNodeInputs(rec);
   const auto batch = [&](const std::string& model, SmootherStats* stats) {
-    BatchSmoother smoother(SmootherOptions{}, WithRangeNoise(model), Mounts(rec));
-    for (const NodeInput& input : inputs) smoother.Update(input);
-    const std::vector<double> errors = Errors(smoother.Estimate(), rec);
-    *stats = smoother.stats();
-    return Quantile(errors, 0.5);
+    return Quantile(Errors(RunBatch(inputs, rec, WithRangeNoise(model), stats), rec), 0.5);
   };
   SmootherStats fixed_stats, gaussian_stats, mixture_stats, window_stats, auto_stats;
   const double fixed = batch("fixed", &fixed_stats);
@@ -437,10 +439,9 @@ TEST(Smoothers, SelfTunedRangeNoiseFindsACommonBiasAndTheScale) {
   const std::vector<NodeInput> plain_inputs = BuildNodeInputs(plain);
   std::vector<std::vector<NodeEstimate>> estimates;
   for (const char* model : {"fixed", "auto"}) {
-    BatchSmoother smoother(SmootherOptions{}, WithRangeNoise(model), Mounts(plain));
-    for (const NodeInput& input : plain_inputs) smoother.Update(input);
-    estimates.push_back(smoother.Estimate());
-    EXPECT_TRUE(smoother.stats().tuned.empty()) << model;
+    SmootherStats stats;
+    estimates.push_back(RunBatch(plain_inputs, plain, WithRangeNoise(model), &stats));
+    EXPECT_TRUE(stats.tuned.empty()) << model;
   }
   ASSERT_EQ(estimates[0].size(), estimates[1].size());
   for (size_t i = 0; i < estimates[0].size(); ++i) {

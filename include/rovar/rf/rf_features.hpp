@@ -67,9 +67,9 @@ struct RfFeatures {
 };
 
 // The readings of an epoch: one per range, in the epoch's order, with the anchor's
-// position from the recording, offsets_w[i] (empty: zero) as the motion offset, the range's
-// time from the epoch's (RangeObs::dt_ns) and the powers where present. Throws DataError for an
-// anchor the recording does not list.
+// position from the recording, offsets_w[i] (empty: zero) as the motion offset, the
+// range's time from the epoch's (RangeObs::dt_ns) and the powers where present. Throws
+// DataError for an anchor the recording does not list.
 std::vector<AnchorReading> BuildAnchorReadings(const Recording& recording,
                                                const RangeEpoch& epoch,
                                                const std::vector<Eigen::Vector3d>& offsets_w = {});
