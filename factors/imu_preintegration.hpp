@@ -89,6 +89,25 @@ inline Eigen::Matrix3d RightJacobianSO3(const Eigen::Vector3d& phi) {
          (angle - std::sin(angle)) / (a2 * angle) * K * K;
 }
 
+// Log: SO(3) -> so(3), the angle in [0, pi] (through the unit quaternion, accurate near 0).
+inline Eigen::Vector3d LogSO3(const Eigen::Matrix3d& R) {
+  Eigen::Quaterniond q(R);
+  if (q.w() < 0.0) q.coeffs() = -q.coeffs();
+  const double s = q.vec().norm();
+  if (s < 1e-12) return 2.0 * q.vec();
+  return 2.0 * std::atan2(s, q.w()) / s * q.vec();
+}
+
+// Jr^-1(phi) = I + 1/2 [phi]x + (1 / |phi|^2 - (1 + cos|phi|) / (2 |phi| sin|phi|)) [phi]x^2.
+inline Eigen::Matrix3d InverseRightJacobianSO3(const Eigen::Vector3d& phi) {
+  const double angle = phi.norm();
+  const Eigen::Matrix3d K = Skew(phi);
+  if (angle < 1e-6) return Eigen::Matrix3d::Identity() + 0.5 * K + K * K / 12.0;
+  const double c =
+      1.0 / (angle * angle) - (1.0 + std::cos(angle)) / (2.0 * angle * std::sin(angle));
+  return Eigen::Matrix3d::Identity() + 0.5 * K + c * K * K;
+}
+
 class ImuPreintegration {
  public:
   using Matrix9d = Eigen::Matrix<double, 9, 9>;

@@ -274,31 +274,34 @@ void FactorGraph::AddSchurComplement(int m,
 std::optional<Eigen::MatrixXd> FactorGraph::DenseCovariance(
     const std::vector<StateKey>& keys) const {
   if (factors_.empty()) return std::nullopt;
+  // Columns in time order, the variables that are not per node last: the window's
+  // information matrix is then banded (nodes link their neighbours in time) with dense
+  // rows for those few at the end, and a Cholesky without reordering fills only that.
+  std::vector<const StateKey*> order;
+  for (const auto& [key, v] : variables_) order.push_back(&key);
+  std::stable_sort(order.begin(), order.end(), [](const StateKey* a, const StateKey* b) {
+    return std::make_pair(!a->PerNode(), a->t_ns) < std::make_pair(!b->PerNode(), b->t_ns);
+  });
   std::vector<double*> blocks;
   std::map<StateKey, int> offset;
   int n = 0;
-  for (const auto& [key, v] : variables_) {
-    blocks.push_back(const_cast<double*>(v.value.data()));
-    offset[key] = n;
-    n += key.Size();
+  for (const StateKey* key : order) {
+    blocks.push_back(const_cast<double*>(variables_.at(*key).value.data()));
+    offset[*key] = n;
+    n += key->Size();
   }
   ceres::Problem::EvaluateOptions options;
   options.parameter_blocks = blocks;
   options.apply_loss_function = true;
   ceres::CRSMatrix crs;
   if (!problem_->Evaluate(options, nullptr, nullptr, nullptr, &crs)) return std::nullopt;
-  // H = J^T J, sparse (the window is banded): O(nodes), not the dense O(nodes^3).
-  std::vector<Eigen::Triplet<double>> triplets;
-  triplets.reserve(crs.values.size());
-  for (int row = 0; row < crs.num_rows; ++row) {
-    for (int k = crs.rows[row]; k < crs.rows[row + 1]; ++k) {
-      triplets.emplace_back(row, crs.cols[k], crs.values[k]);
-    }
-  }
-  Eigen::SparseMatrix<double> J(crs.num_rows, crs.num_cols);
-  J.setFromTriplets(triplets.begin(), triplets.end());
-  const Eigen::SparseMatrix<double> H = Eigen::SparseMatrix<double>(J.transpose()) * J;
-  const Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(H);
+  const Eigen::Map<const Eigen::SparseMatrix<double, Eigen::RowMajor>> J(
+      crs.num_rows, crs.num_cols, static_cast<int>(crs.values.size()), crs.rows.data(),
+      crs.cols.data(), crs.values.data());
+  const Eigen::SparseMatrix<double> H = J.transpose() * J;
+  const Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower,
+                              Eigen::NaturalOrdering<int>>
+      ldlt(H);
   if (ldlt.info() != Eigen::Success) return std::nullopt;
   const Eigen::VectorXd d = ldlt.vectorD();
   if (d.minCoeff() <= 1e-12 * std::max(1.0, d.cwiseAbs().maxCoeff())) return std::nullopt;
