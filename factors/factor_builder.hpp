@@ -51,7 +51,9 @@ class FactorContext {
   // Adds a state of the new node (key.PerNode(), its agent and time; key.Size() values),
   // marginalised with it. CHECKs it is new.
   virtual void AddState(const graph::StateKey& key, const double* initial) = 0;
-  // Replaces the initial guess of a state of the new node (before any solve).
+  // Replaces the initial guess of a state of the new node (before any solve); a batch
+  // keeps a pose's position at the node's fix where it has one (its previous nodes are
+  // unsolved guesses: a prediction from them dead-reckons the whole recording).
   virtual void SetGuess(const graph::StateKey& key, const double* value) = 0;
   // The tag height state of the pose node `pose`, when its agent has one
   // (TagMount::height_state); else the tag is at the mount's fixed height.

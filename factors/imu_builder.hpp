@@ -13,7 +13,8 @@
 // the tilt from the gravity direction of its samples' mean specific force, the velocity
 // 0 and the biases at their last estimate (0 at first), with priors of tilt_sigma_rad,
 // velocity_sigma_mps, gyro_bias_sigma and acc_bias_sigma. A new node's initial guess is
-// the IMU's prediction from the previous node (its pose too, where it has no VO).
+// the IMU's prediction from the previous node (its pose too, where it has no VO; a batch
+// then starts from the fixes, graph::GraphCore::AlignInitialGuesses).
 // Params (factors.imu): the ImuNoise fields (gyro_noise_density, acc_noise_density,
 // gyro_bias_walk, acc_bias_walk), gravity_mps2 (9.81), gyro_bias_sigma (0.05 rad/s),
 // acc_bias_sigma (0.3 m/s^2), tilt_sigma_rad (0.2), velocity_sigma_mps (2), max_gap_s

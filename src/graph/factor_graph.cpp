@@ -6,6 +6,7 @@
 #include <Eigen/Sparse>
 #include <algorithm>
 #include <chrono>
+#include <limits>
 #include <utility>
 
 #include "factors/marginal_prior.hpp"
@@ -164,6 +165,14 @@ SolveSummary FactorGraph::Solve(const SolveOptions& options) {
   out.time_s = summary.total_time_in_seconds;
   out.message = summary.message;
   return out;
+}
+
+double FactorGraph::Cost() const {
+  double cost = 0.0;
+  if (factors_.empty()) return cost;
+  const bool ok =
+      problem_->Evaluate(ceres::Problem::EvaluateOptions(), &cost, nullptr, nullptr, nullptr);
+  return ok ? cost : std::numeric_limits<double>::infinity();
 }
 
 void FactorGraph::Marginalize(const StateKey& key) {

@@ -76,6 +76,8 @@ class FactorGraph {
   std::map<std::string, int> RemoveOutliers();
 
   SolveSummary Solve(const SolveOptions& options);
+  // The total cost at the current values (robust losses applied); +inf if Ceres fails.
+  double Cost() const;
 
   // Marginalises `key` into a MarginalPrior on its neighbours and removes it.
   void Marginalize(const StateKey& key);

@@ -102,6 +102,11 @@ std::array<double, 3> GraphCore::InitialGuess(const NodeInput& input,
     x[0] += c * input.vo->dx - s * input.vo->dy;
     x[1] += s * input.vo->dx + c * input.vo->dy;
     x[2] = factors::NormalizeAngle(prev[2] + input.vo->dyaw);
+  } else if (!sliding_ && input.fix_xy) {
+    // The batch's previous node is a guess too: chained, constant velocity would
+    // dead-reckon the whole recording from its first node.
+    x[0] = input.fix_xy->x();
+    x[1] = input.fix_xy->y();
   } else if (agent.node_times.size() >= 2) {
     // Constant velocity from the last two nodes.
     const int64_t t1 = agent.node_times.back();
@@ -139,10 +144,10 @@ void GraphCore::AddHeight(const NodeInput& input, const AgentState& agent, bool 
   const std::optional<StateKey> previous =
       first ? std::nullopt : std::optional(StateKey::Height(input.agent, agent.node_times[n - 2]));
   double z0 = mount.tag_height_m;
-  if (previous) {
+  if (input.fix_z && (!previous || !sliding_)) {
+    z0 = *input.fix_z;  // (the batch's previous node is a guess too)
+  } else if (previous) {
     z0 = graph_.Value(*previous)[0];
-  } else if (input.fix_z) {
-    z0 = *input.fix_z;
   }
   graph_.AddVariable(key, &z0);
   const auto add = [&](const char* type, ceres::CostFunction* cost, std::vector<StateKey> keys) {
@@ -345,7 +350,60 @@ int GraphCore::AlignInitialGuesses() {
     }
     ++aligned;
   }
+  for (const auto& [name, agent] : agents_) {
+    if (!agent.node_times.empty() &&
+        graph_.Has(StateKey{StateKind::kVelocity, name, agent.node_times.back()})) {
+      AlignInertialHeading(name, agent);
+    }
+  }
   return aligned;
+}
+
+void GraphCore::AlignInertialHeading(const std::string& name, const AgentState& agent) {
+  // Velocities: central differences of the position guesses over kBaselineS each side.
+  constexpr double kBaselineS = 0.25;
+  const std::deque<int64_t>& times = agent.node_times;
+  const auto position = [&](int64_t t) {
+    const double* x = graph_.Value(StateKey::Pose(name, t));
+    const std::optional<StateKey> z = Height(StateKey::Pose(name, t));
+    return Eigen::Vector3d(x[0], x[1], z ? graph_.Value(*z)[0] : Mount(name).tag_height_m);
+  };
+  const int64_t half = static_cast<int64_t>(kBaselineS * 1e9);
+  for (size_t k = 0; k < times.size(); ++k) {
+    const StateKey velocity{StateKind::kVelocity, name, times[k]};
+    if (!graph_.Has(velocity)) continue;
+    const size_t from =
+        std::lower_bound(times.begin(), times.end(), times[k] - half) - times.begin();
+    const size_t to =
+        std::upper_bound(times.begin(), times.end(), times[k] + half) - times.begin() - 1;
+    if (to <= from) continue;
+    const Eigen::Vector3d v =
+        (position(times[to]) - position(times[from])) / ((times[to] - times[from]) * 1e-9);
+    std::copy(v.data(), v.data() + 3, graph_.MutableValue(velocity));
+  }
+  // The heading: the IMU's is dead-reckoned from an unknown start; the offset of kSteps
+  // that costs least.
+  constexpr int kSteps = 12;
+  const auto turn = [&](double angle) {
+    for (int64_t t : times) {
+      double* x = graph_.MutableValue(StateKey::Pose(name, t));
+      x[2] = factors::NormalizeAngle(x[2] + angle);
+    }
+  };
+  double best_cost = graph_.Cost(), best = 0.0, at = 0.0;
+  for (int k = 1; k < kSteps; ++k) {
+    const double angle = 2.0 * M_PI * k / kSteps;
+    turn(angle - at);
+    at = angle;
+    const double cost = graph_.Cost();
+    if (cost < best_cost) {
+      best_cost = cost;
+      best = angle;
+    }
+  }
+  turn(best - at);
+  LOG(INFO) << "graph: " << name << "'s heading offset " << best * 180.0 / M_PI << " deg (cost "
+            << best_cost << ")";
 }
 
 bool GraphCore::Initialised(const std::string& agent) const {
@@ -435,7 +493,13 @@ void GraphCore::AddState(const StateKey& key, const double* initial) {
 void GraphCore::SetGuess(const StateKey& key, const double* value) {
   CHECK(key.PerNode() && key.name == input().agent && key.t_ns == input().t_ns)
       << "GraphCore::SetGuess: " << key << " is not a state of the new node";
-  std::copy(value, value + key.Size(), graph_.MutableValue(key));
+  double* x = graph_.MutableValue(key);
+  std::copy(value, value + key.Size(), x);
+  if (!sliding_ && key.kind == StateKind::kPose && input().fix_xy) {
+    // The batch's position guesses stay at the fixes (see InitialGuess).
+    x[0] = input().fix_xy->x();
+    x[1] = input().fix_xy->y();
+  }
 }
 
 std::optional<StateKey> GraphCore::Height(const StateKey& pose) const {

@@ -42,10 +42,11 @@ class GraphCore : public factors::FactorContext, public factors::TuningContext {
 
   std::optional<NodeEstimate> Newest(const std::string& agent) const;
   // Batch start: per agent, the rigid 2-D fit (rotation about z + translation) of the
-  // initial node positions (dead-reckoned by VO from a first yaw of 0) onto the epochs'
-  // multilateration fixes, applied to its nodes, so that an agent starting in any heading
-  // is not left in a local minimum. Needs >= 10 fixes spanning >= 2 m; returns the
-  // agents aligned.
+  // initial node positions (dead-reckoned by VO from a first yaw of 0; the nodes without
+  // VO start at their fix) onto the epochs' multilateration fixes, applied to its nodes,
+  // so that an agent starting in any heading is not left in a local minimum. Needs >= 10
+  // fixes spanning >= 2 m; returns the agents aligned. Then AlignInertialHeading for each
+  // agent with an IMU.
   int AlignInitialGuesses();
   // Whether the agent's heading is known (MarginalizeOld's initialisation guard passed).
   bool Initialised(const std::string& agent) const;
@@ -98,7 +99,8 @@ class GraphCore : public factors::FactorContext, public factors::TuningContext {
     // marginalised nodes are dropped with them, so a window's memory stays flat.
     std::deque<std::pair<int64_t, Eigen::Vector2d>> fixes;
   };
-  // From the fix (or prior, or nearest range) when `fresh`, else from the previous node.
+  // From the fix (or prior, or nearest range) when `fresh`, else from the previous node
+  // (by the VO; without it a window predicts at constant velocity, a batch takes the fix).
   std::array<double, 3> InitialGuess(const NodeInput& input,
                                      const AgentState& agent,
                                      bool fresh) const;
@@ -106,6 +108,9 @@ class GraphCore : public factors::FactorContext, public factors::TuningContext {
   // node time is in agent.node_times).
   void AddHeight(const NodeInput& input, const AgentState& agent, bool first);
   Eigen::Matrix4d PredictionNoise(const NodeInput& input, int64_t dt_ns) const;
+  // AlignInitialGuesses for an agent with velocity states (an IMU): the velocities from
+  // the position guesses, and the heading offset of a sweep that costs the graph least.
+  void AlignInertialHeading(const std::string& name, const AgentState& agent);
   NodeEstimate Estimate(const std::string& agent, int64_t t_ns) const;
 
   SmootherOptions options_;

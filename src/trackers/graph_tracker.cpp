@@ -203,9 +203,9 @@ std::vector<graph::NodeEstimate> GraphTracker::SmoothBatch(
     solve_s[g] += batch.last_solve_s();
   };
   const auto run = [&](size_t g) {
-    // The batch starts from dead-reckoned guesses: over minutes an IMU's drift can leave
-    // it in a wrong minimum. Its solution is checked against the same problem without
-    // the IMU: kept unless it rejects over twice the ranges (+ 1 %) that one does.
+    // A guard against a wrong minimum of the IMU's problem: its solution is checked
+    // against the same problem without the IMU, and kept unless it rejects over twice
+    // the ranges (+ 1 %) that one does.
     const bool inertial = std::any_of(groups[g].begin(), groups[g].end(),
                                       [](const graph::NodeInput& in) { return !in.imu.empty(); });
     std::vector<graph::NodeInput> plain;

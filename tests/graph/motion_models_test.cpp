@@ -3,6 +3,7 @@
 // there is no odometry.
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -26,18 +27,31 @@ struct Truth {
   Eigen::Vector3d p;
 };
 
+// The ranges to `p` from five anchors, two of them at 1.86 m and three on the floor
+// (ISAS-Walk1's layout), noise 0.05 m.
+std::vector<rf::RangeObs> RangesTo(const Eigen::Vector3d& p, std::mt19937* rng) {
+  const std::pair<const char*, Eigen::Vector3d> anchors[] = {{"a1", {0.0, 0.0, 0.0}},
+                                                             {"a2", {2.6, 2.7, 0.0}},
+                                                             {"a3", {5.5, 0.05, 1.86}},
+                                                             {"a4", {3.1, -2.6, 1.85}},
+                                                             {"a5", {5.5, 0.0, 0.0}}};
+  std::normal_distribution<double> noise(0.0, 0.05);
+  std::vector<rf::RangeObs> ranges;
+  for (const auto& [id, anchor] : anchors) {
+    rf::RangeObs r;
+    r.anchor = id;
+    r.p_w_anchor = anchor;
+    r.range_m = (p - anchor).norm() + noise(*rng);
+    ranges.push_back(r);
+  }
+  return ranges;
+}
+
 // A walker with a handheld tag and no odometry: a circle of radius 2 m about (2.75, 0)
-// at 0.6 m/s, the tag at 1.3 + 0.4 sin(0.5 t) m, ranged at 10 Hz (noise 0.05 m) by five
-// anchors, two of them at 1.86 m and three on the floor (ISAS-Walk1's layout). Each
+// at 0.6 m/s, the tag at 1.3 + 0.4 sin(0.5 t) m, ranged at 10 Hz (RangesTo). Each
 // node carries the epoch's bounded 3-D multilateration fix, as MakeEpochNode gives it.
 std::vector<NodeInput> HandheldWalk(std::vector<Truth>* truth) {
-  const std::vector<std::pair<std::string, Eigen::Vector3d>> anchors = {{"a1", {0.0, 0.0, 0.0}},
-                                                                        {"a2", {2.6, 2.7, 0.0}},
-                                                                        {"a3", {5.5, 0.05, 1.86}},
-                                                                        {"a4", {3.1, -2.6, 1.85}},
-                                                                        {"a5", {5.5, 0.0, 0.0}}};
   std::mt19937 rng(11);
-  std::normal_distribution<double> noise(0.0, 0.05);
   std::vector<NodeInput> inputs;
   for (int k = 0; k < 600; ++k) {
     const double t = 0.1 * k, angle = 0.3 * t;
@@ -46,13 +60,7 @@ std::vector<NodeInput> HandheldWalk(std::vector<Truth>* truth) {
     NodeInput input;
     input.agent = "a";
     input.t_ns = static_cast<int64_t>(k) * 100'000'000LL;
-    for (const auto& [id, position] : anchors) {
-      rf::RangeObs r;
-      r.anchor = id;
-      r.p_w_anchor = position;
-      r.range_m = (p - position).norm() + noise(rng);
-      input.ranges.push_back(r);
-    }
+    input.ranges = RangesTo(p, &rng);
     const rf::MultilaterationResult fix = rf::Multilaterate(input.ranges, {});
     if (fix.ok()) {
       input.fix_xy = fix.p_w_tag.head<2>();
@@ -141,6 +149,108 @@ TEST(TagHeightState, AHeightWithAPriorStaysNearItAndAFixedOneHasNoState) {
   for (const NodeEstimate& e : fixed.Estimate()) EXPECT_EQ(e.z, 1.3);
   EXPECT_EQ(held.stats().factors.at("height_prior"), 100);
   EXPECT_EQ(fixed.stats().factors.count("height_walk"), 0u);
+}
+
+// An IMU on a walker going round the circle of HandheldWalk at a fixed tag height (1.3 m)
+// for `seconds`, held turned kMountYaw from the way it goes (its heading 240 deg at the
+// start), its pace varying (so
+// that the heading is observable: at a constant pace the body-frame acceleration is
+// constant and a heading offset looks like an accelerometer bias), level, with a
+// consumer-grade turn-on bias (gyro 0.6 deg/s, accelerometer 0.1-0.15 m/s^2), 100 Hz:
+// dead-reckoned from a first yaw of 0, the position drifts by hundreds of metres in a
+// minute. 10 Hz nodes with five ranges (noise 0.05 m) and their fix.
+std::vector<NodeInput> InertialWalk(double seconds, std::vector<Truth>* truth) {
+  constexpr double kRadius = 2.0, kHeight = 1.3, kMountYaw = 2.62;
+  // The angle round the circle: 0.3 t + 0.5 sin(0.4 t) rad.
+  const auto angle = [](double t) { return 0.3 * t + 0.5 * std::sin(0.4 * t); };
+  const auto rate = [](double t) { return 0.3 + 0.2 * std::cos(0.4 * t); };
+  const auto turn = [](double t) { return -0.08 * std::sin(0.4 * t); };
+  const Eigen::Vector3d bias_g(0.002, -0.003, 0.01), bias_a(0.1, -0.15, 0.05);
+  std::mt19937 rng(12);
+  std::vector<NodeInput> inputs;
+  for (int k = 0; k <= static_cast<int>(seconds * 10); ++k) {
+    NodeInput input;
+    input.agent = "a";
+    input.t_ns = static_cast<int64_t>(k) * 100'000'000LL;
+    const double a0 = angle(0.1 * k);
+    const Eigen::Vector3d p(2.75 + kRadius * std::cos(a0), kRadius * std::sin(a0), kHeight);
+    input.ranges = RangesTo(p, &rng);
+    rf::MultilaterationOptions fixed;
+    fixed.tag_height_m = kHeight;
+    const rf::MultilaterationResult fix = rf::Multilaterate(input.ranges, fixed);
+    if (fix.ok()) input.fix_xy = fix.p_w_tag.head<2>();
+    for (int j = k == 0 ? 0 : -9; j <= 0; ++j) {  // (t_k-1, t_k] at 100 Hz
+      const double t = 0.1 * k + 0.01 * j, a = angle(t), w = rate(t);
+      const Eigen::Vector3d radial(std::cos(a), std::sin(a), 0.0),
+          tangent(-std::sin(a), std::cos(a), 0.0);
+      const Eigen::Vector3d accel = kRadius * (turn(t) * tangent - w * w * radial);
+      ImuSample sample;
+      sample.agent = "a";
+      sample.t_ns = input.t_ns + static_cast<int64_t>(j) * 10'000'000LL;
+      sample.acc = Eigen::AngleAxisd(-(a + M_PI / 2 + kMountYaw), Eigen::Vector3d::UnitZ()) *
+                       (accel + Eigen::Vector3d(0.0, 0.0, 9.81)) +
+                   bias_a;
+      sample.gyro = Eigen::Vector3d(0.0, 0.0, w) + bias_g;
+      input.imu.push_back(sample);
+    }
+    inputs.push_back(input);
+    truth->push_back({input.t_ns, p});
+  }
+  return inputs;
+}
+
+TEST(InertialBatch, StartsAtTheFixesWithTheHeadingSwept) {
+  std::vector<Truth> truth;
+  const std::vector<NodeInput> inputs = InertialWalk(60.0, &truth);
+  BatchSmoother batch({}, FactorConfig::Default(), MountOf(false, 1.3));
+  for (const NodeInput& input : inputs) batch.Update(input);
+  const std::vector<NodeEstimate> estimates = batch.Estimate();
+  std::vector<double> heading_errors;
+  for (const NodeEstimate& e : estimates) {
+    const double t = e.t_ns * 1e-9,
+                 truth_heading = 0.3 * t + 0.5 * std::sin(0.4 * t) + M_PI / 2 + 2.62;
+    heading_errors.push_back(std::abs(std::remainder(e.yaw - truth_heading, 2.0 * M_PI)));
+  }
+  std::sort(heading_errors.begin(), heading_errors.end());
+  const Errors errors = MedianErrors(estimates, truth);
+  std::printf(
+      "inertial batch, 60 s: xy %.3f m, heading %.3f rad median, %d ranges rejected\n", errors.xy,
+      heading_errors[heading_errors.size() / 2],
+      batch.stats().rejected.count("uwb_range") ? batch.stats().rejected.at("uwb_range") : 0);
+  EXPECT_EQ(batch.stats().factors.at("imu"), static_cast<int>(inputs.size()) - 1);
+  EXPECT_LT(errors.xy, 0.03);
+  EXPECT_LT(heading_errors[heading_errors.size() / 2], 0.05);
+  EXPECT_EQ(batch.stats().rejected.count("uwb_range"), 0u);
+}
+
+TEST(ConstantVelocity, TheBatchStartsNodesWithoutOdometryAtTheirFix) {
+  // A 30 m walk past the anchors at 1 m/s, no odometry. A window predicts each node
+  // from the solved one before; a batch's previous node is a guess too, so it starts
+  // each node at its fix: one Levenberg-Marquardt iteration then lands near the truth
+  // (from chained constant-velocity guesses, all at the first node: 7.5 m median).
+  std::mt19937 rng(13);
+  std::vector<NodeInput> inputs;
+  std::vector<Truth> truth;
+  for (int k = 0; k <= 300; ++k) {
+    const Eigen::Vector3d p(-12.0 + 0.1 * k, 1.0, 1.3);
+    NodeInput input;
+    input.agent = "a";
+    input.t_ns = static_cast<int64_t>(k) * 100'000'000LL;
+    input.ranges = RangesTo(p, &rng);
+    rf::MultilaterationOptions fixed;
+    fixed.tag_height_m = 1.3;
+    const rf::MultilaterationResult fix = rf::Multilaterate(input.ranges, fixed);
+    if (fix.ok()) input.fix_xy = fix.p_w_tag.head<2>();
+    inputs.push_back(input);
+    truth.push_back({input.t_ns, p});
+  }
+  SmootherOptions one_step;
+  one_step.batch_max_iterations = 1;
+  BatchSmoother batch(one_step, FactorConfig::Default(), MountOf(false, 1.3));
+  for (const NodeInput& input : inputs) batch.Update(input);
+  const Errors errors = MedianErrors(batch.Estimate(), truth);
+  std::printf("batch after one iteration: xy %.3f m median\n", errors.xy);
+  EXPECT_LT(errors.xy, 0.1);
 }
 
 TEST(ConstantVelocity, OnlyWhereTheOdometryIsMissing) {
