@@ -52,7 +52,7 @@ class FactorContext {
   // marginalised with it. CHECKs it is new.
   virtual void AddState(const graph::StateKey& key, const double* initial) = 0;
   // Replaces the initial guess of a state of the new node (before any solve); a batch
-  // keeps a pose's position at the node's fix where it has one (its previous nodes are
+  // keeps the position of a node without odometry at its fix (its previous nodes are
   // unsolved guesses: a prediction from them dead-reckons the whole recording).
   virtual void SetGuess(const graph::StateKey& key, const double* value) = 0;
   // The tag height state of the pose node `pose`, when its agent has one

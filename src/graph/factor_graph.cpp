@@ -286,18 +286,19 @@ std::optional<Eigen::MatrixXd> FactorGraph::DenseCovariance(
   // Columns in time order, the variables that are not per node last: the window's
   // information matrix is then banded (nodes link their neighbours in time) with dense
   // rows for those few at the end, and a Cholesky without reordering fills only that.
-  std::vector<const StateKey*> order;
-  for (const auto& [key, v] : variables_) order.push_back(&key);
-  std::stable_sort(order.begin(), order.end(), [](const StateKey* a, const StateKey* b) {
-    return std::make_pair(!a->PerNode(), a->t_ns) < std::make_pair(!b->PerNode(), b->t_ns);
+  std::vector<const VariableMap::value_type*> order;
+  for (const auto& entry : variables_) order.push_back(&entry);
+  std::stable_sort(order.begin(), order.end(), [](const auto* a, const auto* b) {
+    return std::make_pair(!a->first.PerNode(), a->first.t_ns) <
+           std::make_pair(!b->first.PerNode(), b->first.t_ns);
   });
   std::vector<double*> blocks;
   std::map<StateKey, int> offset;
   int n = 0;
-  for (const StateKey* key : order) {
-    blocks.push_back(const_cast<double*>(variables_.at(*key).value.data()));
-    offset[*key] = n;
-    n += key->Size();
+  for (const auto* entry : order) {
+    blocks.push_back(const_cast<double*>(entry->second.value.data()));
+    offset[entry->first] = n;
+    n += entry->first.Size();
   }
   ceres::Problem::EvaluateOptions options;
   options.parameter_blocks = blocks;

@@ -102,9 +102,7 @@ std::array<double, 3> GraphCore::InitialGuess(const NodeInput& input,
     x[0] += c * input.vo->dx - s * input.vo->dy;
     x[1] += s * input.vo->dx + c * input.vo->dy;
     x[2] = factors::NormalizeAngle(prev[2] + input.vo->dyaw);
-  } else if (!sliding_ && input.fix_xy) {
-    // The batch's previous node is a guess too: chained, constant velocity would
-    // dead-reckon the whole recording from its first node.
+  } else if (StartsAtFix(input)) {
     x[0] = input.fix_xy->x();
     x[1] = input.fix_xy->y();
   } else if (agent.node_times.size() >= 2) {
@@ -117,6 +115,11 @@ std::array<double, 3> GraphCore::InitialGuess(const NodeInput& input,
     x[1] += std::clamp(ratio, 0.0, 10.0) * (prev[1] - p0[1]);
   }
   return x;
+}
+
+bool GraphCore::StartsAtFix(const NodeInput& input) const {
+  const bool odometry = input.vo && input.vo->valid && !input.vo->reset;
+  return !sliding_ && input.fix_xy && !odometry;
 }
 
 Eigen::Matrix4d GraphCore::PredictionNoise(const NodeInput& input, int64_t dt_ns) const {
@@ -495,8 +498,7 @@ void GraphCore::SetGuess(const StateKey& key, const double* value) {
       << "GraphCore::SetGuess: " << key << " is not a state of the new node";
   double* x = graph_.MutableValue(key);
   std::copy(value, value + key.Size(), x);
-  if (!sliding_ && key.kind == StateKind::kPose && input().fix_xy) {
-    // The batch's position guesses stay at the fixes (see InitialGuess).
+  if (key.kind == StateKind::kPose && StartsAtFix(input())) {
     x[0] = input().fix_xy->x();
     x[1] = input().fix_xy->y();
   }

@@ -100,13 +100,18 @@ class GraphCore : public factors::FactorContext, public factors::TuningContext {
     std::deque<std::pair<int64_t, Eigen::Vector2d>> fixes;
   };
   // From the fix (or prior, or nearest range) when `fresh`, else from the previous node
-  // (by the VO; without it a window predicts at constant velocity, a batch takes the fix).
+  // (by the VO; without it a window predicts at constant velocity), or at the fix where
+  // StartsAtFix.
   std::array<double, 3> InitialGuess(const NodeInput& input,
                                      const AgentState& agent,
                                      bool fresh) const;
   // The new node's tag height state and its factors, for an agent with one (after the
   // node time is in agent.node_times).
   void AddHeight(const NodeInput& input, const AgentState& agent, bool first);
+  // A batch node without odometry starts at its fix, whatever its builders predict: a
+  // batch's previous node is an unsolved guess too, and a prediction chained from it
+  // dead-reckons the whole recording from its first node.
+  bool StartsAtFix(const NodeInput& input) const;
   Eigen::Matrix4d PredictionNoise(const NodeInput& input, int64_t dt_ns) const;
   // AlignInitialGuesses for an agent with velocity states (an IMU): the velocities from
   // the position guesses, and the heading offset of a sweep that costs the graph least.

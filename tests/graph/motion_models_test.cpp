@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <optional>
 #include <random>
 #include <string>
 #include <vector>
@@ -45,6 +46,15 @@ std::vector<rf::RangeObs> RangesTo(const Eigen::Vector3d& p, std::mt19937* rng) 
     ranges.push_back(r);
   }
   return ranges;
+}
+
+// The epoch's 2-D multilateration fix at a known tag height (nullopt where it fails).
+std::optional<Eigen::Vector2d> PlanarFix(const std::vector<rf::RangeObs>& ranges, double height_m) {
+  rf::MultilaterationOptions fixed;
+  fixed.tag_height_m = height_m;
+  const rf::MultilaterationResult fix = rf::Multilaterate(ranges, fixed);
+  if (!fix.ok()) return std::nullopt;
+  return fix.p_w_tag.head<2>();
 }
 
 // A walker with a handheld tag and no odometry: a circle of radius 2 m about (2.75, 0)
@@ -151,18 +161,22 @@ TEST(TagHeightState, AHeightWithAPriorStaysNearItAndAFixedOneHasNoState) {
   EXPECT_EQ(fixed.stats().factors.count("height_walk"), 0u);
 }
 
+// The inertial walk's angle round its circle (rad) at t (s), its pace varying; and the
+// body's heading, held turned kMountYaw from the way it goes (240 deg at the start).
+double WalkAngle(double t) { return 0.3 * t + 0.5 * std::sin(0.4 * t); }
+constexpr double kMountYaw = 2.62;
+double WalkHeading(double t) { return WalkAngle(t) + M_PI / 2 + kMountYaw; }
+
 // An IMU on a walker going round the circle of HandheldWalk at a fixed tag height (1.3 m)
-// for `seconds`, held turned kMountYaw from the way it goes (its heading 240 deg at the
-// start), its pace varying (so
-// that the heading is observable: at a constant pace the body-frame acceleration is
-// constant and a heading offset looks like an accelerometer bias), level, with a
-// consumer-grade turn-on bias (gyro 0.6 deg/s, accelerometer 0.1-0.15 m/s^2), 100 Hz:
-// dead-reckoned from a first yaw of 0, the position drifts by hundreds of metres in a
-// minute. 10 Hz nodes with five ranges (noise 0.05 m) and their fix.
+// for `seconds`, heading WalkHeading, its pace varying (so that the heading is
+// observable: at a constant pace the body-frame acceleration is constant and a heading
+// offset looks like an accelerometer bias), level, with a consumer-grade turn-on bias
+// (gyro 0.6 deg/s, accelerometer 0.1-0.15 m/s^2), 100 Hz: dead-reckoned from a first yaw
+// of 0, the position drifts by hundreds of metres in a minute. 10 Hz nodes with five
+// ranges (RangesTo) and their fix.
 std::vector<NodeInput> InertialWalk(double seconds, std::vector<Truth>* truth) {
-  constexpr double kRadius = 2.0, kHeight = 1.3, kMountYaw = 2.62;
-  // The angle round the circle: 0.3 t + 0.5 sin(0.4 t) rad.
-  const auto angle = [](double t) { return 0.3 * t + 0.5 * std::sin(0.4 * t); };
+  constexpr double kRadius = 2.0, kHeight = 1.3;
+  const auto angle = WalkAngle;
   const auto rate = [](double t) { return 0.3 + 0.2 * std::cos(0.4 * t); };
   const auto turn = [](double t) { return -0.08 * std::sin(0.4 * t); };
   const Eigen::Vector3d bias_g(0.002, -0.003, 0.01), bias_a(0.1, -0.15, 0.05);
@@ -175,10 +189,7 @@ std::vector<NodeInput> InertialWalk(double seconds, std::vector<Truth>* truth) {
     const double a0 = angle(0.1 * k);
     const Eigen::Vector3d p(2.75 + kRadius * std::cos(a0), kRadius * std::sin(a0), kHeight);
     input.ranges = RangesTo(p, &rng);
-    rf::MultilaterationOptions fixed;
-    fixed.tag_height_m = kHeight;
-    const rf::MultilaterationResult fix = rf::Multilaterate(input.ranges, fixed);
-    if (fix.ok()) input.fix_xy = fix.p_w_tag.head<2>();
+    input.fix_xy = PlanarFix(input.ranges, kHeight);
     for (int j = k == 0 ? 0 : -9; j <= 0; ++j) {  // (t_k-1, t_k] at 100 Hz
       const double t = 0.1 * k + 0.01 * j, a = angle(t), w = rate(t);
       const Eigen::Vector3d radial(std::cos(a), std::sin(a), 0.0),
@@ -187,7 +198,7 @@ std::vector<NodeInput> InertialWalk(double seconds, std::vector<Truth>* truth) {
       ImuSample sample;
       sample.agent = "a";
       sample.t_ns = input.t_ns + static_cast<int64_t>(j) * 10'000'000LL;
-      sample.acc = Eigen::AngleAxisd(-(a + M_PI / 2 + kMountYaw), Eigen::Vector3d::UnitZ()) *
+      sample.acc = Eigen::AngleAxisd(-WalkHeading(t), Eigen::Vector3d::UnitZ()) *
                        (accel + Eigen::Vector3d(0.0, 0.0, 9.81)) +
                    bias_a;
       sample.gyro = Eigen::Vector3d(0.0, 0.0, w) + bias_g;
@@ -199,7 +210,7 @@ std::vector<NodeInput> InertialWalk(double seconds, std::vector<Truth>* truth) {
   return inputs;
 }
 
-TEST(InertialBatch, StartsAtTheFixesWithTheHeadingSwept) {
+TEST(InertialBatch, StartsAtTheFixesAndFindsItsHeading) {
   std::vector<Truth> truth;
   const std::vector<NodeInput> inputs = InertialWalk(60.0, &truth);
   BatchSmoother batch({}, FactorConfig::Default(), MountOf(false, 1.3));
@@ -207,9 +218,8 @@ TEST(InertialBatch, StartsAtTheFixesWithTheHeadingSwept) {
   const std::vector<NodeEstimate> estimates = batch.Estimate();
   std::vector<double> heading_errors;
   for (const NodeEstimate& e : estimates) {
-    const double t = e.t_ns * 1e-9,
-                 truth_heading = 0.3 * t + 0.5 * std::sin(0.4 * t) + M_PI / 2 + 2.62;
-    heading_errors.push_back(std::abs(std::remainder(e.yaw - truth_heading, 2.0 * M_PI)));
+    const double error = std::remainder(e.yaw - WalkHeading(e.t_ns * 1e-9), 2.0 * M_PI);
+    heading_errors.push_back(std::abs(error));
   }
   std::sort(heading_errors.begin(), heading_errors.end());
   const Errors errors = MedianErrors(estimates, truth);
@@ -237,10 +247,7 @@ TEST(ConstantVelocity, TheBatchStartsNodesWithoutOdometryAtTheirFix) {
     input.agent = "a";
     input.t_ns = static_cast<int64_t>(k) * 100'000'000LL;
     input.ranges = RangesTo(p, &rng);
-    rf::MultilaterationOptions fixed;
-    fixed.tag_height_m = 1.3;
-    const rf::MultilaterationResult fix = rf::Multilaterate(input.ranges, fixed);
-    if (fix.ok()) input.fix_xy = fix.p_w_tag.head<2>();
+    input.fix_xy = PlanarFix(input.ranges, 1.3);
     inputs.push_back(input);
     truth.push_back({input.t_ns, p});
   }
