@@ -89,6 +89,7 @@ class AgentFilter {
     std::vector<rf::RangeEpoch> epochs = rf::GroupEpochs(recording_, agent_, options_.epochs);
     std::vector<rf::RangeEpoch> kept;
     for (rf::RangeEpoch& epoch : epochs) {
+      report_.ranges_superseded += static_cast<int>(epoch.superseded.size());
       if (!kept.empty() && epoch.t_ns <= kept.back().t_ns) {
         ++report_.duplicate_epochs;
         continue;
@@ -477,7 +478,8 @@ Trajectories Ekf(const Recording& recording, const EkfOptions& options, EkfRepor
   }
   LOG(INFO) << "ekf (" << ToString(options.update) << "): " << out_report.points << " points, "
             << out_report.ranges_used << " ranges / " << out_report.fixes_used << " fixes used, "
-            << out_report.ranges_gated + out_report.fixes_gated << " gated, " << out_report.restarts
+            << out_report.ranges_gated + out_report.fixes_gated << " gated, "
+            << out_report.ranges_superseded << " superseded, " << out_report.restarts
             << " restarts";
   return out;
 }

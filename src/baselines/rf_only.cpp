@@ -86,6 +86,7 @@ Trajectories RfOnly(const Recording& recording,
       const rf::RfFeatures features =
           rf::ComputeRfFeatures(epoch.t_ns, agent, readings, select, multilateration);
       ++out_report.epochs;
+      out_report.ranges_superseded += static_cast<int>(epoch.superseded.size());
       if (!features.ok()) {
         ++out_report.failed[rf::ToString(features.status)];
         continue;
@@ -107,7 +108,8 @@ Trajectories RfOnly(const Recording& recording,
     }
   }
   LOG(INFO) << "rf: " << out_report.fixes << " fixes from " << out_report.epochs << " epochs, "
-            << out.size() << " agents";
+            << out.size() << " agents, " << out_report.ranges_superseded
+            << " ranges superseded by a later one to the same anchor";
   return out;
 }
 

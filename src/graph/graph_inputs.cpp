@@ -27,12 +27,18 @@ bool GraphInputOptions::IsValid(std::string* error) const {
   return true;
 }
 
+rf::EpochOptions NodeEpochs(rf::EpochOptions epochs) {
+  epochs.close_on_repeat = true;
+  return epochs;
+}
+
 NodeInput MakeEpochNode(const Recording& anchors,
                         const rf::RangeEpoch& epoch,
                         const GraphInputOptions& options,
                         const rf::MultilaterationOptions& multilateration,
                         rf::MotionPropagator* propagator,
                         GraphInputReport* report) {
+  CHECK(epoch.superseded.empty()) << "a graph epoch closes on every repeat (NodeEpochs)";
   std::vector<rf::AnchorReading> readings =
       rf::BuildAnchorReadings(anchors, epoch, propagator->Offsets(epoch));
   if (options.select) rf::AnnotateReadings(&readings, multilateration, options.wall_map);
@@ -78,7 +84,8 @@ std::vector<NodeInput> EpochNodes(const Recording& recording,
                                   GraphInputReport* report) {
   std::vector<NodeInput> nodes;
   rf::MotionPropagator propagator(options.epochs);
-  for (const rf::RangeEpoch& epoch : rf::GroupEpochs(recording, agent, options.epochs)) {
+  for (const rf::RangeEpoch& epoch :
+       rf::GroupEpochs(recording, agent, NodeEpochs(options.epochs))) {
     if (!nodes.empty() && epoch.t_ns <= nodes.back().t_ns) continue;  // repeated time
     nodes.push_back(MakeEpochNode(recording, epoch, options, multilateration, &propagator, report));
   }

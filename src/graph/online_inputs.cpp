@@ -1,10 +1,11 @@
 #include "rovar/graph/online_inputs.hpp"
 
 // The batch path (graph_inputs.cpp) per agent, as a state machine: the epoch grouping of
-// rf::GroupEpochs on one range at a time, the epoch node of EpochNodes (graph_inputs.cpp)
-// when an epoch closes, the fixed-rate nodes of WithFillNodes decided as soon as the next
-// epoch is known to be far enough away, the VO features of ComputeVoFeatures on the
-// agent's samples since its previous node, and the inter-agent ranges of the interval.
+// rf::GroupEpochs (its rf::EpochGrouper, one range at a time, with the graph's
+// NodeEpochs), the epoch node of EpochNodes (graph_inputs.cpp) when an epoch closes, the
+// fixed-rate nodes of WithFillNodes decided as soon as the next epoch is known to be far
+// enough away, the VO features of ComputeVoFeatures on the agent's samples since its
+// previous node, and the inter-agent ranges of the interval.
 //
 // Why the result equals the batch path in a time-ordered replay: every later push has a
 // time >= the clock, so (a) an epoch closed by the clock (clock - first > max_span) could
@@ -63,7 +64,7 @@ bool OnlineInputOptions::IsValid(std::string* error) const {
 }
 
 struct OnlineInputs::AgentState {
-  explicit AgentState(const rf::EpochOptions& epochs) : propagator(epochs) {}
+  explicit AgentState(const rf::EpochOptions& epochs) : grouper(epochs), propagator(epochs) {}
 
   std::string id;
   int index = 0;
@@ -71,8 +72,7 @@ struct OnlineInputs::AgentState {
   bool uwb_seen = false;
   int64_t uwb_last_ns = 0;
   std::set<std::string> uwb_keys_at_last;
-  std::optional<rf::RangeEpoch> open;
-  std::set<std::string> open_anchors;
+  rf::EpochGrouper grouper;
   rf::MotionPropagator propagator;
   std::optional<int64_t> last_epoch_ns;  // the last epoch node made (released or not)
   std::deque<NodeInput> epochs;          // closed epoch nodes not yet released
@@ -112,9 +112,8 @@ OnlineInputs::OnlineInputs(std::vector<Anchor> anchors,
   anchors_.anchors = std::move(anchors);
   multilateration_ = options_.multilateration;
   if (!multilateration_.tag_height_m) multilateration_.tag_height_m = settings.tag_height_m;
-  options_.epochs = rf::AtStreamRate(options_.epochs, settings.uwb_rate_hz, {},
+  options_.epochs = rf::AtStreamRate(NodeEpochs(options_.epochs), settings.uwb_rate_hz, {},
                                      static_cast<int>(anchors_.anchors.size()));
-  max_span_ns_ = SecondsToNs(options_.epochs.SpanS());
   vo_wait_ns_ = SecondsToNs(online_.vo_wait_s);
   max_ahead_ns_ = SecondsToNs(online_.max_ahead_s);
   horizon_ns_ = SecondsToNs(options_.horizon_s);
@@ -217,18 +216,9 @@ bool OnlineInputs::Push(const UwbRange& range, std::string* why) {
     r.rx_power_dbm = RxPowerDbm(*r.cir_power, *r.preamble_count, prf_mhz_);
     r.rx_power_derived = true;
   }
-  // rf::GroupEpochs, one range at a time.
-  const bool start_new = !agent.open || r.t_ns - agent.open->ranges.front().t_ns > max_span_ns_ ||
-                         agent.open_anchors.count(r.anchor) > 0;
-  if (start_new) {
-    if (agent.open) CloseEpoch(&agent);
-    agent.open.emplace();
-    agent.open->agent = r.agent;
-    agent.open_anchors.clear();
+  if (std::optional<rf::RangeEpoch> closed = agent.grouper.Add(std::move(r))) {
+    CloseEpoch(&agent, std::move(*closed));
   }
-  agent.open->t_ns = r.t_ns;
-  agent.open_anchors.insert(r.anchor);
-  agent.open->ranges.push_back(std::move(r));
   Advance();
   return true;
 }
@@ -335,11 +325,7 @@ bool OnlineInputs::Admit(const std::string& agent,
 }
 
 // The epoch node of graph_inputs.cpp's EpochNodes.
-void OnlineInputs::CloseEpoch(AgentState* agent) {
-  CHECK(agent->open);
-  rf::RangeEpoch epoch = std::move(*agent->open);
-  agent->open.reset();
-  agent->open_anchors.clear();
+void OnlineInputs::CloseEpoch(AgentState* agent, rf::RangeEpoch epoch) {
   if (agent->last_epoch_ns && epoch.t_ns <= *agent->last_epoch_ns) return;  // repeated time
   if (agent->last_node_ns && epoch.t_ns <= *agent->last_node_ns) {
     ++report_.late_epochs;
@@ -355,9 +341,9 @@ void OnlineInputs::CloseEpoch(AgentState* agent) {
 
 void OnlineInputs::Advance() {
   for (AgentState* agent : agent_order_) {
-    if (agent->open && (finished_ || clock_ns_ - agent->open->ranges.front().t_ns > max_span_ns_)) {
-      CloseEpoch(agent);
-    }
+    std::optional<rf::RangeEpoch> closed =
+        finished_ ? agent->grouper.Close() : agent->grouper.CloseBefore(clock_ns_);
+    if (closed) CloseEpoch(agent, std::move(*closed));
     Release(agent);
     Trim(agent);
   }
@@ -382,7 +368,8 @@ void OnlineInputs::Release(AgentState* agent) {
       } else {
         // A lower bound on the next epoch's time: the open epoch ends at or after its last
         // range; without one, every later range comes at or after the clock.
-        const int64_t bound = agent->open ? agent->open->ranges.back().t_ns : clock_ns_;
+        const auto& open = agent->grouper.open();
+        const int64_t bound = open ? open->t_ns : clock_ns_;
         before = bound - t > step / 2;
         decided = before;
       }
@@ -492,8 +479,8 @@ void OnlineInputs::Trim(AgentState* agent) {
     keep_from = *agent->last_node_ns;
   } else if (!agent->epochs.empty()) {
     keep_from = agent->epochs.front().t_ns;
-  } else if (agent->open) {
-    keep_from = agent->open->ranges.front().t_ns;
+  } else if (agent->grouper.open()) {
+    keep_from = agent->grouper.open()->FirstNs();
   } else if (finished_) {
     keep_from = std::numeric_limits<int64_t>::max();
   } else {

@@ -2,10 +2,16 @@
 
 // Epochs and motion propagation.
 //
-// Grouping: an epoch collects consecutive ranges of one agent; the next range starts a
-// new epoch when it is more than the span (EpochOptions::SpanS) after the epoch's first range or
-// repeats an anchor already in it. The epoch time is its last range's time, so the fix is as recent
-// as the data allows (what an online tracker would output).
+// Grouping (EpochGrouper): an epoch collects consecutive ranges of one agent; the next
+// range starts a new epoch when it is more than the span (EpochOptions::SpanS) after the
+// epoch's first range, or repeats an anchor of an epoch that holds the 3 anchors a planar
+// fix takes. Closing on any repeat made a stream that hears each anchor a few times in
+// turn (a robot passing beacons) one epoch per range and no fix; a repeat into an epoch
+// that can give no fix yet supersedes the anchor's earlier range instead. (Waiting for
+// the 4 of a 3-D fix merged cucudasluv's incomplete 10 Hz rounds into the next.) The
+// graph's epochs close on every repeat (close_on_repeat: graph::NodeEpochs). The epoch
+// time is its last range's time, so the fix is as recent as the data allows (what an
+// online tracker would output).
 //
 // Propagation (EpochOptions::propagation):
 //  - "constant_velocity" (default): the tag moves at constant velocity v during the
@@ -35,6 +41,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <set>
 
 #include "rovar/error.hpp"
@@ -63,8 +70,9 @@ bool EpochOptions::IsValid(std::string* error) const {
   const char* why = nullptr;
   if (!std::isfinite(max_span_s) || !(max_span_s > 0.0)) {
     why = "max_span_s must be finite and > 0";
-  } else if (!std::isfinite(epoch_rate_hz) || epoch_rate_hz < 0.0 || anchors < 0) {
-    why = "epoch_rate_hz must be finite and >= 0, anchors >= 0";
+  } else if (!std::isfinite(epoch_rate_hz) || epoch_rate_hz < 0.0 || anchors < 0 ||
+             !std::isfinite(fix_span_s) || fix_span_s < 0.0) {
+    why = "epoch_rate_hz and fix_span_s must be finite and >= 0, anchors >= 0";
   } else if (!std::isfinite(velocity_reset_gap_s) || !(velocity_reset_gap_s > 0.0)) {
     why = "velocity_reset_gap_s must be finite and > 0";
   } else if (!std::isfinite(velocity_window_s) || velocity_window_s < 0.0) {
@@ -79,14 +87,39 @@ bool EpochOptions::IsValid(std::string* error) const {
   return false;
 }
 
-// Anchors a 3-D multilateration fix needs.
+// Anchors a 3-D multilateration fix needs, and the fewest any fix takes (planar).
 constexpr int kFixAnchors = 4;
+constexpr int kFewestFixAnchors = 3;
 
 double EpochOptions::SpanS() const {
-  if (!follow_rate || !(epoch_rate_hz > 0.0)) return max_span_s;
+  if (!follow_rate) return max_span_s;
   const double share = anchors > 0 ? std::min(anchors, kFixAnchors) / double(anchors) : 1.0;
-  return std::max(max_span_s, share / epoch_rate_hz);
+  const double round_s = epoch_rate_hz > 0.0 ? share / epoch_rate_hz : 0.0;
+  return std::max({max_span_s, round_s, fix_span_s});
 }
+
+namespace {
+
+// The median over `ranges` of how far back the ranges to `fix_anchors` anchors reach.
+int64_t MedianFixLookbackNs(const std::vector<UwbRange>& ranges, size_t fix_anchors) {
+  std::map<std::string, int64_t> last_ns;
+  std::vector<int64_t> lookbacks, times;
+  for (const UwbRange& r : ranges) {
+    last_ns[r.anchor] = r.t_ns;
+    if (last_ns.size() < fix_anchors) continue;
+    times.clear();
+    for (const auto& [anchor, t_ns] : last_ns) times.push_back(t_ns);
+    const auto oldest = times.end() - static_cast<std::ptrdiff_t>(fix_anchors);
+    std::nth_element(times.begin(), oldest, times.end());
+    lookbacks.push_back(r.t_ns - *oldest);
+  }
+  if (lookbacks.empty()) return 0;
+  const auto mid = lookbacks.begin() + static_cast<std::ptrdiff_t>(lookbacks.size() / 2);
+  std::nth_element(lookbacks.begin(), mid, lookbacks.end());
+  return *mid;
+}
+
+}  // namespace
 
 EpochOptions AtStreamRate(EpochOptions options,
                           double declared_hz,
@@ -109,16 +142,67 @@ EpochOptions AtStreamRate(EpochOptions options,
   const auto mid = steps.begin() + static_cast<std::ptrdiff_t>(steps.size() / 2);
   std::nth_element(steps.begin(), mid, steps.end());
   options.epoch_rate_hz = 1e9 / (static_cast<double>(*mid) * static_cast<double>(anchors.size()));
+  const size_t fix_anchors = std::min(anchors.size(), static_cast<size_t>(kFixAnchors));
+  options.fix_span_s = NsToSeconds(MedianFixLookbackNs(ranges, fix_anchors) + *mid / 2);
   return options;
+}
+
+int64_t RangeEpoch::FirstNs() const {
+  const int64_t first = ranges.empty() ? t_ns : ranges.front().t_ns;
+  return superseded.empty() ? first : std::min(first, superseded.front().t_ns);
+}
+
+EpochGrouper::EpochGrouper(const EpochOptions& options) {
+  std::string error;
+  if (!options.IsValid(&error)) throw DataError(error);
+  span_ns_ = SecondsToNs(options.SpanS());
+  fix_anchors_ =
+      options.close_on_repeat
+          ? 0
+          : static_cast<size_t>(options.anchors > 0 ? std::min(options.anchors, kFewestFixAnchors)
+                                                    : kFewestFixAnchors);
+}
+
+std::optional<RangeEpoch> EpochGrouper::Add(UwbRange range) {
+  std::optional<RangeEpoch> closed = CloseBefore(range.t_ns);
+  auto same = [&](const UwbRange& r) { return r.anchor == range.anchor; };
+  if (open_ && open_->ranges.size() >= fix_anchors_ &&
+      std::any_of(open_->ranges.begin(), open_->ranges.end(), same)) {
+    closed = Close();
+  }
+  if (!open_) {
+    open_.emplace();
+    open_->agent = range.agent;
+  }
+  std::vector<UwbRange>& ranges = open_->ranges;
+  const auto earlier = std::find_if(ranges.begin(), ranges.end(), same);
+  if (earlier != ranges.end()) {
+    std::vector<UwbRange>& superseded = open_->superseded;
+    const auto at = std::upper_bound(superseded.begin(), superseded.end(), earlier->t_ns,
+                                     [](int64_t t_ns, const UwbRange& r) { return t_ns < r.t_ns; });
+    superseded.insert(at, std::move(*earlier));
+    ranges.erase(earlier);
+  }
+  open_->t_ns = range.t_ns;
+  ranges.push_back(std::move(range));
+  return closed;
+}
+
+std::optional<RangeEpoch> EpochGrouper::CloseBefore(int64_t now_ns) {
+  if (!open_ || now_ns - open_->FirstNs() <= span_ns_) return std::nullopt;
+  return Close();
+}
+
+std::optional<RangeEpoch> EpochGrouper::Close() {
+  std::optional<RangeEpoch> closed = std::move(open_);
+  open_.reset();
+  return closed;
 }
 
 std::vector<RangeEpoch> GroupEpochs(const std::vector<UwbRange>& ranges,
                                     const EpochOptions& options) {
-  std::string error;
-  if (!options.IsValid(&error)) throw DataError(error);
-  const int64_t max_span_ns = SecondsToNs(options.SpanS());
+  EpochGrouper grouper(options);
   std::vector<RangeEpoch> epochs;
-  std::set<std::string> anchors_in_epoch;
   for (size_t i = 0; i < ranges.size(); ++i) {
     const UwbRange& r = ranges[i];
     if (r.agent != ranges[0].agent) {
@@ -131,18 +215,9 @@ std::vector<RangeEpoch> GroupEpochs(const std::vector<UwbRange>& ranges,
                       "ranges of agent '" + r.agent + "' are not in time order at t = " +
                           std::to_string(NsToSeconds(r.t_ns)) + " s");
     }
-    const bool start_new = epochs.empty() ||
-                           r.t_ns - epochs.back().ranges.front().t_ns > max_span_ns ||
-                           anchors_in_epoch.count(r.anchor) > 0;
-    if (start_new) {
-      epochs.emplace_back();
-      epochs.back().agent = r.agent;
-      anchors_in_epoch.clear();
-    }
-    epochs.back().ranges.push_back(r);
-    epochs.back().t_ns = r.t_ns;
-    anchors_in_epoch.insert(r.anchor);
+    if (std::optional<RangeEpoch> closed = grouper.Add(r)) epochs.push_back(std::move(*closed));
   }
+  if (std::optional<RangeEpoch> closed = grouper.Close()) epochs.push_back(std::move(*closed));
   return epochs;
 }
 

@@ -4,6 +4,7 @@
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <cstdio>
 #include <iostream>
 
 #include "rovar/error.hpp"
@@ -16,11 +17,12 @@ namespace {
 
 // The tag walks at (1.2, 0.5) m/s from (2, 2) at height 1.2 m for 4 s; five anchors are
 // ranged in turn, one every 1 / 75 s (epochs at 15 Hz), with exact ranges plus `bias_m`.
-// Epoch 20 loses all but two anchors.
+// Epoch `lossy` (20; -1: none) loses all but two anchors. With `repeats` > 1 each anchor
+// is ranged that many times in a row (the ranges still 1 / 75 s apart, the rounds fewer).
 const Eigen::Vector3d kV(1.2, 0.5, 0.0);
 Eigen::Vector3d TruePosition(double t_s) { return Eigen::Vector3d(2, 2, 1.2) + kV * t_s; }
 
-Recording WalkingRecording(double bias_m = 0.0) {
+Recording WalkingRecording(double bias_m = 0.0, int repeats = 1, int lossy = 20) {
   Recording rec;
   rec.anchors = {{"A0", {0, 0, 2.5}},
                  {"A1", {10, 0, 2.5}},
@@ -29,15 +31,17 @@ Recording WalkingRecording(double bias_m = 0.0) {
                  {"A4", {5, -0.5, 2.4}}};
   rec.meta.tag_height_m = 1.2;
   rec.meta.agents = {"a0"};
-  for (int e = 0; e < 60; ++e) {
-    for (size_t j = 0; j < rec.anchors.size(); ++j) {
-      if (e == 20 && j >= 2) continue;
-      const int64_t t_ns = SecondsToNs(e / 15.0 + j / 75.0);
+  const int n = static_cast<int>(rec.anchors.size());
+  for (int e = 0; e < 60 / repeats; ++e) {
+    for (int j = 0; j < n * repeats; ++j) {
+      if (e == lossy && j >= 2 * repeats) continue;
+      const int64_t t_ns = SecondsToNs((e * n * repeats + j) / 75.0);
       UwbRange r;
       r.t_ns = t_ns;
       r.agent = "a0";
-      r.anchor = rec.anchors[j].id;
-      r.range_m = (TruePosition(NsToSeconds(t_ns)) - rec.anchors[j].p_w_anchor).norm() + bias_m;
+      r.anchor = rec.anchors[j / repeats].id;
+      r.range_m =
+          (TruePosition(NsToSeconds(t_ns)) - rec.anchors[j / repeats].p_w_anchor).norm() + bias_m;
       rec.uwb.push_back(r);
     }
   }
@@ -89,6 +93,21 @@ TEST(RfOnly, HandMadeWalkWithAKnownAnswer) {
   EXPECT_GT(WorstErrorAfter(baselines::RfOnly(rec, none).at("a0"), 2.5), 0.01);
 }
 
+// Each anchor ranged three times in a row (a tag passing beacons, no rate declared):
+// closing an epoch on every repeat made epochs of one or two anchors and no fix; an epoch
+// now holds a fix's anchors, their latest ranges, and the fixes are as exact.
+TEST(RfOnly, AnchorsRangedInTurnStillGiveFixes) {
+  const Recording rec = WalkingRecording(0.0, 3);
+  baselines::RfOnlyReport report;
+  const Trajectories est = baselines::RfOnly(rec, {}, &report);
+  std::printf("anchors ranged 3 times in turn: %d fixes from %d epochs, %d ranges superseded\n",
+              report.fixes, report.epochs, report.ranges_superseded);
+  EXPECT_GE(report.fixes, 20);
+  EXPECT_GE(report.fixes, report.epochs - 1);
+  EXPECT_GT(report.ranges_superseded, 150);
+  EXPECT_LT(WorstErrorAfter(est.at("a0"), 1.0), 0.05);
+}
+
 TEST(RfOnly, HeadingFromMotion) {
   baselines::RfOnlyOptions options;
   options.yaw_from_motion = true;
@@ -109,8 +128,10 @@ TEST(RfOnly, ConstantBiasesAreSubtracted) {
   EXPECT_LT(WorstErrorAfter(baselines::RfOnly(rec, per_anchor).at("a0"), 3.0), 1e-6);
 }
 
+// No lost epoch: its two ranges would join the next round's first, the three anchors
+// with the NLoS one give a fix the oracle cannot mend (it picks among more than k).
 TEST(RfOnly, SelectionAndOracle) {
-  Recording rec = WalkingRecording();
+  Recording rec = WalkingRecording(0.0, 1, -1);
   for (UwbRange& r : rec.uwb) {
     if (r.anchor == "A2") r.range_m += 2.0;  // an NLoS anchor
   }

@@ -39,15 +39,22 @@ TEST(Epochs, GroupsTheSimulatorPatternOneEpochPerRound) {
 }
 
 TEST(Epochs, RepeatedAnchorOrLongSpanStartsANewEpoch) {
-  // A0 A1 | A1 (repeat) A2 | A0 at +0.25 s (span) | A2 0.05 s later (within span).
-  std::vector<UwbRange> ranges = {Range(0.00, "A0"), Range(0.01, "A1"), Range(0.02, "A1"),
-                                  Range(0.03, "A2"), Range(0.25, "A0"), Range(0.30, "A2")};
-  const std::vector<RangeEpoch> epochs = GroupEpochs(ranges);
+  // A0 A1 A2 A3 | A0 (a repeat once the epoch holds a fix's 4 anchors) | A1 at +0.25 s
+  // (span).
+  std::vector<UwbRange> ranges = {Range(0.00, "A0"), Range(0.01, "A1"), Range(0.02, "A2"),
+                                  Range(0.03, "A3"), Range(0.04, "A0"), Range(0.25, "A1")};
+  std::vector<RangeEpoch> epochs = GroupEpochs(ranges);
   ASSERT_EQ(epochs.size(), 3u);
-  EXPECT_EQ(epochs[0].ranges.size(), 2u);
-  EXPECT_EQ(epochs[1].ranges.size(), 2u);
-  EXPECT_EQ(epochs[1].t_ns, SecondsToNs(0.03));
-  EXPECT_EQ(epochs[2].ranges.size(), 2u);
+  EXPECT_EQ(epochs[0].ranges.size(), 4u);
+  EXPECT_EQ(epochs[0].t_ns, SecondsToNs(0.03));
+  EXPECT_EQ(epochs[1].ranges.size(), 1u);
+  EXPECT_EQ(epochs[2].ranges.size(), 1u);
+  for (const RangeEpoch& epoch : epochs) EXPECT_TRUE(epoch.superseded.empty());
+  // Three anchors listed: three make a fix.
+  EpochOptions three;
+  three.anchors = 3;
+  ranges = {Range(0.00, "A0"), Range(0.01, "A1"), Range(0.02, "A2"), Range(0.03, "A0")};
+  EXPECT_EQ(GroupEpochs(ranges, three).size(), 2u);
 
   // A range more than max_span_s after the epoch's first one.
   EpochOptions options;
@@ -60,6 +67,51 @@ TEST(Epochs, RepeatedAnchorOrLongSpanStartsANewEpoch) {
   EXPECT_TRUE(GroupEpochs(std::vector<UwbRange>{}).empty());
 }
 
+// A repeat into an epoch too small for a fix supersedes the anchor's earlier range: an
+// epoch keeps the latest range per anchor, the earlier ones (in time order) beside them.
+TEST(Epochs, ARepeatBeforeTheEpochCanFixSupersedesTheEarlierRange) {
+  const std::vector<UwbRange> ranges = {Range(0.00, "A0"), Range(0.01, "A1"), Range(0.02, "A0"),
+                                        Range(0.03, "A1"), Range(0.04, "A2"), Range(0.05, "A3"),
+                                        Range(0.06, "A2")};
+  const std::vector<RangeEpoch> epochs = GroupEpochs(ranges);
+  ASSERT_EQ(epochs.size(), 2u);
+  const RangeEpoch& first = epochs[0];
+  ASSERT_EQ(first.ranges.size(), 4u);
+  const std::vector<std::string> order = {"A0", "A1", "A2", "A3"};
+  for (size_t i = 0; i < order.size(); ++i) {
+    EXPECT_EQ(first.ranges[i].anchor, order[i]);
+    EXPECT_EQ(first.ranges[i].t_ns, SecondsToNs(0.02 + 0.01 * i));
+  }
+  ASSERT_EQ(first.superseded.size(), 2u);
+  EXPECT_EQ(first.superseded[0].t_ns, 0);  // A0, superseded after A1's first range
+  EXPECT_EQ(first.superseded[1].t_ns, SecondsToNs(0.01));
+  EXPECT_EQ(first.FirstNs(), 0);
+  EXPECT_EQ(first.t_ns, SecondsToNs(0.05));
+  EXPECT_EQ(epochs[1].ranges.size(), 1u);  // A2 again, with 4 anchors in the epoch
+
+  // The span counts from the first range, superseded or not: A0 at 0 and 0.09, A1 at
+  // 0.11 is past the 0.1 s span.
+  const std::vector<RangeEpoch> spanned =
+      GroupEpochs({Range(0.00, "A0"), Range(0.09, "A0"), Range(0.11, "A1")});
+  ASSERT_EQ(spanned.size(), 2u);
+  EXPECT_EQ(spanned[0].superseded.size(), 1u);
+
+  // One range at a time, closed by the clock as the online inputs do: the same epochs.
+  EpochGrouper grouper{EpochOptions{}};
+  std::vector<RangeEpoch> streamed;
+  for (const UwbRange& r : ranges) {
+    if (auto closed = grouper.CloseBefore(r.t_ns)) streamed.push_back(*closed);
+    if (auto closed = grouper.Add(r)) streamed.push_back(*closed);
+  }
+  ASSERT_TRUE(grouper.open().has_value());
+  EXPECT_FALSE(grouper.CloseBefore(SecondsToNs(0.06 + 0.1)).has_value());
+  ASSERT_TRUE(grouper.CloseBefore(SecondsToNs(0.06 + 0.11)).has_value());
+  EXPECT_FALSE(grouper.Close().has_value());
+  ASSERT_EQ(streamed.size(), 1u);
+  EXPECT_EQ(streamed[0].superseded.size(), 2u);
+  EXPECT_EQ(streamed[0].ranges.size(), 4u);
+}
+
 // A round-robin over the anchors at a low rate (libRSF's robot: 4 anchors, 7.8 ranges a
 // second): one range an epoch at the 0.1 s span, one round an epoch at the stream's own
 // rate, declared (meta.yaml rates.uwb_hz) or estimated; an explicit span stays as given.
@@ -70,6 +122,7 @@ TEST(Epochs, TheSpanFollowsTheStreamsEpochRate) {
   const EpochOptions estimated = AtStreamRate({}, 0.0, ranges);
   EXPECT_NEAR(estimated.epoch_rate_hz, 7.8 / 4, 1e-6);
   EXPECT_EQ(estimated.anchors, 4);
+  EXPECT_NEAR(estimated.fix_span_s, 3.5 / 7.8, 1e-6);  // three steps back, and a half
   EXPECT_NEAR(estimated.SpanS(), 4 / 7.8, 1e-6);
   const std::vector<RangeEpoch> rounds = GroupEpochs(ranges, estimated);
   ASSERT_EQ(rounds.size(), 10u);
@@ -85,6 +138,29 @@ TEST(Epochs, TheSpanFollowsTheStreamsEpochRate) {
   EpochOptions fixed = estimated;
   fixed.follow_rate = false;
   EXPECT_EQ(fixed.SpanS(), 0.1);
+}
+
+// A robot that hears each of 4 anchors three times in turn, 8 ranges a second: a 3-D
+// fix's anchors reach 7 to 9 steps back (median 8; the span 8.5 steps), not the 3 of a
+// round that ranges each anchor once (the rate's span: 4 steps). Closing an epoch on
+// every repeat made 120 epochs of one anchor; now each epoch holds the latest ranges of
+// the 3 anchors a planar fix takes or more, the earlier ones superseded, none lost.
+TEST(Epochs, AnchorsHeardInTurnMakeEpochsWithAFixsAnchors) {
+  std::vector<UwbRange> ranges;
+  for (int k = 0; k < 120; ++k) ranges.push_back(Range(k / 8.0, "A" + std::to_string(k / 3 % 4)));
+  const EpochOptions at_rate = AtStreamRate({}, 0.0, ranges);
+  EXPECT_NEAR(at_rate.SpanS(), 8.5 / 8.0, 1e-6);
+  const std::vector<RangeEpoch> epochs = GroupEpochs(ranges, at_rate);
+  EXPECT_GE(epochs.size(), 15u);
+  EXPECT_LE(epochs.size(), 21u);
+  size_t kept = 0;
+  for (size_t e = 0; e < epochs.size(); ++e) {
+    if (e + 1 < epochs.size()) {
+      EXPECT_GE(epochs[e].ranges.size(), 3u) << "epoch " << e;
+    }
+    kept += epochs[e].ranges.size() + epochs[e].superseded.size();
+  }
+  EXPECT_EQ(kept, ranges.size());
 }
 
 TEST(Epochs, BadStreamsAreDataErrors) {

@@ -110,6 +110,7 @@ struct EkfReport {
   int epochs = 0;             // epochs seen (all agents)
   int points = 0;             // trajectory points written
   int duplicate_epochs = 0;   // epochs at or before the previous epoch time, skipped
+  int ranges_superseded = 0;  // earlier ranges to an anchor heard again in an epoch: unused
   int vo_predictions = 0;     // predictions with the VO motion
   int cv_predictions = 0;     // predictions with the constant-speed model
   int ranges_used = 0;        // "ranges": accepted scalar updates

@@ -46,6 +46,7 @@ struct RfOnlyReport {
   int fixes = 0;                      // successful ones (trajectory points)
   std::map<std::string, int> failed;  // MultilaterationStatus name -> epochs
   int oracle_without_gt = 0;          // oracle epochs without GT nearby: all anchors used
+  int ranges_superseded = 0;          // earlier ranges to an anchor heard again in an epoch: unused
 };
 
 // One trajectory per agent with UWB ranges (agents whose epochs all fail get an empty

@@ -64,6 +64,12 @@ struct GraphInputReport {
   int imu_samples = 0, imu_samples_unused = 0;  // unused: after an agent's last node
 };
 
+// The epochs of the graph's nodes: `epochs` with close_on_repeat, a node a round. Epochs
+// that wait for a fix's anchors, as rf's do, merged rounds into fewer nodes (cucudasluv
+// NLOS A 2 batch p90 1.288 -> 1.540 m), and their fixes put on the rounds' nodes fed the
+// motion model's acceleration estimate noisier fixes (NLOS A 1 p90 1.096 -> 1.505 m).
+rf::EpochOptions NodeEpochs(rf::EpochOptions epochs);
+
 // The node of one epoch (batch and online share it): its readings (motion offsets from
 // `propagator`, which receives the fix), the selection, the ranges kept and the fix.
 // `anchors` is a recording whose anchors the ranges name. Counts into *report.

@@ -164,7 +164,7 @@ class OnlineInputs {
   bool Reject(int* counter, const std::string& message, std::string* why);
   // The checks every push shares: an agent over the cap, a time far ahead of the clock.
   bool Admit(const std::string& agent, int64_t t_ns, const std::string& what, std::string* why);
-  void CloseEpoch(AgentState* agent);
+  void CloseEpoch(AgentState* agent, rf::RangeEpoch epoch);
   void Advance();
   void Release(AgentState* agent);
   void Emit(AgentState* agent, NodeInput node);
@@ -175,7 +175,7 @@ class OnlineInputs {
   OnlineInputOptions online_;
   rf::MultilaterationOptions multilateration_;
   double prf_mhz_ = 64.0;
-  int64_t max_span_ns_ = 0, vo_wait_ns_ = 0, fill_step_ns_ = 0, horizon_ns_ = 0, vo_gap_ns_ = 0;
+  int64_t vo_wait_ns_ = 0, fill_step_ns_ = 0, horizon_ns_ = 0, vo_gap_ns_ = 0;
   std::map<std::string, std::unique_ptr<AgentState>> agents_;
   std::vector<AgentState*> agent_order_;  // by first appearance
   int64_t clock_ns_ = 0;

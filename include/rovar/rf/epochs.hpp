@@ -29,15 +29,23 @@ const char* ToString(MotionPropagation propagation);
 
 struct EpochOptions {
   // A new epoch starts when a range is more than the span after the epoch's first range,
-  // or repeats an anchor already in the epoch. The span is max_span_s (s) or, longer, the
+  // or repeats an anchor of an epoch that already holds the 3 anchors a planar fix takes
+  // (all of `anchors` when fewer). A repeat into an epoch with fewer supersedes that
+  // anchor's earlier range: anchors heard a few times each in turn still make fixes, and
+  // rounds over every anchor group as before. The span is max_span_s (s) or, longer, the
   // time the stream takes to range the 4 anchors a 3-D fix needs (all of them when there
-  // are fewer), from its own epoch rate (epoch_rate_hz > 0, when follow_rate): ranges
-  // that go round the anchors one at a time (libRSF's robot: 4 anchors, 2 epochs a
-  // second) then make one epoch per round, not one per range.
+  // are fewer), when follow_rate: from its epoch rate (epoch_rate_hz > 0), or longer,
+  // fix_span_s measured on the stream. Ranges that go round the anchors one at a time
+  // (libRSF's robot: 4 anchors, 2 epochs a second) then make one epoch per round, not one
+  // per range.
   double max_span_s = 0.1;
   double epoch_rate_hz = 0.0;  // all anchors ranged once per epoch, Hz; 0: unknown
+  double fix_span_s = 0.0;     // the stream's time to range a fix's anchors, s; 0: unknown
   int anchors = 0;             // anchors ranged per epoch; 0: unknown (a whole epoch)
   bool follow_rate = true;     // false: max_span_s exactly (an explicit --epoch-span)
+  // Every repeated anchor closes the epoch, whatever it holds: the graph's nodes (see
+  // graph::NodeEpochs), which need no fix each and take every range as a factor.
+  bool close_on_repeat = false;
   MotionPropagation propagation = MotionPropagation::kConstantVelocity;
   // The velocity is forgotten after a gap between successful fixes longer than this, s.
   double velocity_reset_gap_s = 1.0;
@@ -53,19 +61,51 @@ struct EpochOptions {
   double SpanS() const;  // the span in use, s
 };
 
-// `options` with epoch_rate_hz set: `declared_hz` (meta.yaml rates.uwb_hz) when > 0,
-// else the range stream's own, 1 / (median step between ranges x anchors heard), and
-// anchors: those heard in `ranges` (one agent, time order), else `anchors`.
+// `options` at the range stream's pace, and anchors: those heard in `ranges` (one agent,
+// time order), else `anchors`. The pace: epoch_rate_hz = `declared_hz` (meta.yaml
+// rates.uwb_hz) when > 0; else measured on `ranges`, epoch_rate_hz = 1 / (median step x
+// anchors heard), and fix_span_s = the median over the ranges of how far back the ranges
+// to a fix's anchors reach, plus half the median step (a round over k anchors at one
+// step s: (k - 1/2) s, below the k s of the rate; anchors heard a few times each in turn
+// reach further back, and the span follows).
 EpochOptions AtStreamRate(EpochOptions options,
                           double declared_hz,
                           const std::vector<UwbRange>& ranges,
                           int anchors = 0);
 
-// One epoch of one agent: its ranges in time order, at most one per anchor.
+// One epoch of one agent: its ranges in time order, at most one per anchor (the latest).
 struct RangeEpoch {
   std::string agent;
   int64_t t_ns = 0;  // the epoch time: the last range's time
   std::vector<UwbRange> ranges;
+  // The earlier ranges to anchors that `ranges` holds a later range of, in time order:
+  // not part of the fix (counted; none where close_on_repeat, as in the graph's epochs).
+  std::vector<UwbRange> superseded;
+
+  int64_t FirstNs() const;  // the time of the epoch's first range (superseded or not)
+};
+
+// Groups one agent's range stream into epochs one range at a time: GroupEpochs, and the
+// online inputs as ranges arrive, so both group alike.
+class EpochGrouper {
+ public:
+  // The options as GroupEpochs takes them (throws DataError unless valid).
+  explicit EpochGrouper(const EpochOptions& options);
+
+  // Adds the next range (the caller keeps one agent and non-decreasing times); returns the
+  // epoch that the range closes, if any.
+  std::optional<RangeEpoch> Add(UwbRange range);
+  // Closes the open epoch if no range at or after `now_ns` can join it (now_ns is more
+  // than the span after its first range).
+  std::optional<RangeEpoch> CloseBefore(int64_t now_ns);
+  // Closes the open epoch, if any (the end of the stream).
+  std::optional<RangeEpoch> Close();
+  const std::optional<RangeEpoch>& open() const { return open_; }
+
+ private:
+  int64_t span_ns_;
+  size_t fix_anchors_;
+  std::optional<RangeEpoch> open_;
 };
 
 // Groups `ranges` (one agent, non-decreasing time) into epochs. Throws DataError on
