@@ -338,8 +338,10 @@ Environment LoadEnvironment(const std::string& file) {
 
   // Anchors.
   const YAML::Node anchors = y.Sequence(root["anchors"], "anchors");
-  if (anchors.size() < 5 || anchors.size() > 7) {
-    y.Fail(anchors, "anchors", "expected 5 to 7 anchors, got " + std::to_string(anchors.size()));
+  if (anchors.size() < kMinAnchors || anchors.size() > kMaxAnchors) {
+    y.Fail(anchors, "anchors",
+           "expected " + std::to_string(kMinAnchors) + " to " + std::to_string(kMaxAnchors) +
+               " anchors, got " + std::to_string(anchors.size()));
   }
   std::set<std::string> anchor_ids;
   auto check_anchor_z = [&](const YAML::Node& node, const std::string& path, double z) {

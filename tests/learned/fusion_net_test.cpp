@@ -19,6 +19,8 @@ namespace {
 
 using testing::SourcePath;
 
+#if ROVAR_WITH_TORCH
+
 std::vector<Sequence> Simulated(const std::string& env,
                                 uint64_t seed,
                                 const std::string& path = "") {
@@ -32,8 +34,6 @@ std::vector<Sequence> Simulated(const std::string& env,
                     sim::LoadVoModelParams(SourcePath("config/sim/vo_model.yaml")), options);
   return BuildSequences(rec, env + "/" + std::to_string(seed));
 }
-
-#if ROVAR_WITH_TORCH
 
 TEST(FusionNet, DefaultSizeIsWithinThePapersBudget) {
   const FusionModel model;

@@ -178,8 +178,10 @@ INSTANTIATE_TEST_SUITE_P(
                 "unknown material"},
         BadCase{"negative thickness", "thickness_m: 0.05", "thickness_m: -0.05",
                 "walls[1].thickness_m", "positive"},
-        BadCase{"too few anchors", "  - {id: A4, position: [5.0, 3.9, 2.2]}\n", "", "anchors",
-                "5 to 7"},
+        BadCase{"too few anchors",
+                "  - {id: A2, position: [9.9, 3.9, 2.4]}\n  - {id: A3, position: [0.1, 3.9, 2.4]}\n"
+                "  - {id: A4, position: [5.0, 3.9, 2.2]}\n",
+                "", "anchors", "3 to 64"},
         BadCase{"duplicate anchor", "{id: A4,", "{id: A3,", "anchors[4].id", "duplicate"},
         BadCase{"anchor above ceiling", "[5.0, 3.9, 2.2]", "[5.0, 3.9, 3.2]", "anchors[4].position",
                 "ceiling"},
@@ -211,6 +213,33 @@ INSTANTIATE_TEST_SUITE_P(
       }
       return name + "_" + std::to_string(info.index);
     });
+
+// Any anchor count from 3 to 64, at any height up to the ceiling.
+TEST(EnvironmentTest, TakesThreeToSixtyFourAnchors) {
+  const std::string five =
+      "  - {id: A0, position: [0.1, 0.1, 2.4]}\n  - {id: A1, position: [9.9, 0.1, 2.4]}\n"
+      "  - {id: A2, position: [9.9, 3.9, 2.4]}\n  - {id: A3, position: [0.1, 3.9, 2.4]}\n"
+      "  - {id: A4, position: [5.0, 3.9, 2.2]}\n";
+  const auto with_anchors = [&](int n) {
+    std::string lines;
+    for (int k = 0; k < n; ++k) {
+      lines += "  - {id: A" + std::to_string(k) + ", position: [" + std::to_string(0.1 + k % 8) +
+               ", " + std::to_string(0.1 + 0.5 * (k / 8)) + ", " +
+               std::to_string(0.3 + 0.3 * (k % 9)) + "]}\n";
+    }
+    return Replace(kValid, five, lines);
+  };
+  for (int n : {3, 64}) {
+    TempDir dir;
+    WriteFile(dir.File("env.yaml"), with_anchors(n));
+    const Environment env = LoadEnvironment(dir.File("env.yaml"));
+    EXPECT_EQ(env.anchors.size(), static_cast<size_t>(n));
+    EXPECT_DOUBLE_EQ(env.anchors.back().p_w_anchor.z(), 0.3 + 0.3 * ((n - 1) % 9));
+  }
+  const LoadFailure failure = LoadExpectingError(with_anchors(65));
+  EXPECT_EQ(failure.field, "anchors") << failure.what;
+  EXPECT_NE(failure.what.find("3 to 64 anchors, got 65"), std::string::npos) << failure.what;
+}
 
 TEST(EnvironmentTest, YamlSyntaxErrorNamesLine) {
   const LoadFailure failure = LoadExpectingError(Replace(kValid, "rooms:", "rooms: [\n"));

@@ -21,6 +21,8 @@ namespace {
 
 using testing::SourcePath;
 
+#if ROVAR_WITH_TORCH
+
 Recording Simulated(uint64_t seed) {
   const sim::Environment e = sim::LoadEnvironment(SourcePath("config/environments/office-1.yaml"));
   sim::SimOptions options;
@@ -58,8 +60,6 @@ std::string TrainSmall(const std::string& kind, const testing::TempDir& tmp) {
 double Median(const Trajectories& est, const Recording& rec) {
   return eval::ComputeStats(eval::PooledAteErrors(est, rec)).median;
 }
-
-#if ROVAR_WITH_TORCH
 
 TEST(LearnedTrackers, RovarNetBbAndRovarTrackARecording) {
   testing::TempDir tmp;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <memory>
+#include <set>
 #include <string>
 #include <tuple>
 
@@ -9,6 +10,8 @@
 #include "rovar/eval/metrics.hpp"
 #include "rovar/io/importers.hpp"
 #include "rovar/recording.hpp"
+#include "rovar/sim/environment.hpp"
+#include "rovar/sim/simulator.hpp"
 #include "rovar/trackers/tracker.hpp"
 #include "testing/temp_dir.hpp"
 
@@ -76,6 +79,55 @@ TEST(TrackerRegistry, TheEpochRateLetsRfAndEkfFixTheLibrsfRobot) {
                   config.empty() ? "default" : "0.6 s", ate.count, ate.median, ate.p90);
       EXPECT_GT(ate.count, 30) << tracker;
       EXPECT_LT(ate.median, 0.3) << tracker;
+    }
+  }
+}
+
+// office-1's corridor walk (favorable) with its anchors replaced: 3 around the corridor,
+// or 64 on an 8 x 8 grid over the whole floor (most behind walls) at heights from 0.3 m
+// to the ceiling.
+Recording OfficeWithAnchors(int n) {
+  sim::Environment env =
+      sim::LoadEnvironment(testing::SourcePath("config/environments/office-1.yaml"));
+  env.nlos_moves.clear();
+  env.anchors.clear();
+  if (n == 3) {
+    env.anchors = {
+        {"T0", {8.0, 12.85, 2.5}}, {"T1", {22.0, 12.85, 2.4}}, {"T2", {15.0, 4.08, 2.3}}};
+  } else {
+    for (int k = 0; k < n; ++k) {
+      const Eigen::Vector3d p(0.5 + 29.0 * (k % 8) / 7.0, 0.5 + 12.0 * (k / 8 % 8) / 7.0,
+                              0.3 + 2.45 * (k % 5) / 4.0);
+      env.anchors.push_back({"G" + std::to_string(k), p});
+    }
+  }
+  sim::SimOptions options;
+  options.seed = 7;
+  return sim::Simulate(
+      env, sim::LoadUwbModelParams(testing::SourcePath("config/sim/uwb_model.yaml")),
+      sim::LoadVoModelParams(testing::SourcePath("config/sim/vo_model.yaml")), options);
+}
+
+// Any anchor count from 3 to 64 through the simulator and every tracker that is not
+// learned (the networks' fixed anchor slots are issue 16's).
+TEST(TrackerRegistry, ThreeToSixtyFourAnchorsAreTracked) {
+  RegisterBuiltinTrackers();
+  for (int n : {3, 64}) {
+    const Recording rec = OfficeWithAnchors(n);
+    ASSERT_EQ(rec.anchors.size(), static_cast<size_t>(n));
+    std::set<std::string> heard;
+    for (const UwbRange& r : rec.uwb) heard.insert(r.anchor);
+    for (const auto& [tracker, config] : {std::pair<std::string, TrackerConfig>{"rf", {}},
+                                          {"ekf", {}},
+                                          {"rovar-graph", {}},
+                                          {"rovar-graph", {{"mode", "online"}}}}) {
+      const Trajectories est = TrackerRegistry::Instance().Create(tracker, config)->Track(rec);
+      const eval::ErrorStats ate = eval::ComputeStats(eval::PooledAteErrors(est, rec));
+      std::printf("%d anchors (%zu heard), %s%s: %d points, median %.3f m, p90 %.3f m\n", n,
+                  heard.size(), tracker.c_str(), config.empty() ? "" : " online", ate.count,
+                  ate.median, ate.p90);
+      EXPECT_GT(ate.count, 200) << n << " " << tracker;
+      EXPECT_LT(ate.median, 0.25) << n << " " << tracker;
     }
   }
 }

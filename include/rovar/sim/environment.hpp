@@ -55,6 +55,11 @@ struct Path {
   bool closed = false;
 };
 
+// The anchors an environment may have: the 3 a planar fix takes to the 64 the trackers
+// are tested with (tests/trackers/registry_test.cpp).
+inline constexpr int kMinAnchors = 3;
+inline constexpr int kMaxAnchors = 64;
+
 struct Environment {
   std::string name;
   std::string set;             // "trained" | "unseen"
