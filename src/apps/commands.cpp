@@ -15,9 +15,8 @@ std::string ResolvePath(const std::string& path) {
 const FlagSpec kRecordingFlag = {"data", "DIR", "recording folder", "", "recording"};
 const FlagSpec kEpochSpanFlag = {
     "epoch-span", "S",
-    "rf, ekf, rovar-graph: ranges within S seconds form one UWB epoch, one fix (0.1 when "
-    "unset); raise it "
-    "for a slow round-robin over the anchors (libRSF: 0.6)",
+    "rf, ekf, rovar-graph: ranges within S seconds form one UWB epoch, one fix (unset: 0.1 "
+    "s, or the time the stream takes to range 4 anchors where that is longer)",
     ""};
 const FlagSpec kSelectorFlag = {
     "selector", "FILE",

@@ -4,7 +4,9 @@
 //
 // State s = (x, y, yaw, v), covariance P. dt = t_k - t_{k-1}; c, s_ = cos, sin of yaw.
 // Process noise Q = diag(q_p^2, q_p^2, q_yaw^2, q_v^2) dt (position_sigma, yaw_sigma,
-// speed_sigma), times no_vo_noise_scale for a constant-speed prediction.
+// speed_sigma), times no_vo_noise_scale for a constant-speed prediction; an agent without
+// VO has q_v = a and q_yaw = a / max(v, kMinTurnSpeedMps) once its fixes give its
+// white-noise acceleration a.
 //   VO (body delta d = (dx, dy), dyaw):    x' = x + c dx - s_ dy,  y' = y + s_ dx + c dy,
 //                                          yaw' = yaw + dyaw,      v' = |d| / dt
 //     F = I except dx'/dyaw = -s_ dx - c dy, dy'/dyaw = c dx - s_ dy, dv'/dv = 0.
@@ -35,6 +37,7 @@
 #include <utility>
 
 #include "rovar/error.hpp"
+#include "rovar/graph/acceleration_estimate.hpp"
 
 namespace rovar::baselines {
 namespace {
@@ -46,6 +49,9 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr double kMinRangeM = 1e-3;  // |p_tag - anchor| below this: no derivative, skipped
 constexpr double kMinPositionVar = 1e-6;
 constexpr size_t kMaxInitSamples = 450;  // fixes kept for the yaw initialisation (30 s)
+// The slowest speed that turns the heading of an agent without VO (below it the heading
+// noise stays that of this speed), m/s.
+constexpr double kMinTurnSpeedMps = 0.5;
 
 Eigen::Matrix2d Rot(double yaw) {
   Eigen::Matrix2d r;
@@ -131,6 +137,13 @@ class AgentFilter {
       out.points.push_back(std::move(point));
       ++report_.points;
     }
+    if (!has_vo_) {
+      const std::optional<double> a = acceleration_.q();
+      if (a) report_.acceleration_mps2[agent_] = *a;
+      LOG(INFO) << "ekf: agent " << agent_ << " (no VO): white-noise acceleration "
+                << (a ? std::to_string(*a) + " m/s^2 per sqrt(Hz), from its fixes"
+                      : std::string("not estimated (too few fixes): the configured noise"));
+    }
     return out;
   }
 
@@ -172,6 +185,12 @@ class AgentFilter {
       s_(kY) += v * dt * sn;
       u_w_ = v * Eigen::Vector2d(c, sn);
       q *= options_.no_vo_noise_scale;
+      if (const std::optional<double> a = acceleration_.q(); a && !has_vo_) {
+        // The agent's own white-noise acceleration: along the heading it changes the
+        // speed, across it the heading.
+        q(kV) = *a * *a * dt;
+        q(kYaw) = std::pow(*a / std::max(std::abs(v), kMinTurnSpeedMps), 2) * dt;
+      }
       ++report_.cv_predictions;
     }
     P_ = F * P_ * F.transpose();
@@ -203,6 +222,13 @@ class AgentFilter {
       std::iota(selected.begin(), selected.end(), 0);
     }
 
+    if (!has_vo_) {  // the constant-speed model's noise: the agent's acceleration
+      const rf::RfFeatures own = need_fix
+                                     ? fix
+                                     : rf::ComputeRfFeatures(epoch.t_ns, agent_, readings,
+                                                             options_.select, multilateration_);
+      if (own.ok()) acceleration_.Add(epoch.t_ns, Eigen::Vector2d(own.x_u, own.y_u));
+    }
     if (phase_ == Phase::kWaiting) {
       if (fix.ok()) Start(epoch.t_ns, fix);
       return;
@@ -441,6 +467,9 @@ class AgentFilter {
   rf::MultilaterationOptions multilateration_;
   Eigen::Vector2d lever_ = Eigen::Vector2d::Zero();
   bool has_vo_ = false;
+  // Without VO: the agent's white-noise acceleration from its fixes, as the graph's
+  // constant-velocity prior estimates it (graph/acceleration_estimate.hpp).
+  graph::AccelerationEstimator acceleration_;
 
   Phase phase_ = Phase::kWaiting;
   Vec4 s_ = Vec4::Zero();
@@ -480,7 +509,9 @@ Trajectories Ekf(const Recording& recording, const EkfOptions& options, EkfRepor
             << out_report.ranges_used << " ranges / " << out_report.fixes_used << " fixes used, "
             << out_report.ranges_gated + out_report.fixes_gated << " gated, "
             << out_report.ranges_superseded << " superseded, " << out_report.restarts
-            << " restarts";
+            << " restarts; " << out_report.vo_predictions << " VO / " << out_report.cv_predictions
+            << " constant-speed predictions, " << out_report.yaw_initialised
+            << " yaw initialisations";
   return out;
 }
 

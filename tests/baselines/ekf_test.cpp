@@ -4,7 +4,9 @@
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <cstdio>
 #include <iostream>
+#include <random>
 
 #include "rovar/baselines/ekf_tuning.hpp"
 #include "rovar/baselines/rf_only.hpp"
@@ -169,6 +171,52 @@ TEST(Ekf, WithoutVoTheConstantSpeedModelPredicts) {
   EXPECT_EQ(static_cast<int>(t.points.size()), 120);
   EXPECT_LT(WorstErrorAfter(t, 4.0), 0.03);
   EXPECT_NEAR(vo::WrapAngle(t.points.back().Yaw() - kHeading), 0.0, 0.02);
+}
+
+// A walker without VO going round a 3 m circle at 1 m/s for 30 s, ranges with 5 cm of
+// noise, the shipped (simulator-tuned, with VO) settings: the constant-speed model's
+// heading noise is the agent's own acceleration, estimated from its fixes, and the filter
+// follows the turn: median 0.029 m, 1 range gated (with the settings' noise it held its
+// heading and fell behind: 2.25 m, 1,176 of 2,245 gated).
+TEST(Ekf, WithoutVoTheNoiseFollowsTheAgentsOwnAcceleration) {
+  Recording rec = Walk();
+  rec.uwb.clear();
+  rec.vo.clear();
+  rec.gt.clear();
+  const auto circle = [](double t) {
+    return Eigen::Vector2d(7.0 + 3.0 * std::cos(t / 3.0), 4.0 + 3.0 * std::sin(t / 3.0));
+  };
+  std::mt19937_64 rng(9);
+  std::normal_distribution<double> noise(0.0, 0.05);
+  for (int e = 0; e < 15 * 30; ++e) {
+    for (size_t j = 0; j < rec.anchors.size(); ++j) {
+      const int64_t t_ns = SecondsToNs(e / 15.0 + j / 75.0);
+      const Eigen::Vector2d p = circle(NsToSeconds(t_ns));
+      UwbRange r;
+      r.t_ns = t_ns;
+      r.agent = "a0";
+      r.anchor = rec.anchors[j].id;
+      r.range_m =
+          (Eigen::Vector3d(p.x(), p.y(), 1.2) - rec.anchors[j].p_w_anchor).norm() + noise(rng);
+      rec.uwb.push_back(r);
+    }
+  }
+  for (int i = 0; i <= 50 * 30; ++i) {
+    const Eigen::Vector2d p = circle(i / 50.0);
+    rec.gt.push_back({SecondsToNs(i / 50.0), "a0", p.x(), p.y(), std::nullopt});
+  }
+  EkfReport report;
+  const Trajectories est =
+      Ekf(rec, baselines::LoadEkfOptions(testing::SourcePath("config/trackers/ekf.yaml")), &report);
+  const eval::ErrorStats ate = eval::ComputeStats(eval::PooledAteErrors(est, rec));
+  ASSERT_EQ(report.acceleration_mps2.count("a0"), 1u);
+  std::printf(
+      "circle without VO: acceleration %.2f m/s^2 per sqrt(Hz), median %.3f m, p90 %.3f m, "
+      "%d of %d ranges gated\n",
+      report.acceleration_mps2.at("a0"), ate.median, ate.p90, report.ranges_gated,
+      report.ranges_gated + report.ranges_used);
+  EXPECT_LT(ate.median, 0.1);
+  EXPECT_LT(ate.p90, 0.2);
 }
 
 TEST(Ekf, MissingUwbIsAClearError) {

@@ -128,8 +128,9 @@ TEST(RfOnly, ConstantBiasesAreSubtracted) {
   EXPECT_LT(WorstErrorAfter(baselines::RfOnly(rec, per_anchor).at("a0"), 3.0), 1e-6);
 }
 
-// No lost epoch: its two ranges would join the next round's first, the three anchors
-// with the NLoS one give a fix the oracle cannot mend (it picks among more than k).
+// No lost epoch here: its two ranges would join the next round's first range into an
+// epoch of 3 anchors with the NLoS one, a fix the oracle cannot mend (it picks only
+// among more than k).
 TEST(RfOnly, SelectionAndOracle) {
   Recording rec = WalkingRecording(0.0, 1, -1);
   for (UwbRange& r : rec.uwb) {

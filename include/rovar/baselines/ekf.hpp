@@ -11,7 +11,10 @@
 //    body-frame motion the VO measured;
 //  - without VO (no vo.csv for the agent, VO lost, a re-initialisation, a gap): the
 //    constant-speed model (x, y) += speed dt (cos yaw, sin yaw), yaw and speed held, with
-//    the process noise variances times no_vo_noise_scale.
+//    the process noise variances times no_vo_noise_scale; for an agent without any VO,
+//    once its fixes give it, the speed and heading noise of its own white-noise
+//    acceleration a (graph::AccelerationEstimator, as the graph's constant-velocity
+//    prior): a^2 dt for the speed, (a / max(speed, 0.5 m/s))^2 dt for the heading.
 // Update, per epoch: "ranges": each selected UWB range is one scalar update of
 // |p_tag - p_anchor| with the tag at the known height (meta.yaml tag_height_m; unknown:
 // the height of the first fix), chi-square gated against the prediction; "fix": the
@@ -28,6 +31,7 @@
 //
 // Units: metres, radians, seconds; times int64 ns.
 
+#include <map>
 #include <optional>
 #include <string>
 
@@ -121,6 +125,10 @@ struct EkfReport {
   int yaw_initialised = 0;    // yaw initialisations (first one and after restarts)
   int restarts = 0;           // restarts after max_rejected_epochs
   int agents_without_vo = 0;  // agents tracked with the constant-speed model throughout
+  // Agents without VO: the white-noise acceleration estimated from their fixes (m/s^2 per
+  // sqrt(Hz)), once there are enough; it sets the constant-speed model's speed and
+  // heading noise.
+  std::map<std::string, double> acceleration_mps2;
 };
 
 // One trajectory per agent with UWB ranges: a point per epoch from the first successful

@@ -66,8 +66,9 @@ struct GraphInputReport {
 
 // The epochs of the graph's nodes: `epochs` with close_on_repeat, a node a round. Epochs
 // that wait for a fix's anchors, as rf's do, merged rounds into fewer nodes (cucudasluv
-// NLOS A 2 batch p90 1.288 -> 1.540 m), and their fixes put on the rounds' nodes fed the
-// motion model's acceleration estimate noisier fixes (NLOS A 1 p90 1.096 -> 1.505 m).
+// NLOS A 2 batch p90 1.288 -> 1.540 m); a node a round that took those epochs' fixes
+// gave the motion model's acceleration estimate noisier fixes (NLOS A 1 p90 1.096 ->
+// 1.505 m).
 rf::EpochOptions NodeEpochs(rf::EpochOptions epochs);
 
 // The node of one epoch (batch and online share it): its readings (motion offsets from
