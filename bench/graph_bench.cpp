@@ -2,14 +2,14 @@
 //
 // 1. BM_WindowUpdate/agents/cov/imu/noise: online per-update latency of graph::WindowSmoother
 //    (default options: 2 s lag, 5 iterations; FactorConfig::Default()), one agent, and
-//    three agents jointly with inter-agent ranges (one smoother, the agents' inputs
-//    interleaved in time); cov:1 the default newest_covariance = true, cov:0 without it
+//    three or four agents jointly with inter-agent ranges (one smoother, the agents'
+//    inputs interleaved in time); cov:1 the default newest_covariance = true, cov:0 without it
 //    and without the initialisation hold (init_max_s = 0; see BM_WindowUpdate): what the
 //    newest pose's covariance costs. Warm-up: until the window marginalises, then
 //    kWarmupS more (counter warmup_s: the time of the first timed node); then every
 //    Update() is timed alone (steady_clock, manual time). Counters (ms): median_ms,
-//    p99_ms, max_ms, mean_ms per Update(); for three agents also epoch_median_ms /
-//    epoch_p99_ms, the sum of the three updates of one UWB epoch; paper_ratio =
+//    p99_ms, max_ms, mean_ms per Update(); for several agents also epoch_median_ms /
+//    epoch_p99_ms, the sum of the agents' updates of one UWB epoch; paper_ratio =
 //    median_ms / 2.61 ms (the paper's fusion step on a desktop; target median <= 0.5 ms,
 //    p99 <= 2 ms); rmse_m of the newest estimates against the truth (a sanity check),
 //    window_nodes, gated (ranges rejected by the chi-square gate). imu:1 - UWB + a 200 Hz
@@ -346,6 +346,13 @@ BENCHMARK(BM_WindowUpdate)
     ->Args({3, 1, 0, 0})
     ->Args({3, 0, 0, 0})
     ->Iterations(3 * kTimedEpochs)
+    ->UseManualTime()
+    ->Unit(benchmark::kMillisecond);
+// Four agents with inter-agent ranges (issue 14 item 7: p99 <= 10 ms an update).
+BENCHMARK(BM_WindowUpdate)
+    ->ArgNames({"agents", "cov", "imu", "noise"})
+    ->Args({4, 1, 0, 0})
+    ->Iterations(4 * kTimedEpochs)
     ->UseManualTime()
     ->Unit(benchmark::kMillisecond);
 
