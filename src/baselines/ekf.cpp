@@ -185,9 +185,9 @@ class AgentFilter {
       s_(kY) += v * dt * sn;
       u_w_ = v * Eigen::Vector2d(c, sn);
       q *= options_.no_vo_noise_scale;
-      if (const std::optional<double> a = acceleration_.q(); a && !has_vo_) {
-        // The agent's own white-noise acceleration: along the heading it changes the
-        // speed, across it the heading.
+      if (const std::optional<double> a = acceleration_.q()) {
+        // An agent without VO (only its fixes feed the estimate): its own white-noise
+        // acceleration; along the heading it changes the speed, across it the heading.
         q(kV) = *a * *a * dt;
         q(kYaw) = std::pow(*a / std::max(std::abs(v), kMinTurnSpeedMps), 2) * dt;
       }

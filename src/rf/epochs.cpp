@@ -165,26 +165,27 @@ EpochGrouper::EpochGrouper(const EpochOptions& options) {
 
 std::optional<RangeEpoch> EpochGrouper::Add(UwbRange range) {
   std::optional<RangeEpoch> closed = CloseBefore(range.t_ns);
-  auto same = [&](const UwbRange& r) { return r.anchor == range.anchor; };
-  if (open_ && open_->ranges.size() >= fix_anchors_ &&
-      std::any_of(open_->ranges.begin(), open_->ranges.end(), same)) {
-    closed = Close();
+  if (open_) {
+    std::vector<UwbRange>& ranges = open_->ranges;
+    const auto earlier = std::find_if(ranges.begin(), ranges.end(),
+                                      [&](const UwbRange& r) { return r.anchor == range.anchor; });
+    if (earlier != ranges.end() && ranges.size() >= fix_anchors_) {
+      closed = Close();
+    } else if (earlier != ranges.end()) {  // supersede it (superseded stays in time order)
+      std::vector<UwbRange>& superseded = open_->superseded;
+      const auto at =
+          std::upper_bound(superseded.begin(), superseded.end(), earlier->t_ns,
+                           [](int64_t t_ns, const UwbRange& r) { return t_ns < r.t_ns; });
+      superseded.insert(at, std::move(*earlier));
+      ranges.erase(earlier);
+    }
   }
   if (!open_) {
     open_.emplace();
     open_->agent = range.agent;
   }
-  std::vector<UwbRange>& ranges = open_->ranges;
-  const auto earlier = std::find_if(ranges.begin(), ranges.end(), same);
-  if (earlier != ranges.end()) {
-    std::vector<UwbRange>& superseded = open_->superseded;
-    const auto at = std::upper_bound(superseded.begin(), superseded.end(), earlier->t_ns,
-                                     [](int64_t t_ns, const UwbRange& r) { return t_ns < r.t_ns; });
-    superseded.insert(at, std::move(*earlier));
-    ranges.erase(earlier);
-  }
   open_->t_ns = range.t_ns;
-  ranges.push_back(std::move(range));
+  open_->ranges.push_back(std::move(range));
   return closed;
 }
 
