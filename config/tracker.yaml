@@ -1,7 +1,7 @@
 # The rovar-graph tracker (UWB ranges + VO in a factor graph, no learning): see
-# include/rovar/graph/graph_config.hpp for the keys, factors/registry.hpp for the factor
-# types and each factor header for its parameters. `rovar track --method rovar-graph
-# [--online | --batch] [--config FILE]`.
+# include/rovar/graph/graph_config.hpp for the keys, src/graph/factor_registry.cpp for the
+# factor types and each builder (src/graph/builders/) for its parameters.
+# `rovar track --method rovar-graph [--online | --batch] [--graph-config FILE]`.
 mode: batch
 window:
   lag_s: 2                 # fixed lag, s: older nodes are marginalised (Schur complement)
@@ -61,7 +61,7 @@ factors:
   # Where a recording has imu.csv (the window: only where the tag height is known; see
   # the README): preintegration between nodes with tilt, velocity and bias states.
   # Noise: an ICM-20948-class MEMS unit, its datasheet densities inflated 10x; bias walks
-  # and start priors for consumer MEMS (factors/imu_builder.hpp). Listed before
+  # and start priors for consumer MEMS (src/graph/builders/imu_builder.hpp). Listed before
   # constant_velocity, which steps in where the IMU does not cover an interval.
   imu: {gyro_noise_density: 2.6e-3, acc_noise_density: 2.3e-2, gyro_bias_walk: 1e-4,
         acc_bias_walk: 1e-3, gravity_mps2: 9.81, gyro_bias_sigma: 0.05, acc_bias_sigma: 0.3,

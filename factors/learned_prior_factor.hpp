@@ -17,7 +17,6 @@
 #include <cmath>
 #include <string>
 
-#include "factors/factor_builder.hpp"
 #include "factors/pose2.hpp"
 
 namespace rovar::factors {
@@ -78,35 +77,6 @@ class LearnedPriorFactor {
  private:
   Eigen::Vector2d mean_;
   Eigen::Matrix2d sqrt_information_;  // weight * S
-};
-
-// ---- builder (factors/registry.hpp: "learned_prior") --------------------------------
-// The node's learned position prior, when its input has one (cov times cov_scale).
-// Params (factors.learned_prior): cov_scale (1), loss (none | huber | cauchy, none),
-// loss_scale (2).
-class LearnedPriorBuilder : public FactorBuilder {
- public:
-  explicit LearnedPriorBuilder(const FactorParams& params)
-      : cov_scale_(params.Positive("cov_scale", 1.0)),
-        loss_(MakeLoss(params.Choice("loss", "none", {"none", "huber", "cauchy"}),
-                       params.Positive("loss_scale", 2.0))) {}
-
-  void Build(FactorContext& context) override {
-    const graph::NodeInput& input = context.input();
-    if (!input.prior) return;
-    PositionPrior prior;
-    prior.mean = input.prior->mean;
-    prior.cov = input.prior->cov * cov_scale_;
-    if (!prior.IsValid(nullptr)) {
-      context.CountRejected("learned_prior");
-      return;
-    }
-    context.Add("learned_prior", LearnedPriorFactor::Create(prior), loss_, {context.node()});
-  }
-
- private:
-  double cov_scale_;
-  std::shared_ptr<ceres::LossFunction> loss_;
 };
 
 }  // namespace rovar::factors

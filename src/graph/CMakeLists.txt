@@ -9,4 +9,5 @@ target_sources(rovar_core PRIVATE
   online_inputs.cpp
   smoother.cpp
   graph_config.cpp
+  factor_registry.cpp
 )

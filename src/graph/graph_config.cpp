@@ -6,9 +6,9 @@
 #include <string>
 #include <vector>
 
-#include "factors/registry.hpp"
 #include "io/yaml_params.hpp"
 #include "rovar/error.hpp"
+#include "rovar/graph/factor_builder.hpp"
 
 namespace rovar::graph {
 namespace {
@@ -153,16 +153,16 @@ GraphConfig LoadGraphConfig(const std::string& path) {
                            "must be listed before constant_velocity");
           }
         }
-        factors::FactorParams fp(path, name, values);
+        FactorParams fp(path, name, values);
         // Validate now (unknown type, bad or unknown params), with the file's location.
         try {
-          factors::MakeFactorBuilder(name, fp);
+          MakeFactorBuilder(name, fp);
         } catch (const DataError& e) {
           if (e.file().empty())
             io::FailAtYaml(path, factor.first.Mark(), "factors." + name, e.what());
           throw;
         }
-        config.factors.factors.emplace_back(name, factors::FactorParams(path, name, values));
+        config.factors.factors.emplace_back(name, FactorParams(path, name, values));
       }
     } else {
       io::FailAtYaml(path, item.first.Mark(), key, "unknown key");

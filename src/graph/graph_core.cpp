@@ -8,7 +8,6 @@
 
 #include "factors/height_walk_factor.hpp"
 #include "factors/marginal_prior.hpp"
-#include "factors/registry.hpp"
 #include "rovar/error.hpp"
 
 namespace rovar::graph {
@@ -65,7 +64,7 @@ GraphCore::GraphCore(const SmootherOptions& options,
   std::string error;
   if (!options_.IsValid(&error)) throw DataError(error);
   for (const auto& [name, params] : config.factors) {
-    builders_.emplace_back(name, factors::MakeFactorBuilder(name, params));
+    builders_.emplace_back(name, MakeFactorBuilder(name, params));
   }
 }
 
@@ -432,7 +431,7 @@ std::vector<NodeEstimate> GraphCore::AllNodes() const {
   return out;
 }
 
-// --- factors::FactorContext ---------------------------------------------------------
+// --- FactorContext ---------------------------------------------------------
 
 const NodeInput& GraphCore::input() const {
   CHECK(input_ != nullptr) << "GraphCore: input() outside a build";

@@ -10,13 +10,13 @@
 #include <utility>
 #include <vector>
 
-#include "factors/factor_builder.hpp"
 #include "graph/factor_graph.hpp"
+#include "rovar/graph/factor_builder.hpp"
 #include "rovar/graph/smoother.hpp"
 
 namespace rovar::graph {
 
-class GraphCore : public factors::FactorContext, public factors::TuningContext {
+class GraphCore : public FactorContext, public TuningContext {
  public:
   // fast_removal: FactorGraph's, and TuningContext::Sliding() (windows true, the batch
   // false).
@@ -56,7 +56,7 @@ class GraphCore : public factors::FactorContext, public factors::TuningContext {
   const SmootherStats& stats() const { return stats_; }
   const std::map<std::string, factors::TagMount>& mounts() const { return mounts_; }
 
-  // --- factors::FactorContext ---
+  // --- FactorContext ---
   const NodeInput& input() const override;
   StateKey node() const override;
   std::vector<StateKey> RecentNodes(const std::string& agent, int count) const override;
@@ -82,7 +82,7 @@ class GraphCore : public factors::FactorContext, public factors::TuningContext {
   void CountRejected(const std::string& type) override;
   void ReportTuned(const std::string& name, double value) override;
 
-  // --- factors::TuningContext ---
+  // --- TuningContext ---
   void ForEachFactor(const std::string& type, const FactorVisitor& visit) const override;
   bool Sliding() const override { return sliding_; }
 
@@ -119,7 +119,7 @@ class GraphCore : public factors::FactorContext, public factors::TuningContext {
   NodeEstimate Estimate(const std::string& agent, int64_t t_ns) const;
 
   SmootherOptions options_;
-  std::vector<std::pair<std::string, std::unique_ptr<factors::FactorBuilder>>> builders_;
+  std::vector<std::pair<std::string, std::unique_ptr<FactorBuilder>>> builders_;
   std::map<std::string, factors::TagMount> mounts_;
   FactorGraph graph_;
   std::map<std::string, AgentState> agents_;

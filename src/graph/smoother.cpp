@@ -15,7 +15,7 @@ namespace rovar::graph {
 FactorConfig FactorConfig::Default() {
   // The same as config/tracker.yaml (tested): tuned on trained-environment recordings.
   const auto params = [](const char* factor, std::map<std::string, std::string> values) {
-    return factors::FactorParams("defaults", factor, std::move(values));
+    return FactorParams("defaults", factor, std::move(values));
   };
   FactorConfig config;
   config.factors.emplace_back("uwb_range", params("uwb_range", {{"sigma_m", "0.1"},

@@ -8,3 +8,4 @@ rovar_add_test(factors_constant_velocity_factor_test constant_velocity_factor_te
 rovar_add_test(factors_marginal_prior_test marginal_prior_test.cpp)
 rovar_add_test(factors_height_walk_factor_test height_walk_factor_test.cpp)
 rovar_add_test(factors_imu_factor_test imu_factor_test.cpp)
+rovar_add_test(factors_layer_test layer_test.cpp)

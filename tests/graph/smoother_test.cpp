@@ -270,12 +270,12 @@ TEST(Smoothers, ReacquiresAfterTheGateLockedItOut) {
   FactorConfig no_reset = FactorConfig::Default();
   for (auto& [name, params] : no_reset.factors) {
     if (name != "uwb_range") continue;
-    params = factors::FactorParams("test", "uwb_range",
-                                   {{"sigma_m", "0.1"},
-                                    {"loss", "huber"},
-                                    {"loss_scale", "1"},
-                                    {"gate_chi2", "16"},
-                                    {"gate_reset_s", "0"}});
+    params = graph::FactorParams("test", "uwb_range",
+                                 {{"sigma_m", "0.1"},
+                                  {"loss", "huber"},
+                                  {"loss_scale", "1"},
+                                  {"gate_chi2", "16"},
+                                  {"gate_reset_s", "0"}});
   }
   const std::vector<NodeInput> inputs = BuildNodeInputs(rec);
   SmootherStats stats, stats_no_reset;
@@ -557,10 +557,9 @@ TEST(GraphConfig, AResearchFactorJoinsByConfigurationAlone) {
   without.factors.erase(std::remove_if(without.factors.begin(), without.factors.end(), is_cv),
                         without.factors.end());
   FactorConfig with = without;
-  with.factors.emplace_back(
-      "constant_velocity",
-      factors::FactorParams("test", "constant_velocity",
-                            {{"sigma_acc_mps2", "0.5"}, {"with_odometry", "true"}}));
+  with.factors.emplace_back("constant_velocity", graph::FactorParams("test", "constant_velocity",
+                                                                     {{"sigma_acc_mps2", "0.5"},
+                                                                      {"with_odometry", "true"}}));
   SmootherStats stats;
   const std::vector<NodeEstimate> a = RunWindow(inputs, rec, with, &stats);
   const std::vector<NodeEstimate> b = RunWindow(inputs, rec, without);

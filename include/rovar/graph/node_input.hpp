@@ -1,7 +1,7 @@
 #pragma once
 // What one new node of the factor graph is built from: one agent at one time (a UWB
 // epoch, or a fixed-rate node while UWB is silent), with the measurements that arrived
-// since the agent's previous node. The factor builders (factors/factor_builder.hpp) turn
+// since the agent's previous node. The factor builders (factor_builder.hpp) turn
 // it into factors; the learned fusion fills `weights` and `prior` (the graph sees learned
 // outputs only through these plain fields, STYLE.md section 1).
 //

@@ -3,7 +3,7 @@
 // graph::BatchSmoother (whole recording)"). Both take node inputs (node_input.hpp,
 // built from a recording by graph_inputs.hpp or pushed one at a time online), build
 // each node's factors through the builders named in the configuration
-// (factors/registry.hpp), and share one narrow interface (STYLE.md section 3):
+// (factor_builder.hpp), and share one narrow interface (STYLE.md section 3):
 // Update() per node (the window also solves and marginalises) and Estimate().
 //
 // Nodes: one pose (x, y, yaw) per agent and node time. A new node starts from the
@@ -22,7 +22,7 @@
 #include <utility>
 #include <vector>
 
-#include "factors/factor_builder.hpp"
+#include "rovar/graph/factor_builder.hpp"
 #include "rovar/graph/node_input.hpp"
 #include "rovar/graph/state_key.hpp"
 #include "rovar/recording.hpp"
@@ -32,7 +32,7 @@ namespace rovar::graph {
 
 // The factor types and their settings, in the order they are built per node.
 struct FactorConfig {
-  std::vector<std::pair<std::string, factors::FactorParams>> factors;
+  std::vector<std::pair<std::string, FactorParams>> factors;
   // uwb_range, vo_motion, inter_agent_range and learned_prior (which adds nothing without
   // a learned prior on the inputs) with their defaults.
   static FactorConfig Default();

@@ -1,7 +1,7 @@
 #pragma once
-// ---- builder (factors/registry.hpp: "imu") ----------------------------------------
-// The IMU of every agent whose nodes carry samples (graph::NodeInput::imu): its states
-// at each node (tilt, velocity, gyro and accelerometer biases: graph::StateKind, typed
+// Builder of the "imu" factors (src/graph/factor_registry.cpp).
+// The IMU of every agent whose nodes carry samples (NodeInput::imu): its states
+// at each node (tilt, velocity, gyro and accelerometer biases: StateKind, typed
 // keys marginalised with the node), the preintegration factor (factors/imu_factor.hpp)
 // between consecutive nodes and the random walks of the biases.
 //
@@ -14,8 +14,8 @@
 // 0 and the biases at their last estimate (0 at first), with priors of tilt_sigma_rad,
 // velocity_sigma_mps, gyro_bias_sigma and acc_bias_sigma. A new node's initial guess is
 // the IMU's prediction from the previous node (its pose too, where it has no VO; a batch
-// then starts from the fixes, graph::GraphCore::AlignInitialGuesses).
-// Params (factors.imu): the ImuNoise fields (gyro_noise_density, acc_noise_density,
+// then starts from the fixes, GraphCore::AlignInitialGuesses).
+// Params (factors.imu): the factors::ImuNoise fields (gyro_noise_density, acc_noise_density,
 // gyro_bias_walk, acc_bias_walk), gravity_mps2 (9.81), gyro_bias_sigma (0.05 rad/s),
 // acc_bias_sigma (0.3 m/s^2), tilt_sigma_rad (0.2), velocity_sigma_mps (2), max_gap_s
 // (0.25).
@@ -24,25 +24,27 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <map>
 #include <optional>
 #include <string>
 #include <vector>
 
-#include "factors/factor_builder.hpp"
 #include "factors/imu_factor.hpp"
 #include "factors/imu_preintegration.hpp"
 #include "factors/marginal_prior.hpp"
+#include "factors/pose2.hpp"
+#include "rovar/graph/factor_builder.hpp"
 #include "rovar/graph/node_input.hpp"
 #include "rovar/graph/state_key.hpp"
 #include "rovar/types.hpp"
 
-namespace rovar::factors {
+namespace rovar::graph {
 
 class ImuBuilder : public FactorBuilder {
  public:
   explicit ImuBuilder(const FactorParams& params) {
-    const ImuNoise d;
+    const factors::ImuNoise d;
     noise_.gyro_noise_density = params.Positive("gyro_noise_density", d.gyro_noise_density);
     noise_.acc_noise_density = params.Positive("acc_noise_density", d.acc_noise_density);
     noise_.gyro_bias_walk = params.Positive("gyro_bias_walk", d.gyro_bias_walk);
@@ -56,26 +58,26 @@ class ImuBuilder : public FactorBuilder {
   }
 
   void Build(FactorContext& context) override {
-    const graph::NodeInput& input = context.input();
+    const NodeInput& input = context.input();
     Agent& agent = agents_[input.agent];
     const std::optional<ImuSample> held = agent.last;
     if (!input.imu.empty()) agent.last = input.imu.back();
     if (!held && input.imu.empty()) return;  // no IMU (yet)
-    const graph::StateKey node = context.node();
-    const std::vector<graph::StateKey> recent = context.RecentNodes(input.agent, 2);
+    const StateKey node = context.node();
+    const std::vector<StateKey> recent = context.RecentNodes(input.agent, 2);
     const bool linked = !input.restart && recent.size() == 2 && held &&
-                        context.Has(graph::StateKey::Of(graph::StateKind::kTilt, recent[0]));
-    std::optional<ImuPreintegration> pre;
+                        context.Has(StateKey::Of(StateKind::kTilt, recent[0]));
+    std::optional<factors::ImuPreintegration> pre;
     if (linked) pre = Integrate(context, recent[0], *held, input.imu, input.t_ns);
     if (pre) {
       Link(context, recent[0], node, *pre);
     } else {
       Start(context, node, input.imu, held, &agent);
     }
-    agent.bias_g = Eigen::Map<const Eigen::Vector3d>(
-        context.Value(graph::StateKey::Of(graph::StateKind::kGyroBias, node)));
-    agent.bias_a = Eigen::Map<const Eigen::Vector3d>(
-        context.Value(graph::StateKey::Of(graph::StateKind::kAccBias, node)));
+    agent.bias_g =
+        Eigen::Map<const Eigen::Vector3d>(context.Value(StateKey::Of(StateKind::kGyroBias, node)));
+    agent.bias_a =
+        Eigen::Map<const Eigen::Vector3d>(context.Value(StateKey::Of(StateKind::kAccBias, node)));
   }
 
  private:
@@ -84,19 +86,19 @@ class ImuBuilder : public FactorBuilder {
     Eigen::Vector3d bias_g = Eigen::Vector3d::Zero(), bias_a = Eigen::Vector3d::Zero();
   };
 
-  using Key = graph::StateKey;
-  using Kind = graph::StateKind;
+  using Key = StateKey;
+  using Kind = StateKind;
 
   static Eigen::Vector3d Vec(const double* x) { return {x[0], x[1], x[2]}; }
 
   // The interval from node i to t_j, or nullopt when a sample is held too long.
-  std::optional<ImuPreintegration> Integrate(const FactorContext& context,
-                                             const Key& pose_i,
-                                             const ImuSample& held,
-                                             const std::vector<ImuSample>& samples,
-                                             int64_t t_j) const {
-    ImuPreintegration pre(noise_, Vec(context.Value(Key::Of(Kind::kGyroBias, pose_i))),
-                          Vec(context.Value(Key::Of(Kind::kAccBias, pose_i))));
+  std::optional<factors::ImuPreintegration> Integrate(const FactorContext& context,
+                                                      const Key& pose_i,
+                                                      const ImuSample& held,
+                                                      const std::vector<ImuSample>& samples,
+                                                      int64_t t_j) const {
+    factors::ImuPreintegration pre(noise_, Vec(context.Value(Key::Of(Kind::kGyroBias, pose_i))),
+                                   Vec(context.Value(Key::Of(Kind::kAccBias, pose_i))));
     const int64_t max_gap = static_cast<int64_t>(std::llround(max_gap_s_ * 1e9));
     const ImuSample* current = &held;
     int64_t from = pose_i.t_ns;
@@ -117,24 +119,24 @@ class ImuBuilder : public FactorBuilder {
   void Link(FactorContext& context,
             const Key& pose_i,
             const Key& node,
-            const ImuPreintegration& pre) const {
+            const factors::ImuPreintegration& pre) const {
     const double* x_i = context.Value(pose_i);
     const double* tilt_i = context.Value(Key::Of(Kind::kTilt, pose_i));
     const Eigen::Vector3d v_i = Vec(context.Value(Key::Of(Kind::kVelocity, pose_i)));
     const std::optional<Key> z_i = context.Height(pose_i), z_j = context.Height(node);
-    const TagMount mount = context.Mount(node.name);
+    const factors::TagMount mount = context.Mount(node.name);
     const double height_i = z_i ? context.Value(*z_i)[0] : mount.tag_height_m;
-    const Eigen::Matrix3d R_i = RotationFromYawTilt(x_i[2], tilt_i[0], tilt_i[1]);
+    const Eigen::Matrix3d R_i = factors::RotationFromYawTilt(x_i[2], tilt_i[0], tilt_i[1]);
     const Eigen::Vector3d& g = g_w_;
     const double T = pre.dt_s();
-    const Eigen::Vector3d ypr = YawTiltFromRotation(R_i * pre.dR());
+    const Eigen::Vector3d ypr = factors::YawTiltFromRotation(R_i * pre.dR());
     const Eigen::Vector3d v_j = v_i + g * T + R_i * pre.dv();
     const Eigen::Vector3d p_j =
         Eigen::Vector3d(x_i[0], x_i[1], height_i) + v_i * T + 0.5 * g * T * T + R_i * pre.dp();
     const double tilt_j[2] = {ypr[1], ypr[2]};
     AddStates(context, node, tilt_j, v_j, Vec(context.Value(Key::Of(Kind::kGyroBias, pose_i))),
               Vec(context.Value(Key::Of(Kind::kAccBias, pose_i))));
-    const graph::NodeInput& input = context.input();
+    const NodeInput& input = context.input();
     if (!(input.vo && input.vo->valid && !input.vo->reset)) {
       const double pose_j[3] = {p_j.x(), p_j.y(), ypr[0]};
       context.SetGuess(node, pose_j);
@@ -153,11 +155,11 @@ class ImuBuilder : public FactorBuilder {
       keys.push_back(*z_j);
       z_fixed.reset();
     }
-    context.Add("imu", ImuFactor::Create(pre, g, z_fixed), nullptr, keys);
-    context.Add("imu_bias_walk", ImuBiasWalkFactor::Create(T, noise_.gyro_bias_walk), nullptr,
-                {Key::Of(Kind::kGyroBias, pose_i), Key::Of(Kind::kGyroBias, node)});
-    context.Add("imu_bias_walk", ImuBiasWalkFactor::Create(T, noise_.acc_bias_walk), nullptr,
-                {Key::Of(Kind::kAccBias, pose_i), Key::Of(Kind::kAccBias, node)});
+    context.Add("imu", factors::ImuFactor::Create(pre, g, z_fixed), nullptr, keys);
+    context.Add("imu_bias_walk", factors::ImuBiasWalkFactor::Create(T, noise_.gyro_bias_walk),
+                nullptr, {Key::Of(Kind::kGyroBias, pose_i), Key::Of(Kind::kGyroBias, node)});
+    context.Add("imu_bias_walk", factors::ImuBiasWalkFactor::Create(T, noise_.acc_bias_walk),
+                nullptr, {Key::Of(Kind::kAccBias, pose_i), Key::Of(Kind::kAccBias, node)});
   }
 
   // Fresh IMU states at `node` with their priors.
@@ -171,8 +173,8 @@ class ImuBuilder : public FactorBuilder {
     f = samples.empty() ? held->acc : Eigen::Vector3d(f / static_cast<double>(samples.size()));
     f -= agent->bias_a;
     // At rest the specific force is R^T (-g_w): the tilt that turns it to -g_w.
-    const Eigen::Vector3d ypr =
-        YawTiltFromRotation(Eigen::Quaterniond::FromTwoVectors(f, -g_w_).toRotationMatrix());
+    const Eigen::Vector3d ypr = factors::YawTiltFromRotation(
+        Eigen::Quaterniond::FromTwoVectors(f, -g_w_).toRotationMatrix());
     const double tilt[2] = {ypr[1], ypr[2]};
     AddStates(context, node, tilt, Eigen::Vector3d::Zero(), agent->bias_g, agent->bias_a);
     const auto prior = [&](Kind kind, const double* x0, int n, double sigma) {
@@ -180,8 +182,8 @@ class ImuBuilder : public FactorBuilder {
       std::vector<bool> is_angle;
       for (int i = 0; i < n; ++i) is_angle.push_back(key.IsAngle(i));
       context.Add("imu_prior",
-                  MarginalPrior::Diagonal(Eigen::Map<const Eigen::VectorXd>(x0, n),
-                                          Eigen::VectorXd::Constant(n, sigma), is_angle)
+                  factors::MarginalPrior::Diagonal(Eigen::Map<const Eigen::VectorXd>(x0, n),
+                                                   Eigen::VectorXd::Constant(n, sigma), is_angle)
                       .release(),
                   nullptr, {key});
     };
@@ -204,10 +206,10 @@ class ImuBuilder : public FactorBuilder {
     context.AddState(Key::Of(Kind::kAccBias, node), ba.data());
   }
 
-  ImuNoise noise_;
+  factors::ImuNoise noise_;
   Eigen::Vector3d g_w_;  // gravity in the world frame
   double gyro_bias_sigma_, acc_bias_sigma_, tilt_sigma_rad_, velocity_sigma_mps_, max_gap_s_;
   std::map<std::string, Agent> agents_;
 };
 
-}  // namespace rovar::factors
+}  // namespace rovar::graph

@@ -1,24 +1,23 @@
-#pragma once
 // The table that maps the factor names of config/tracker.yaml (factors: NAME: {...})
-// to their builders. A research factor type is one header in factors/ (its functor and
-// its FactorBuilder), its test, and one line here; the smoothers never change for it.
+// to their builders. A research factor type adds one line here; the smoothers never
+// change for it.
 
 #include <memory>
 #include <string>
 #include <vector>
 
-#include "factors/constant_velocity_factor.hpp"
-#include "factors/factor_builder.hpp"
-#include "factors/imu_builder.hpp"
-#include "factors/inter_agent_range_factor.hpp"
-#include "factors/learned_prior_factor.hpp"
-#include "factors/uwb_range_factor.hpp"
-#include "factors/vo_motion_factor.hpp"
+#include "graph/builders/constant_velocity_builder.hpp"
+#include "graph/builders/imu_builder.hpp"
+#include "graph/builders/inter_agent_range_builder.hpp"
+#include "graph/builders/learned_prior_builder.hpp"
+#include "graph/builders/uwb_range_builder.hpp"
+#include "graph/builders/vo_motion_builder.hpp"
 #include "rovar/error.hpp"
+#include "rovar/graph/factor_builder.hpp"
 
-namespace rovar::factors {
+namespace rovar::graph {
 
-inline const std::vector<FactorType>& FactorTypes() {
+const std::vector<FactorType>& FactorTypes() {
   static const std::vector<FactorType> types = {
       {"uwb_range", "UWB range to an anchor: gated, weighted (a_rf), robust, optional bias",
        MakeBuilder<UwbRangeBuilder>},
@@ -36,10 +35,8 @@ inline const std::vector<FactorType>& FactorTypes() {
   return types;
 }
 
-// The builder of factor type `name` with its params (every param key must be used).
-// Throws DataError for an unknown name (listing the known ones) or bad params.
-inline std::unique_ptr<FactorBuilder> MakeFactorBuilder(const std::string& name,
-                                                        const FactorParams& params) {
+std::unique_ptr<FactorBuilder> MakeFactorBuilder(const std::string& name,
+                                                 const FactorParams& params) {
   std::string known;
   for (const FactorType& type : FactorTypes()) {
     if (name == type.name) {
@@ -55,4 +52,4 @@ inline std::unique_ptr<FactorBuilder> MakeFactorBuilder(const std::string& name,
   throw DataError("unknown factor type '" + name + "' (known: " + known + ")");
 }
 
-}  // namespace rovar::factors
+}  // namespace rovar::graph

@@ -1,9 +1,11 @@
 #pragma once
 // How factors enter the graph: a FactorBuilder per factor type turns each new node's
-// measurements (graph::NodeInput) into factors, through a FactorContext that the
-// smoothers implement. The smoothers only ever call builders, so a research factor type
-// is one header (its functor and its builder), its test, and one line in the table of
-// factors/registry.hpp that maps the names in config/tracker.yaml to builders.
+// measurements (NodeInput) into factors, through a FactorContext that the smoothers
+// implement. The smoothers only ever call builders. A research factor type is its
+// functor (a header in factors/: the residual, its blocks and Create, nothing of the
+// graph), its builder (a header in src/graph/builders/: which nodes, gates, tuned
+// noise), their tests, and one line in the table of src/graph/factor_registry.cpp that
+// maps the names in config/tracker.yaml to builders.
 
 #include <ceres/ceres.h>
 
@@ -25,7 +27,7 @@
 #include "rovar/graph/node_input.hpp"
 #include "rovar/graph/state_key.hpp"
 
-namespace rovar::factors {
+namespace rovar::graph {
 
 // What a builder sees and does when one node is added.
 class FactorContext {
@@ -33,40 +35,40 @@ class FactorContext {
   virtual ~FactorContext() = default;
 
   // The new node and its measurements. Its pose exists (with its initial guess).
-  virtual const graph::NodeInput& input() const = 0;
-  virtual graph::StateKey node() const = 0;
+  virtual const NodeInput& input() const = 0;
+  virtual StateKey node() const = 0;
   // The agent's newest `count` pose nodes in the window, oldest first, the new one last.
-  virtual std::vector<graph::StateKey> RecentNodes(const std::string& agent, int count) const = 0;
+  virtual std::vector<StateKey> RecentNodes(const std::string& agent, int count) const = 0;
   // The pose node of `agent` nearest to t_ns within max_dt_ns, if any.
-  virtual std::optional<graph::StateKey> NodeNear(const std::string& agent,
-                                                  int64_t t_ns,
-                                                  int64_t max_dt_ns) const = 0;
+  virtual std::optional<StateKey> NodeNear(const std::string& agent,
+                                           int64_t t_ns,
+                                           int64_t max_dt_ns) const = 0;
   // The agent's two pose nodes in the window around t_ns: the newest at or before it and
   // the next one after it (t_before <= t_ns < t_after), if both exist.
-  virtual std::optional<std::pair<graph::StateKey, graph::StateKey>> NodesAround(
-      const std::string& agent, int64_t t_ns) const = 0;
+  virtual std::optional<std::pair<StateKey, StateKey>> NodesAround(const std::string& agent,
+                                                                   int64_t t_ns) const = 0;
   // Current estimate of a variable (the initial guess for the new node).
-  virtual const double* Value(const graph::StateKey& key) const = 0;
-  virtual bool Has(const graph::StateKey& key) const = 0;
+  virtual const double* Value(const StateKey& key) const = 0;
+  virtual bool Has(const StateKey& key) const = 0;
   // Adds a state of the new node (key.PerNode(), its agent and time; key.Size() values),
   // marginalised with it. CHECKs it is new.
-  virtual void AddState(const graph::StateKey& key, const double* initial) = 0;
+  virtual void AddState(const StateKey& key, const double* initial) = 0;
   // Replaces the initial guess of a state of the new node (before any solve); a batch
   // keeps the position of a node without odometry at its fix (its previous nodes are
   // unsolved guesses: a prediction from them dead-reckons the whole recording).
-  virtual void SetGuess(const graph::StateKey& key, const double* value) = 0;
+  virtual void SetGuess(const StateKey& key, const double* value) = 0;
   // The tag height state of the pose node `pose`, when its agent has one
-  // (TagMount::height_state); else the tag is at the mount's fixed height.
-  virtual std::optional<graph::StateKey> Height(const graph::StateKey& pose) const = 0;
+  // (factors::TagMount::height_state); else the tag is at the mount's fixed height.
+  virtual std::optional<StateKey> Height(const StateKey& pose) const = 0;
   // Covariance of the new node's predicted (x, y, yaw, z_tag), when the smoother has one
   // (for gating measurements against the prediction); z_tag's variance is 0 for a fixed
   // height.
   virtual std::optional<Eigen::Matrix4d> PredictedCovariance() const = 0;
   // The agent's tag mounting (height, lever arm).
-  virtual TagMount Mount(const std::string& agent) const = 0;
+  virtual factors::TagMount Mount(const std::string& agent) const = 0;
   // The range-bias variable of `anchor`, created on first use with a zero-mean prior of
   // std prior_sigma_m; kept in the window, never marginalised with a pose.
-  virtual graph::StateKey RangeBias(const std::string& anchor, double prior_sigma_m) = 0;
+  virtual StateKey RangeBias(const std::string& anchor, double prior_sigma_m) = 0;
   // Adds a factor over `keys` (which must exist). Takes ownership of cost and shares
   // loss (may be null). outlier_chi2 > 0: a smoother that re-solves after rejecting outliers
   // (the batch) drops the factor when its whitened squared residual at the solution
@@ -74,7 +76,7 @@ class FactorContext {
   virtual void Add(const std::string& type,
                    ceres::CostFunction* cost,
                    std::shared_ptr<ceres::LossFunction> loss,
-                   const std::vector<graph::StateKey>& keys,
+                   const std::vector<StateKey>& keys,
                    double outlier_chi2 = 0.0) = 0;
   // Whether a factor of `type` was added for the new node so far (by the builders
   // before this one, in the config's order).
@@ -198,7 +200,7 @@ class FactorParams {
   mutable std::set<std::string> used_;
 };
 
-// One row of the factor table.
+// One row of the factor table (FactorTypes).
 struct FactorType {
   const char* name;         // the key in config/tracker.yaml
   const char* description;  // one line, for --help and the README
@@ -220,4 +222,12 @@ inline std::shared_ptr<ceres::LossFunction> MakeLoss(const std::string& name, do
   return nullptr;
 }
 
-}  // namespace rovar::factors
+// The factor table, in the order --help lists it (src/graph/factor_registry.cpp).
+const std::vector<FactorType>& FactorTypes();
+
+// The builder of factor type `name` with its params (every param key must be used).
+// Throws DataError for an unknown name (listing the known ones) or bad params.
+std::unique_ptr<FactorBuilder> MakeFactorBuilder(const std::string& name,
+                                                 const FactorParams& params);
+
+}  // namespace rovar::graph
