@@ -17,12 +17,14 @@
 //    noise:0 - FactorConfig::Default's range noise (auto: sigma_m until the errors refute
 //    it; its look at the window's errors included); noise:1 - a mixture estimated
 //    (uwb_range noise_model: sum_mixture), its refits included.
-// 2. BM_Batch/minutes/joint/imu: graph::BatchSmoother on minutes x 3 agents at 15 Hz.
-//    joint:0 - one BatchSmoother per agent (as the tracker does without inter-agent
-//    ranges), run one after the other, all three kept alive until the end (the memory of
-//    the tracker running them in parallel); joint:1 - one problem with the inter-agent
-//    ranges. Time = build (every Update()) + Estimate(); counters build_s, solve_s,
-//    total_s, s_per_min, mem_mb, mb_per_min, nodes, factors, outliers, rmse_m.
+// 2. BM_Batch/minutes/joint/imu/ftol: graph::BatchSmoother on minutes x 3 agents at 15 Hz.
+//    joint:0 - one BatchSmoother per agent, each in its own thread (as the tracker runs
+//    agents without inter-agent ranges), all three kept alive until the end; joint:1 -
+//    one problem with the inter-agent ranges. ftol: SmootherOptions::
+//    batch_function_tolerance = 1e-ftol. Time = the wall time from the first Update()
+//    to the last Estimate() (on a machine with fewer cores than problems, the threads
+//    share them); counters build_s, solve_s, ceres_s, thread_s (their sums over the
+//    threads), s_per_min (wall), mem_mb, mb_per_min, nodes, factors, outliers, rmse_m.
 //    Memory: the node inputs are made before the measurement; then malloc_trim, the
 //    process's peak RSS is reset (writing "5" to /proc/self/clear_refs, Linux >= 4.0),
 //    VmRSS is read, the case runs, and mem_mb = VmHWM after - VmRSS before (the case's
@@ -54,6 +56,7 @@
 #include <optional>
 #include <random>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "factors/pose2.hpp"
@@ -378,6 +381,37 @@ bool ResetPeakRss() {
   return static_cast<bool>(clear);
 }
 
+// One smoother's figures (BM_Batch): the time to build and to solve, what it made.
+struct BatchRun {
+  double build_s = 0.0, solve_s = 0.0, ceres_s = 0.0, err_sq = 0.0;
+  int nodes = 0, factors = 0, outliers = 0, estimates = 0;
+};
+
+std::unique_ptr<rovar::graph::BatchSmoother> RunBatch(const rovar::graph::SmootherOptions& options,
+                                                      const std::vector<NodeInput>& stream,
+                                                      int agents,
+                                                      BatchRun* run) {
+  auto smoother = std::make_unique<rovar::graph::BatchSmoother>(
+      options, rovar::graph::FactorConfig::Default(), Mounts(agents));
+  const Clock::time_point t0 = Clock::now();
+  for (const NodeInput& input : stream) smoother->Update(input);
+  const Clock::time_point t1 = Clock::now();
+  const std::vector<rovar::graph::NodeEstimate> estimate = smoother->Estimate();
+  run->build_s = std::chrono::duration<double>(t1 - t0).count();
+  run->solve_s = std::chrono::duration<double>(Clock::now() - t1).count();
+  run->ceres_s = smoother->last_solve_s();
+  for (const rovar::graph::NodeEstimate& e : estimate) {
+    const Pose2 truth = Truth(AgentIndex(e.agent), e.t_ns, agents);
+    run->err_sq += std::pow(e.x - truth.x, 2) + std::pow(e.y - truth.y, 2);
+    ++run->estimates;
+  }
+  const rovar::graph::SmootherStats& stats = smoother->stats();
+  run->nodes = stats.nodes;
+  for (const auto& [type, n] : stats.factors) run->factors += n;
+  for (const auto& [type, n] : stats.rejected) run->outliers += n;
+  return smoother;
+}
+
 void BM_Batch(benchmark::State& state) {
   const int agents = 3;
   const double minutes = static_cast<double>(state.range(0));
@@ -392,67 +426,67 @@ void BM_Batch(benchmark::State& state) {
       streams.push_back(MakeInputs(agents, 60.0 * minutes, false, k, 20240505, imu));
   }
   rovar::graph::SmootherOptions options;  // batch: 50 iterations, no covariances, 1 thread
-  const std::map<std::string, rovar::factors::TagMount> mounts = Mounts(agents);
+  options.batch_function_tolerance = std::pow(10.0, -static_cast<double>(state.range(3)));
 
   for (auto _ : state) {
     malloc_trim(0);
     const bool reset = ResetPeakRss();
     const double rss_before = StatusMb("VmRSS");
     const double hwm_before = StatusMb("VmHWM");
-    double build_s = 0.0, solve_s = 0.0, ceres_s = 0.0, err_sq = 0.0;
-    int nodes = 0, factors = 0, outliers = 0, estimates = 0;
+    std::vector<BatchRun> runs(streams.size());
+    const Clock::time_point start = Clock::now();
     {
-      std::vector<std::unique_ptr<rovar::graph::BatchSmoother>> smoothers;
-      for (const std::vector<NodeInput>& stream : streams) {
-        smoothers.push_back(std::make_unique<rovar::graph::BatchSmoother>(
-            options, rovar::graph::FactorConfig::Default(), mounts));
-        rovar::graph::BatchSmoother& smoother = *smoothers.back();
-        const Clock::time_point t0 = Clock::now();
-        for (const NodeInput& input : stream) smoother.Update(input);
-        const Clock::time_point t1 = Clock::now();
-        const std::vector<rovar::graph::NodeEstimate> estimate = smoother.Estimate();
-        const Clock::time_point t2 = Clock::now();
-        build_s += std::chrono::duration<double>(t1 - t0).count();
-        solve_s += std::chrono::duration<double>(t2 - t1).count();
-        ceres_s += smoother.last_solve_s();
-        for (const rovar::graph::NodeEstimate& e : estimate) {
-          const Pose2 truth = Truth(AgentIndex(e.agent), e.t_ns, agents);
-          err_sq += std::pow(e.x - truth.x, 2) + std::pow(e.y - truth.y, 2);
-          ++estimates;
-        }
-        const rovar::graph::SmootherStats& stats = smoother.stats();
-        nodes += stats.nodes;
-        for (const auto& [type, n] : stats.factors) factors += n;
-        for (const auto& [type, n] : stats.rejected) outliers += n;
+      // A thread per problem, as the tracker runs its agent groups.
+      std::vector<std::unique_ptr<rovar::graph::BatchSmoother>> smoothers(streams.size());
+      std::vector<std::thread> threads;
+      for (size_t k = 0; k < streams.size(); ++k) {
+        threads.emplace_back(
+            [&, k] { smoothers[k] = RunBatch(options, streams[k], agents, &runs[k]); });
       }
+      for (std::thread& thread : threads) thread.join();
+      state.SetIterationTime(std::chrono::duration<double>(Clock::now() - start).count());
       const double hwm_after = StatusMb("VmHWM");
       state.counters["mem_mb"] = hwm_after - (reset ? rss_before : hwm_before);
       state.counters["mb_per_min"] = state.counters["mem_mb"] / minutes;
     }  // the smoothers are freed here, outside the timed part's figures
-    state.SetIterationTime(build_s + solve_s);
+    BatchRun sum;
+    for (const BatchRun& run : runs) {
+      sum.build_s += run.build_s;
+      sum.solve_s += run.solve_s;
+      sum.ceres_s += run.ceres_s;
+      sum.err_sq += run.err_sq;
+      sum.nodes += run.nodes;
+      sum.factors += run.factors;
+      sum.outliers += run.outliers;
+      sum.estimates += run.estimates;
+    }
     state.counters["hwm_reset"] = reset ? 1 : 0;
-    state.counters["build_s"] = build_s;
-    state.counters["solve_s"] = solve_s;
-    state.counters["ceres_s"] = ceres_s;  // BatchSmoother::last_solve_s (solve + outlier pass)
-    state.counters["total_s"] = build_s + solve_s;
-    state.counters["s_per_min"] = (build_s + solve_s) / minutes;
-    state.counters["nodes"] = nodes;
-    state.counters["factors"] = factors;
-    state.counters["outliers"] = outliers;
-    state.counters["rmse_m"] = std::sqrt(err_sq / std::max(estimates, 1));
+    state.counters["build_s"] = sum.build_s;  // summed over the problems' threads
+    state.counters["solve_s"] = sum.solve_s;
+    state.counters["ceres_s"] = sum.ceres_s;  // BatchSmoother::last_solve_s (solve + outliers)
+    state.counters["thread_s"] = sum.build_s + sum.solve_s;
+    state.counters["s_per_min"] =
+        std::chrono::duration<double>(Clock::now() - start).count() / minutes;
+    state.counters["nodes"] = sum.nodes;
+    state.counters["factors"] = sum.factors;
+    state.counters["outliers"] = sum.outliers;
+    state.counters["rmse_m"] = std::sqrt(sum.err_sq / std::max(sum.estimates, 1));
   }
 }
-// Increasing size (see the file comment on VmHWM).
+// Increasing size (see the file comment on VmHWM); ftol: batch_function_tolerance 1e-ftol
+// (8 the default; 6 Ceres' default).
 BENCHMARK(BM_Batch)
-    ->ArgNames({"minutes", "joint", "imu"})
-    ->Args({1, 0, 0})
-    ->Args({1, 1, 0})
-    ->Args({1, 0, 1})
-    ->Args({10, 0, 0})
-    ->Args({10, 1, 0})
-    ->Args({10, 0, 1})
-    ->Args({60, 0, 0})
-    ->Args({60, 0, 1})
+    ->ArgNames({"minutes", "joint", "imu", "ftol"})
+    ->Args({1, 0, 0, 8})
+    ->Args({1, 1, 0, 8})
+    ->Args({1, 0, 1, 8})
+    ->Args({10, 0, 0, 8})
+    ->Args({10, 1, 0, 8})
+    ->Args({10, 0, 1, 8})
+    ->Args({10, 0, 1, 6})
+    ->Args({60, 0, 0, 8})
+    ->Args({60, 0, 1, 8})
+    ->Args({60, 0, 1, 6})
     ->Iterations(1)
     ->UseManualTime()
     ->Unit(benchmark::kSecond);

@@ -22,6 +22,8 @@ batch:
   max_iterations: 50
   covariances: false       # marginal covariances of every node (sparse, slower)
   threads: 1
+  function_tolerance: 1e-8 # a solve stops when an iteration lowers the cost by less
+                           # than this share of it (1e-6: 0.7x the time, +-2 mm)
   max_retunes: 10          # self-tuned noise models: at most this many fit + solve rounds
 nodes:
   fill_rate_hz: 5               # nodes while UWB is silent (0: only at UWB epochs)

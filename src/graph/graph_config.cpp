@@ -38,6 +38,7 @@ const std::vector<Field>& BatchFields() {
       io::IntegerField("max_iterations", &P::batch_max_iterations),
       io::FlagField("covariances", &P::batch_covariances),
       io::IntegerField("threads", &P::batch_threads),
+      io::RealField("function_tolerance", &P::batch_function_tolerance),
       io::IntegerField("max_retunes", &P::batch_max_retunes),
   };
   return fields;

@@ -83,6 +83,8 @@ bool SmootherOptions::IsValid(std::string* error) const {
     why = "covariance_scale must be finite and > 0";
   } else if (batch_threads < 1 || batch_max_retunes < 0) {
     why = "batch_threads must be >= 1 and batch_max_retunes >= 0";
+  } else if (!(batch_function_tolerance > 0.0 && batch_function_tolerance < 1.0)) {
+    why = "batch_function_tolerance must be in (0, 1)";
   } else if (!(first_position_sigma_m > 0.0) || !(first_yaw_sigma_rad > 0.0) ||
              !std::isfinite(first_position_sigma_m) || !std::isfinite(first_yaw_sigma_rad)) {
     why = "first_position_sigma_m and first_yaw_sigma_rad must be finite and > 0";
@@ -207,6 +209,7 @@ std::vector<NodeEstimate> BatchSmoother::Estimate() {
   solve.linear_solver = ceres::SPARSE_NORMAL_CHOLESKY;
   solve.sparse_library = ceres::SUITE_SPARSE;
   solve.threads = options_.batch_threads;
+  solve.function_tolerance = options_.batch_function_tolerance;
   const auto start = std::chrono::steady_clock::now();
   if (core_->stats().solves == 0) core_->AlignInitialGuesses();  // the first solve only
   SolveSummary summary = core_->Solve(solve);

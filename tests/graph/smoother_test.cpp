@@ -502,7 +502,8 @@ TEST(GraphConfig, StrictErrorsNameTheKey) {
       "init_max_iterations: 10, "
       "max_iterations: 3, max_solve_time_s: 0, "
       "newest_covariance: true, covariance_scale: 5.5, max_output_sigma_m: 5}\nbatch: "
-      "{max_iterations: 50, covariances: false, threads: 1, max_retunes: 10}\n"
+      "{max_iterations: 50, covariances: false, threads: 1, function_tolerance: 1e-8, "
+      "max_retunes: 10}\n"
       "nodes: {fill_rate_hz: 5, horizon_s: 30, vo_gap_s: 0.5, vo_gap_intervals: 5, "
       "first_position_sigma_m: 5, first_yaw_sigma_rad: 3, "
       "no_vo_sigma_mps: 1.5, height_walk_sigma_m: 0.5}\n";
@@ -530,6 +531,10 @@ TEST(GraphConfig, StrictErrorsNameTheKey) {
   std::string bad_lag = base;
   bad_lag.replace(bad_lag.find("lag_s: 2"), 8, "lag_s: x");
   ExpectConfigError(bad_lag + "factors: {}\n", "lag_s", "expected a number");
+  std::string bad_tolerance = base;
+  bad_tolerance.replace(bad_tolerance.find("function_tolerance: 1e-8"), 24,
+                        "function_tolerance: 0");
+  ExpectConfigError(bad_tolerance + "factors: {}\n", "", "batch_function_tolerance");
 }
 
 // The batch builds its agents' smoothers from one config in parallel threads: building

@@ -62,6 +62,11 @@ struct SmootherOptions {
   int batch_max_iterations = 50;
   bool batch_covariances = false;  // marginal (x, y) covariances of every node
   int batch_threads = 1;
+  // A solve stops when an iteration lowers the cost by less than this share of it.
+  // Ceres' default, 1e-6, takes 0.7x the time with a 200 Hz IMU (a converged recording
+  // re-solved after removing 2 outliers of 90,000 factors: 1 iteration instead of 7)
+  // and moves the estimates by up to 2 mm (ATE medians +-0.002 m).
+  double batch_function_tolerance = 1e-8;
   // Rounds of re-estimating self-tuned noise models (FactorBuilder::Retune) and solving
   // again, at most, after the first solve; 0: the models stay as configured.
   int batch_max_retunes = 10;
