@@ -5,7 +5,11 @@
 //                                                                            (1 residual)
 //
 // p_w_tag as in factors/pose2.hpp (each agent's own tag height and lever arm). Blocks:
-// pose_a [3: x, y, yaw], pose_b [3: x, y, yaw] (world frame, m, rad) -> <1, 3, 3>.
+// pose_a [3: x, y, yaw], pose_b [3: x, y, yaw] (world frame, m, rad) -> <1, 3, 3>. With
+// PeerBlocks::before_a (before_b) the range is at its own time between two nodes of a
+// (b): the later node's pose, then the earlier one's, and the body at
+// (x, y) + s ((x, y)_before - (x, y)) with the later node's yaw, s = share_a (share_b) ->
+// <1, 3, 3(, 3)(, 3)> in the order pose_a, [pose_a_before], pose_b, [pose_b_before].
 // Whitened by 1/sigma_m; weight >= 0 (default 1). No robust loss inside. The evaluation
 // fails (returns false) when the two tags coincide, |d|^2 < 1e-12 m^2, where the range
 // has no derivative.
@@ -16,6 +20,7 @@
 
 #include <cmath>
 #include <string>
+#include <tuple>
 
 #include "factors/pose2.hpp"
 
@@ -25,23 +30,44 @@ struct InterAgentRangeMeasurement {
   double range_m = 0.0;  // measured tag-to-tag range, m
   double sigma_m = 0.1;  // range noise std, m
   double weight = 1.0;   // >= 0
+  // With PeerBlocks::before_a / before_b: where the range time lies between that agent's
+  // two nodes, the share of the earlier one in [0, 1] ((t_after - t) / (t_after - t_before)).
+  double share_a = 0.0;
+  double share_b = 0.0;
 };
 
-class InterAgentRangeFactor {
+// Which side's range time lies between two of its nodes (an earlier pose block follows
+// that side's pose).
+struct PeerBlocks {
+  bool before_a = false;
+  bool before_b = false;
+};
+
+template <bool kBeforeA, bool kBeforeB>
+class InterAgentRangeFunctor {
  public:
   static constexpr double kMinDistanceSq = 1e-12;  // m^2
 
-  InterAgentRangeFactor(const InterAgentRangeMeasurement& z,
-                        const TagMount& mount_a,
-                        const TagMount& mount_b)
-      : mount_a_(mount_a), mount_b_(mount_b), range_m_(z.range_m), scale_(z.weight / z.sigma_m) {}
+  InterAgentRangeFunctor(const InterAgentRangeMeasurement& z,
+                         const TagMount& mount_a,
+                         const TagMount& mount_b)
+      : mount_a_(mount_a),
+        mount_b_(mount_b),
+        range_m_(z.range_m),
+        scale_(z.weight / z.sigma_m),
+        share_a_(z.share_a),
+        share_b_(z.share_b) {}
 
-  template <typename T>
-  bool operator()(const T* pose_a, const T* pose_b, T* residual) const {
+  // (pose_a, [pose_a_before], pose_b, [pose_b_before], residual).
+  template <typename T, typename... Rest>
+  bool operator()(const T* pose_a, Rest... rest) const {
+    static_assert(sizeof...(Rest) == 2 + kBeforeA + kBeforeB, "the blocks and a residual");
+    const T* const blocks[] = {pose_a, rest...};  // the residual last
+    T* residual = std::get<sizeof...(Rest) - 1>(std::tie(rest...));
     using std::sqrt;
     T p_w_a[3], p_w_b[3];
-    TagPosition(pose_a, mount_a_, p_w_a);
-    TagPosition(pose_b, mount_b_, p_w_b);
+    Tag<kBeforeA>(blocks, 0, share_a_, mount_a_, p_w_a);
+    Tag<kBeforeB>(blocks, 1 + kBeforeA, share_b_, mount_b_, p_w_b);
     const T d[3] = {p_w_a[0] - p_w_b[0], p_w_a[1] - p_w_b[1], p_w_a[2] - p_w_b[2]};
     const T d_sq = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
     if (d_sq < kMinDistanceSq) return false;
@@ -49,10 +75,36 @@ class InterAgentRangeFactor {
     return true;
   }
 
-  // Finite numbers, sigma_m > 0, weight >= 0, range_m >= 0.
+ private:
+  // One side's tag: the body at blocks[at] (moved towards blocks[at + 1] by share when
+  // kBefore).
+  template <bool kBefore, typename T>
+  static void Tag(const T* const* blocks, int at, double share, const TagMount& mount, T* p_w_tag) {
+    const T* pose = blocks[at];
+    T body[kPoseSize] = {pose[0], pose[1], pose[2]};
+    if constexpr (kBefore) {
+      const T* before = blocks[at + 1];
+      body[0] += share * (before[0] - pose[0]);
+      body[1] += share * (before[1] - pose[1]);
+    }
+    TagPosition(body, mount, p_w_tag);
+  }
+
+  TagMount mount_a_, mount_b_;
+  double range_m_;
+  double scale_;  // weight / sigma_m
+  double share_a_, share_b_;
+};
+
+class InterAgentRangeFactor : public InterAgentRangeFunctor<false, false> {
+ public:
+  using InterAgentRangeFunctor<false, false>::InterAgentRangeFunctor;
+
+  // Finite numbers, sigma_m > 0, weight >= 0, range_m >= 0, the shares in [0, 1].
   static bool IsValid(const InterAgentRangeMeasurement& z, std::string* error) {
     const char* problem = nullptr;
-    if (!std::isfinite(z.range_m) || !std::isfinite(z.sigma_m) || !std::isfinite(z.weight)) {
+    if (!std::isfinite(z.range_m) || !std::isfinite(z.sigma_m) || !std::isfinite(z.weight) ||
+        !std::isfinite(z.share_a) || !std::isfinite(z.share_b)) {
       problem = "InterAgentRangeMeasurement: every field must be finite";
     } else if (!(z.sigma_m > 0.0)) {
       problem = "InterAgentRangeMeasurement: sigma_m must be > 0";
@@ -60,6 +112,8 @@ class InterAgentRangeFactor {
       problem = "InterAgentRangeMeasurement: weight must be >= 0";
     } else if (!(z.range_m >= 0.0)) {
       problem = "InterAgentRangeMeasurement: range_m must be >= 0";
+    } else if (!(z.share_a >= 0.0 && z.share_a <= 1.0 && z.share_b >= 0.0 && z.share_b <= 1.0)) {
+      problem = "InterAgentRangeMeasurement: share_a and share_b must be in [0, 1]";
     }
     if (problem != nullptr && error != nullptr) *error = problem;
     return problem == nullptr;
@@ -68,19 +122,33 @@ class InterAgentRangeFactor {
   // Owned by the caller; CHECK-fails on an invalid measurement or mount.
   static ceres::CostFunction* Create(const InterAgentRangeMeasurement& z,
                                      const TagMount& mount_a,
-                                     const TagMount& mount_b) {
+                                     const TagMount& mount_b,
+                                     PeerBlocks blocks = {}) {
     std::string error;
     CHECK(IsValid(z, &error)) << error;
     CHECK(mount_a.IsValid(&error)) << error;
     CHECK(mount_b.IsValid(&error)) << error;
-    return new ceres::AutoDiffCostFunction<InterAgentRangeFactor, 1, kPoseSize, kPoseSize>(
-        new InterAgentRangeFactor(z, mount_a, mount_b));
+    if (blocks.before_a && blocks.before_b) return Make<true, true>(z, mount_a, mount_b);
+    if (blocks.before_a) return Make<true, false>(z, mount_a, mount_b);
+    if (blocks.before_b) return Make<false, true>(z, mount_a, mount_b);
+    return Make<false, false>(z, mount_a, mount_b);
   }
 
  private:
-  TagMount mount_a_, mount_b_;
-  double range_m_;
-  double scale_;  // weight / sigma_m
+  template <bool kBeforeA, bool kBeforeB>
+  static ceres::CostFunction* Make(const InterAgentRangeMeasurement& z,
+                                   const TagMount& mount_a,
+                                   const TagMount& mount_b) {
+    auto* f = new InterAgentRangeFunctor<kBeforeA, kBeforeB>(z, mount_a, mount_b);
+    using F = InterAgentRangeFunctor<kBeforeA, kBeforeB>;
+    if constexpr (kBeforeA && kBeforeB) {
+      return new ceres::AutoDiffCostFunction<F, 1, kPoseSize, kPoseSize, kPoseSize, kPoseSize>(f);
+    } else if constexpr (kBeforeA || kBeforeB) {
+      return new ceres::AutoDiffCostFunction<F, 1, kPoseSize, kPoseSize, kPoseSize>(f);
+    } else {
+      return new ceres::AutoDiffCostFunction<F, 1, kPoseSize, kPoseSize>(f);
+    }
+  }
 };
 
 }  // namespace rovar::factors

@@ -272,6 +272,12 @@ bool GraphCore::Retune() {
   return changed;
 }
 
+void GraphCore::CountHeld() {
+  for (const auto& [name, builder] : builders_) {
+    if (const int held = builder->Held(); held > 0) stats_.rejected[name] += held;
+  }
+}
+
 int GraphCore::RejectOutliers() {
   const std::map<std::string, int> removed = graph_.RemoveOutliers();
   int total = 0;

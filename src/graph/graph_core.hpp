@@ -34,6 +34,8 @@ class GraphCore : public FactorContext, public TuningContext {
   SolveSummary Solve(const SolveOptions& options);
   // Each builder's Retune at the current solution; true when any asks for a new solve.
   bool Retune();
+  // Counts what the builders still hold (FactorBuilder::Held) as rejected, by type.
+  void CountHeld();
   // Drops the factors over their outlier_chi2 at the current estimate (counted as
   // rejected by type); returns how many.
   int RejectOutliers();

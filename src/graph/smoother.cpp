@@ -34,7 +34,8 @@ FactorConfig FactorConfig::Default() {
                                                                 {"sigma_yaw_per_rad", "0.01"},
                                                                 {"sigma_yaw_per_m", "0.003"}}));
   config.factors.emplace_back(
-      "inter_agent_range", params("inter_agent_range", {{"sigma_m", "0.1"}, {"max_dt_s", "0.1"}}));
+      "inter_agent_range",
+      params("inter_agent_range", {{"sigma_m", "0.1"}, {"max_dt_s", "0.1"}, {"gate_chi2", "16"}}));
   config.factors.emplace_back("imu", params("imu", {{"gyro_noise_density", "2.6e-3"},
                                                     {"acc_noise_density", "2.3e-2"},
                                                     {"gyro_bias_walk", "1e-4"},
@@ -211,7 +212,10 @@ std::vector<NodeEstimate> BatchSmoother::Estimate() {
   solve.threads = options_.batch_threads;
   solve.function_tolerance = options_.batch_function_tolerance;
   const auto start = std::chrono::steady_clock::now();
-  if (core_->stats().solves == 0) core_->AlignInitialGuesses();  // the first solve only
+  if (core_->stats().solves == 0) {  // the first solve only
+    core_->CountHeld();
+    core_->AlignInitialGuesses();
+  }
   SolveSummary summary = core_->Solve(solve);
   // Self-tuned noise models: fit to the errors at the solution, solve again, until they
   // settle (Pfeifer et al. 2019's alternation).

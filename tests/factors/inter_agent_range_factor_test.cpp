@@ -6,6 +6,7 @@
 #include <cmath>
 #include <memory>
 #include <random>
+#include <vector>
 
 #include "testing/jacobian_check.hpp"
 
@@ -149,6 +150,49 @@ TEST(InterAgentRangeFactorTest, EvaluatesWithoutAndWithSomeJacobians) {
   }
 }
 
+// The body of a side between two nodes: (x, y) moved towards the earlier node by its
+// share, the later node's yaw.
+Pose Between(const Pose& later, const Pose& earlier, double share) {
+  return {later[0] + share * (earlier[0] - later[0]), later[1] + share * (earlier[1] - later[1]),
+          later[2]};
+}
+
+TEST(InterAgentRangeFactorTest, BetweenNodesIsTheRangeAtTheInterpolatedBodies) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> unit(0.0, 1.0), step(-0.5, 0.5);
+  for (int i = 0; i < 6; ++i) {
+    RandomCase c = Draw(rng);
+    c.z.share_a = unit(rng);
+    c.z.share_b = unit(rng);
+    const Pose a0 = {c.a[0] + step(rng), c.a[1] + step(rng), c.a[2] + step(rng)};
+    const Pose b0 = {c.b[0] + step(rng), c.b[1] + step(rng), c.b[2] + step(rng)};
+    const Pose at_a = Between(c.a, a0, c.z.share_a), at_b = Between(c.b, b0, c.z.share_b);
+    std::unique_ptr<ceres::CostFunction> plain(InterAgentRangeFactor::Create(c.z, c.ma, c.mb));
+    const double expected = Residual(*plain, at_a, at_b);
+    for (const PeerBlocks blocks :
+         {PeerBlocks{true, true}, PeerBlocks{true, false}, PeerBlocks{false, true}}) {
+      std::unique_ptr<ceres::CostFunction> cost(
+          InterAgentRangeFactor::Create(c.z, c.ma, c.mb, blocks));
+      std::vector<const double*> values = {c.a.data()};
+      if (blocks.before_a) values.push_back(a0.data());
+      values.push_back(c.b.data());
+      if (blocks.before_b) values.push_back(b0.data());
+      ASSERT_EQ(cost->parameter_block_sizes().size(), values.size());
+      double r = 0.0;
+      ASSERT_TRUE(cost->Evaluate(values.data(), &r, nullptr));
+      // A side without an earlier block is at its node (share unused).
+      const double at_nodes =
+          Residual(*plain, blocks.before_a ? at_a : c.a, blocks.before_b ? at_b : c.b);
+      EXPECT_NEAR(r, at_nodes, 1e-12) << i;
+      if (blocks.before_a && blocks.before_b) {
+        EXPECT_NEAR(r, expected, 1e-12) << i;
+      }
+      EXPECT_TRUE(CheckJacobians(*cost, values)) << "state " << i;
+      EXPECT_TRUE(CheckPartialEvaluation(*cost, values)) << "state " << i;
+    }
+  }
+}
+
 TEST(InterAgentRangeFactorTest, IsValidRejectsBadMeasurements) {
   std::string error;
   EXPECT_TRUE(InterAgentRangeFactor::IsValid(InterAgentRangeMeasurement{}, &error));
@@ -157,6 +201,9 @@ TEST(InterAgentRangeFactorTest, IsValidRejectsBadMeasurements) {
   EXPECT_FALSE(InterAgentRangeFactor::IsValid(z, &error));
   z = InterAgentRangeMeasurement{};
   z.range_m = -0.1;
+  EXPECT_FALSE(InterAgentRangeFactor::IsValid(z, &error));
+  z = InterAgentRangeMeasurement{};
+  z.share_b = 1.5;
   EXPECT_FALSE(InterAgentRangeFactor::IsValid(z, &error));
   z = InterAgentRangeMeasurement{};
   z.weight = NAN;

@@ -114,6 +114,9 @@ class FactorBuilder {
     (void)context;
     return false;
   }
+  // Measurements the builder holds for nodes still to come (the default: none); the
+  // batch counts those left when its input ends as not used (SmootherStats::rejected).
+  virtual int Held() const { return 0; }
 };
 
 // A builder's settings from config/tracker.yaml (factors: NAME: {key: value, ...}).

@@ -1,15 +1,27 @@
 #pragma once
 // Builder of the "inter_agent_range" factors (src/graph/factor_registry.cpp).
-// One factor per inter-agent range of the node: between this agent's node nearest the
-// range time and the peer's, each within max_dt_s (else not used, counted). A tag height
-// that is a state enters at its current estimate, held fixed in the factor (the range
-// does not move it).
+// One factor per inter-agent range, at the range's own time on each side: on that
+// agent's node when one is within kSameTimeNs of it, else between its two nodes around
+// that time (interpolated, as the uwb_range builder places a range older than the
+// node). The agents' nodes come at their own epochs, so the peer's node after the
+// range time is often not yet in the graph when the range arrives: the range then waits
+// (in the builder) for later nodes. Where a side has no node after the range time once
+// max_dt_s has passed (a gap, the end of a window's input), or no node before it, the
+// range goes on that side's node nearest its time within max_dt_s, as before; else it is
+// not used (counted; so are those the batch holds when its input ends, Held; a window
+// holds the last node interval's until a later node comes). A tag height that is a state enters at
+// the (later) node's current estimate, held fixed in the factor (the range does not move it). The
+// batch drops a factor whose whitened squared residual at the solution exceeds gate_chi2 (0:
+// never), counted as rejected: a range through walls or bodies reads long, by metres at times.
 // Params (factors.inter_agent_range): sigma_m (0.1), max_dt_s (0.1), loss (huber),
-// loss_scale (2).
+// loss_scale (2), gate_chi2 (16).
 
 #include <cstdint>
+#include <deque>
 #include <memory>
 #include <optional>
+#include <string>
+#include <vector>
 
 #include "factors/inter_agent_range_factor.hpp"
 #include "factors/pose2.hpp"
@@ -23,28 +35,88 @@ class InterAgentRangeBuilder : public FactorBuilder {
       : sigma_m_(params.Positive("sigma_m", 0.1)),
         max_dt_ns_(static_cast<int64_t>(params.Positive("max_dt_s", 0.1) * 1e9)),
         loss_(MakeLoss(params.Choice("loss", "huber", {"none", "huber", "cauchy"}),
-                       params.Positive("loss_scale", 2.0))) {}
+                       params.Positive("loss_scale", 2.0))),
+        gate_chi2_(params.Positive("gate_chi2", 16.0, true)) {}
 
   void Build(FactorContext& context) override {
     const NodeInput& input = context.input();
-    for (const PeerRange& r : input.peer_ranges) {
-      const std::optional<StateKey> own = context.NodeNear(input.agent, r.t_ns, max_dt_ns_);
-      const std::optional<StateKey> peer = context.NodeNear(r.peer, r.t_ns, max_dt_ns_);
-      factors::InterAgentRangeMeasurement z;
-      z.range_m = r.range_m;
-      z.sigma_m = sigma_m_;
-      if (!own || !peer || !factors::InterAgentRangeFactor::IsValid(z, nullptr)) {
-        context.CountRejected("inter_agent_range");
-        continue;
-      }
-      context.Add("inter_agent_range",
-                  factors::InterAgentRangeFactor::Create(z, MountAt(context, *own),
-                                                         MountAt(context, *peer)),
-                  loss_, {*own, *peer});
+    for (const PeerRange& r : input.peer_ranges) pending_.push_back({input.agent, r});
+    // Every waiting range, oldest first; those still waiting stay in order.
+    const size_t waiting = pending_.size();
+    for (size_t k = 0; k < waiting; ++k) {
+      Waiting w = std::move(pending_.front());
+      pending_.pop_front();
+      if (!Place(context, w)) pending_.push_back(std::move(w));
     }
   }
 
+  int Held() const override { return static_cast<int>(pending_.size()); }
+
  private:
+  // A range seen by `agent`, not yet in the graph.
+  struct Waiting {
+    std::string agent;
+    PeerRange range;
+  };
+  // Where one side of a range goes: on `node`, or between `before` and `node`.
+  struct Side {
+    StateKey node;
+    std::optional<StateKey> before;
+    double share = 0.0;  // InterAgentRangeMeasurement::share_a / share_b
+  };
+  // A node within this of the range time takes the range as it is (the simulator's and
+  // most devices' peer ranges are stamped at an epoch of one of the two).
+  static constexpr int64_t kSameTimeNs = 1'000'000;
+
+  // Adds the range's factor, or counts it as unused; false while it waits.
+  bool Place(FactorContext& context, const Waiting& w) {
+    const int64_t t = w.range.t_ns;
+    const bool late = context.input().t_ns - t > max_dt_ns_;
+    const std::optional<Side> own = SideOf(context, w.agent, t, late);
+    const std::optional<Side> peer = SideOf(context, w.range.peer, t, late);
+    if ((!own || !peer) && !late) return false;
+    factors::InterAgentRangeMeasurement z;
+    z.range_m = w.range.range_m;
+    z.sigma_m = sigma_m_;
+    if (own) z.share_a = own->share;
+    if (peer) z.share_b = peer->share;
+    if (!own || !peer || !factors::InterAgentRangeFactor::IsValid(z, nullptr)) {
+      context.CountRejected("inter_agent_range");
+      return true;
+    }
+    std::vector<StateKey> keys = {own->node};
+    if (own->before) keys.push_back(*own->before);
+    keys.push_back(peer->node);
+    if (peer->before) keys.push_back(*peer->before);
+    const factors::PeerBlocks blocks{own->before.has_value(), peer->before.has_value()};
+    context.Add("inter_agent_range",
+                factors::InterAgentRangeFactor::Create(z, MountAt(context, own->node),
+                                                       MountAt(context, peer->node), blocks),
+                loss_, keys, gate_chi2_);
+    return true;
+  }
+
+  // The side of `agent` at time t: a node at t, the two around it, or (late: no node
+  // after t will come in time) the nearest within max_dt_s.
+  std::optional<Side> SideOf(const FactorContext& context,
+                             const std::string& agent,
+                             int64_t t,
+                             bool late) const {
+    if (const std::optional<StateKey> at = context.NodeNear(agent, t, kSameTimeNs)) {
+      return Side{*at, std::nullopt, 0.0};
+    }
+    if (const auto around = context.NodesAround(agent, t)) {
+      const double span = static_cast<double>(around->second.t_ns - around->first.t_ns);
+      return Side{around->second, around->first,
+                  static_cast<double>(around->second.t_ns - t) / span};
+    }
+    if (!late) return std::nullopt;
+    if (const std::optional<StateKey> near = context.NodeNear(agent, t, max_dt_ns_)) {
+      return Side{*near, std::nullopt, 0.0};
+    }
+    return std::nullopt;
+  }
+
   // The node's mount, at its height state's estimate when it has one.
   static factors::TagMount MountAt(const FactorContext& context, const StateKey& node) {
     factors::TagMount mount = context.Mount(node.name);
@@ -57,6 +129,8 @@ class InterAgentRangeBuilder : public FactorBuilder {
   double sigma_m_;
   int64_t max_dt_ns_;
   std::shared_ptr<ceres::LossFunction> loss_;
+  double gate_chi2_;
+  std::deque<Waiting> pending_;
 };
 
 }  // namespace rovar::graph
