@@ -78,7 +78,7 @@ void BM_StreamSoak(benchmark::State& state) {
         const Eigen::Vector3d p = PathPose(1.4 * NsToSeconds(t_vo));
         vo_error_x += drift(rng);
         vo_error_y += drift(rng);
-        VoSample s{t_vo, "a0", p.x() + vo_error_x, p.y() + vo_error_y, p.z(), 500};
+        VoSample s{t_vo, "a0", p.x() + vo_error_x, p.y() + vo_error_y, p.z(), 500, std::nullopt};
         inputs.Push(s);
         if (++lines % 500 == 0) inputs.Push(s);  // a duplicate: rejected, counted
         t_vo += vo_ns;

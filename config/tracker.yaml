@@ -57,6 +57,8 @@ factors:
   uwb_range: {sigma_m: 0.1, loss: huber, loss_scale: 1, gate_chi2: 16, gate_reset_s: 2,
               anchor_bias: false, bias_prior_sigma_m: 0.1,
               noise_model: auto, components: 2, tuning_samples: 1000}
+  # Where the odometry gives heights (vo.csv z) and the tag height is a state, also their
+  # change between nodes (vo_height), with the translation's std over the 3-D step.
   vo_motion: {sigma_xy_min_m: 0.003, sigma_xy_per_m: 0.015, sigma_yaw_min_rad: 0.001,
               sigma_yaw_per_rad: 0.01, sigma_yaw_per_m: 0.003}
   # Each side of a range at its own time (between that agent's two nodes around it); the

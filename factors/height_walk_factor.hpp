@@ -8,6 +8,13 @@
 // std of its change over one second (m / sqrt(s)). Blocks: z_0 [1], z_1 [1] -> <1, 1, 1>.
 // No robust loss inside. The smoothers add it themselves for every agent whose height is
 // a state (factors::TagMount::height_state); it is not a configurable factor type.
+//
+// HeightChangeFactor: the change measured by odometry that gives heights (a drone's
+// lidar- or visual-inertial odometry; vo::VoFeatures::dz):
+//
+//   r = weight * (z_1 - z_0 - dz_m) / sigma_m                              (1 residual)
+//
+// same blocks, sigma_m the measured change's std (m), weight >= 0.
 
 #include <ceres/autodiff_cost_function.h>
 #include <ceres/cost_function.h>
@@ -37,6 +44,31 @@ class HeightWalkFactor {
 
  private:
   double scale_;  // 1 / (sigma_m * sqrt(dt_s))
+};
+
+class HeightChangeFactor {
+ public:
+  HeightChangeFactor(double dz_m, double sigma_m, double weight)
+      : dz_m_(dz_m), scale_(weight / sigma_m) {}
+
+  template <typename T>
+  bool operator()(const T* z_0, const T* z_1, T* residual) const {
+    residual[0] = scale_ * (z_1[0] - z_0[0] - dz_m_);
+    return true;
+  }
+
+  // Owned by the caller; CHECK-fails unless dz_m is finite, sigma_m > 0 and weight >= 0.
+  static ceres::CostFunction* Create(double dz_m, double sigma_m, double weight = 1.0) {
+    CHECK(std::isfinite(dz_m)) << "dz_m must be finite";
+    CHECK(std::isfinite(sigma_m) && sigma_m > 0.0) << "sigma_m must be > 0";
+    CHECK(std::isfinite(weight) && weight >= 0.0) << "weight must be >= 0";
+    return new ceres::AutoDiffCostFunction<HeightChangeFactor, 1, 1, 1>(
+        new HeightChangeFactor(dz_m, sigma_m, weight));
+  }
+
+ private:
+  double dz_m_;
+  double scale_;  // weight / sigma_m
 };
 
 }  // namespace rovar::factors

@@ -66,6 +66,9 @@ struct VoSample {
   double y = 0.0;
   double yaw = 0.0;
   int keypoints = 0;
+  // The odometry's height in its own frame (vo.csv's optional z column: a drone's
+  // lidar- or visual-inertial odometry), when it gives one.
+  std::optional<double> z;
 
   bool visual() const { return keypoints != kNotVisual; }
 };

@@ -149,7 +149,9 @@ void GraphCore::AddHeight(const NodeInput& input, const AgentState& agent, bool 
   if (input.fix_z && (!previous || !sliding_)) {
     z0 = *input.fix_z;  // (the batch's previous node is a guess too)
   } else if (previous) {
-    z0 = graph_.Value(*previous)[0];
+    // Moved by the odometry's height change where it gives one.
+    const bool climbed = input.vo && input.vo->valid && !input.vo->reset && input.vo->dz;
+    z0 = graph_.Value(*previous)[0] + (climbed ? *input.vo->dz : 0.0);
   }
   graph_.AddVariable(key, &z0);
   const auto add = [&](const char* type, ceres::CostFunction* cost, std::vector<StateKey> keys) {

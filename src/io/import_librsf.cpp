@@ -196,7 +196,7 @@ std::vector<VoSample> Integrate(const std::vector<Odometry>& odometry) {
       y += (o.v * std::sin(mid) + o.v_y * std::cos(mid)) * dt;
       yaw = std::remainder(yaw + o.omega * dt, kTwoPi);
     }
-    vo.push_back({odometry[k].t_ns, kAgent, x, y, yaw, kOdometryKeypoints});
+    vo.push_back({odometry[k].t_ns, kAgent, x, y, yaw, kOdometryKeypoints, std::nullopt});
   }
   return vo;
 }

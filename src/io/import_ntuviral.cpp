@@ -38,16 +38,17 @@
 // run, plus the body orientation for the prism -> antenna lever arm), and on _02/_03 on
 // the UWB ranges through T_W_S: it is a fitted GT, accurate to ~0.1 m, not a survey.
 //
-// Planar projection. The agent "drone" is ONE antenna (ntuviral_antenna, default tag 200
-// antenna 0, body offset (0, -0.45, 0)); meta p_b_tag = 0: the agent's body frame is at
-// that antenna with the IMU's heading. vo.csv = the SLICT pose of that antenna in S:
-// x, y of p_S_B + R_S_B o, yaw = the heading of the body x axis; lidar-inertial odometry,
-// NOT VO, with keypoints = kOdometryKeypoints (500) on every row. gt.csv = the antenna
-// in W: T_W_S T_S_L p_L + R_W_B (o - b), with z. uwb.csv = that antenna's ranges +
-// ranging_bias. meta tag_height_m = the median GT antenna z; the drone's height varies
-// by metres around it, which a planar tracker with a constant tag height cannot model
-// ("slant" ranges) unless the ranges are re-projected to that height ("reduced", using
-// the SLAM altitude; ImportOptions::ntuviral_ranges).
+// The agent "drone" is ONE antenna (ntuviral_antenna, default tag 200 antenna 0, body
+// offset (0, -0.45, 0)); meta p_b_tag = 0: the agent's body frame is at that antenna
+// with the IMU's heading. vo.csv = the SLICT pose of that antenna in S: x, y, z of
+// p_S_B + R_S_B o, yaw = the heading of the body x axis; lidar-inertial odometry, NOT VO,
+// with keypoints = kOdometryKeypoints (500) on every row. gt.csv = the antenna in W:
+// T_W_S T_S_L p_L + R_W_B (o - b), with z. uwb.csv = that antenna's ranges +
+// ranging_bias ("slant", as measured). meta has no tag_height_m: the drone's height
+// varies by metres, a state that the odometry's z changes and the ranges hold. With
+// "reduced" ranges (ImportOptions::ntuviral_ranges) the ranges are re-projected to one
+// height, the median GT antenna z, with the SLAM altitude, and tag_height_m is that
+// height (a planar projection, which reads the GT).
 
 #include <yaml-cpp/yaml.h>
 
@@ -507,7 +508,7 @@ Recording ImportNtuviral(const std::string& src_dir,
   // VO: the antenna's pose in S.
   for (const Pose& pose : poses) {
     const Eigen::Vector3d p = pose.p + pose.q * agent->offset;
-    rec.vo.push_back({pose.t_ns, kAgent, p.x(), p.y(), Heading(pose.q), kOdometryKeypoints});
+    rec.vo.push_back({pose.t_ns, kAgent, p.x(), p.y(), Heading(pose.q), kOdometryKeypoints, p.z()});
   }
 
   // UWB: the agent antenna's ranges.
@@ -554,7 +555,7 @@ rec.meta.source = "ntuviral/" + run.seq + " (antenna " + options.ntuviral_antenn
                   options.ntuviral_ranges +
                   " ranges; vo = SLICT lidar-inertial odometry, not VO; GT = Leica prism fitted "
                   "into the anchor frame)";
-rec.meta.tag_height_m = height;
+if (reduced) rec.meta.tag_height_m = height;
 import::FinishRecording({kAgent}, earliest.t_ns(), &rec, rep);
 rep->notes = {
     "times: header stamps [ns, unix] of all three files, one clock; t = 0 at the earliest "
@@ -573,11 +574,12 @@ rep->notes = {
     "vo.csv = SLICT lidar-inertial odometry of the antenna in the run's SLAM frame, yaw = "
     "body x heading; keypoints = " +
         std::to_string(kOdometryKeypoints) + " (constant: odometry, not VO)",
-    "planar: tag_height_m = median GT antenna z " + FormatFixed(height, 3) + " m; GT z 5-95% " +
-        FormatFixed(Percentile(tag_z, 0.05), 2) + " .. " + FormatFixed(Percentile(tag_z, 0.95), 2) +
-        " m (a drone: the height varies)" +
-        (reduced ? "; ranges re-projected to that height with the SLAM altitude (reduced)"
-                 : "; slant ranges as measured"),
+    "GT z 5-95% " + FormatFixed(Percentile(tag_z, 0.05), 2) + " .. " +
+        FormatFixed(Percentile(tag_z, 0.95), 2) + " m (a drone: the height varies)" +
+        (reduced ? "; planar: tag_height_m = median GT antenna z " + FormatFixed(height, 3) +
+                       " m, the ranges re-projected to it with the SLAM altitude (reduced)"
+                 : "; slant ranges as measured, no tag_height_m: the height is a state, "
+                   "vo.csv z the odometry's"),
 };
 return rec;
 }

@@ -198,7 +198,8 @@ std::vector<UwbRange> ReadUwb(CsvFile* csv,
 std::vector<VoSample> ReadVo(CsvFile* csv,
                              FileReader* reader,
                              const std::vector<std::string>& agents) {
-  csv->ExpectHeader({{"t", "agent", "x", "y", "yaw", "keypoints"}});
+  const bool has_z = csv->ExpectHeader({{"t", "agent", "x", "y", "yaw", "keypoints"},
+                                        {"t", "agent", "x", "y", "yaw", "keypoints", "z"}}) == 1;
   std::vector<VoSample> out;
   OrderCheck order;
   reader->ForEachRow(csv, [&](const CsvRow& row) {
@@ -209,6 +210,7 @@ std::vector<VoSample> ReadVo(CsvFile* csv,
     s.y = row.Coordinate(3);
     s.yaw = row.Bounded(4, -limits::kMaxYawRad, limits::kMaxYawRad);
     s.keypoints = row.Raw(5).empty() ? VoSample::kNotVisual : row.NonNegativeInt(5);
+    if (has_z) s.z = row.OptionalBounded(6, -limits::kMaxCoordinateM, limits::kMaxCoordinateM);
     order.Accept(row, s.agent, s.t_ns, "", "");
     out.push_back(std::move(s));
   });

@@ -82,11 +82,17 @@ std::string UwbCsv(const std::vector<UwbRange>& uwb) {
 }
 
 std::string VoCsv(const std::vector<VoSample>& vo) {
-  std::string out = "t,agent,x,y,yaw,keypoints\n";
+  const bool has_z = std::any_of(vo.begin(), vo.end(), [](const VoSample& s) { return s.z; });
+  std::string out = has_z ? "t,agent,x,y,yaw,keypoints,z\n" : "t,agent,x,y,yaw,keypoints\n";
   for (const VoSample* s :
        SortedBy(vo, [](const VoSample& s) { return std::tie(s.t_ns, s.agent); })) {
-    AddRow(&out, {FormatSecondsNs(s->t_ns), s->agent, M(s->x), M(s->y), M(s->yaw),
-                  s->visual() ? std::to_string(s->keypoints) : std::string()});
+    const std::string keypoints = s->visual() ? std::to_string(s->keypoints) : std::string();
+    if (has_z) {
+      AddRow(&out, {FormatSecondsNs(s->t_ns), s->agent, M(s->x), M(s->y), M(s->yaw), keypoints,
+                    s->z ? M(*s->z) : std::string()});
+    } else {
+      AddRow(&out, {FormatSecondsNs(s->t_ns), s->agent, M(s->x), M(s->y), M(s->yaw), keypoints});
+    }
   }
   return out;
 }

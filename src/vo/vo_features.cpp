@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <sstream>
 
 #include "rovar/error.hpp"
@@ -20,15 +21,20 @@ namespace {
 
 struct Pose2 {
   double x = 0.0, y = 0.0, yaw = 0.0;
+  std::optional<double> z;  // where the odometry gives a height
 };
+
+Pose2 PoseOf(const VoSample& s) { return {s.x, s.y, s.yaw, s.z}; }
 
 // The stream's pose at t between samples a (t_a <= t) and b (t <= t_b).
 Pose2 Interpolate(const VoSample& a, const VoSample& b, int64_t t_ns) {
-  if (a.t_ns == b.t_ns) return {a.x, a.y, a.yaw};
+  if (a.t_ns == b.t_ns) return PoseOf(a);
   const double w = static_cast<double>(t_ns - a.t_ns) / static_cast<double>(b.t_ns - a.t_ns);
   const double wc = std::clamp(w, 0.0, 1.0);
-  return {a.x + wc * (b.x - a.x), a.y + wc * (b.y - a.y),
-          WrapAngle(a.yaw + wc * WrapAngle(b.yaw - a.yaw))};
+  Pose2 p{a.x + wc * (b.x - a.x), a.y + wc * (b.y - a.y),
+          WrapAngle(a.yaw + wc * WrapAngle(b.yaw - a.yaw)), std::nullopt};
+  if (a.z && b.z) p.z = *a.z + wc * (*b.z - *a.z);
+  return p;
 }
 
 }  // namespace
@@ -144,20 +150,21 @@ std::vector<VoFeatures> ComputeVoFeatures(const std::vector<VoSample>& stream,
     g.keypoints_mean = visual > 0 ? sum_m / visual : VoSample::kNotVisual;
     const VoSample& b1 = stream[i1];
     const VoSample& a1 = stream[std::max(0L, i1 - 1)];
-    const Pose2 p1 = b1.t_ns >= f.t1_ns ? Interpolate(a1, b1, f.t1_ns)
-                                        : Pose2{b1.x, b1.y, b1.yaw};  // extrapolated end
+    const Pose2 p1 =
+        b1.t_ns >= f.t1_ns ? Interpolate(a1, b1, f.t1_ns) : PoseOf(b1);  // extrapolated end
     g.theta_rad = p1.yaw;
     g.reset = reset;
     if (reset) continue;
     const VoSample& a0 = stream[i0];
     const VoSample& b0 = stream[std::min(n - 1, i0 + 1)];
-    const Pose2 p0 = a0.t_ns <= f.t0_ns ? Interpolate(a0, b0, f.t0_ns)
-                                        : Pose2{a0.x, a0.y, a0.yaw};  // extrapolated start
+    const Pose2 p0 =
+        a0.t_ns <= f.t0_ns ? Interpolate(a0, b0, f.t0_ns) : PoseOf(a0);  // extrapolated start
     const double c = std::cos(p0.yaw), s = std::sin(p0.yaw);
     const double wx = p1.x - p0.x, wy = p1.y - p0.y;
     g.dx = c * wx + s * wy;
     g.dy = -s * wx + c * wy;
     g.dyaw = WrapAngle(p1.yaw - p0.yaw);
+    if (p0.z && p1.z) g.dz = *p1.z - *p0.z;
     g.r_m = std::hypot(g.dx, g.dy);
     g.direction_rad = g.r_m > 0.0 ? std::atan2(g.dy, g.dx) : 0.0;
   }

@@ -75,8 +75,8 @@ Recording Walk(const WalkSpec& spec = {}) {
     const Eigen::Vector2d origin = reset ? Eigen::Vector2d(40, -25) : Eigen::Vector2d(-3, 1);
     const Eigen::Vector2d p = Eigen::Rotation2Dd(phi) * Truth(t) + origin;
     const bool lost = t >= spec.lost_from && t < spec.lost_to;
-    rec.vo.push_back(
-        {SecondsToNs(t), "a0", p.x(), p.y(), vo::WrapAngle(kHeading + phi), lost ? 50 : 500});
+    rec.vo.push_back({SecondsToNs(t), "a0", p.x(), p.y(), vo::WrapAngle(kHeading + phi),
+                      lost ? 50 : 500, std::nullopt});
   }
   for (int i = 0; i <= 50 * duration_s; ++i) {
     const double t = i / 50.0;

@@ -36,7 +36,7 @@ Recording CircleRecording(bool with_reset) {
       y = ry;
       yaw += 2.0;
     }
-    rec.vo.push_back({SecondsToNs(t), "a0", x, y, vo::WrapAngle(yaw), 500});
+    rec.vo.push_back({SecondsToNs(t), "a0", x, y, vo::WrapAngle(yaw), 500, std::nullopt});
   }
   return rec;
 }
@@ -90,11 +90,12 @@ TEST(VoOnly, MissingStreamsAreClearErrors) {
 }
 
 TEST(VoDeltas, DetectsJumpsAndGaps) {
-  std::vector<VoSample> s = {{0, "a", 0, 0, 0, 300},
-                             {SecondsToNs(0.1), "a", 0.1, 0, 0, 300},
-                             {SecondsToNs(0.2), "a", 5.0, 0, 0, 300},  // 49 m/s: a jump
-                             {SecondsToNs(0.3), "a", 5.1, 0, 0, 300},
-                             {SecondsToNs(2.0), "a", 5.2, 0, 0, 300}};  // a 1.7 s gap
+  std::vector<VoSample> s = {
+      {0, "a", 0, 0, 0, 300, std::nullopt},
+      {SecondsToNs(0.1), "a", 0.1, 0, 0, 300, std::nullopt},
+      {SecondsToNs(0.2), "a", 5.0, 0, 0, 300, std::nullopt},  // 49 m/s: a jump
+      {SecondsToNs(0.3), "a", 5.1, 0, 0, 300, std::nullopt},
+      {SecondsToNs(2.0), "a", 5.2, 0, 0, 300, std::nullopt}};  // a 1.7 s gap
   const auto d = vo::BodyDeltas(s);
   ASSERT_EQ(d.size(), 4u);
   EXPECT_FALSE(d[0].reset);
@@ -107,8 +108,8 @@ TEST(VoDeltas, DetectsJumpsAndGaps) {
 
 TEST(VoDeltas, BodyFrameDeltaOfARotatedPose) {
   // Facing +y (yaw pi/2), moving +y by 1 m is 1 m forward in the body frame.
-  std::vector<VoSample> s = {{0, "a", 1, 1, M_PI / 2, 300},
-                             {SecondsToNs(0.5), "a", 1, 2, M_PI / 2 + 0.1, 300}};
+  std::vector<VoSample> s = {{0, "a", 1, 1, M_PI / 2, 300, std::nullopt},
+                             {SecondsToNs(0.5), "a", 1, 2, M_PI / 2 + 0.1, 300, std::nullopt}};
   const auto d = vo::BodyDeltas(s);
   ASSERT_EQ(d.size(), 1u);
   EXPECT_NEAR(d[0].dx, 1.0, 1e-12);

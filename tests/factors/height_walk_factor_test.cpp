@@ -39,5 +39,32 @@ TEST(HeightWalkFactorDeathTest, RejectsANonPositiveIntervalOrSigma) {
   EXPECT_DEATH(HeightWalkFactor::Create(std::nan(""), 0.5), "dt_s");
 }
 
+TEST(HeightChangeFactorTest, HandComputedValueAndJacobians) {
+  // A climb of 0.25 m measured, 0.3 m estimated, std 0.02, weight 0.5:
+  // r = 0.5 (1.4 - 1.1 - 0.25) / 0.02 = 1.25.
+  std::unique_ptr<ceres::CostFunction> cost(HeightChangeFactor::Create(0.25, 0.02, 0.5));
+  const double z0 = 1.1, z1 = 1.4;
+  const double* params[] = {&z0, &z1};
+  double r = 0.0, j0 = 0.0, j1 = 0.0;
+  double* jacs[] = {&j0, &j1};
+  ASSERT_TRUE(cost->Evaluate(params, &r, jacs));
+  EXPECT_NEAR(r, 1.25, 1e-12);
+  EXPECT_NEAR(j0, -25.0, 1e-12);
+  EXPECT_NEAR(j1, 25.0, 1e-12);
+  EXPECT_TRUE(CheckJacobians(*cost, {&z0, &z1}));
+  EXPECT_TRUE(CheckPartialEvaluation(*cost, {&z0, &z1}));
+  // The measured change costs nothing.
+  const double climbed = z0 + 0.25;
+  const double* exact[] = {&z0, &climbed};
+  ASSERT_TRUE(cost->Evaluate(exact, &r, nullptr));
+  EXPECT_NEAR(r, 0.0, 1e-12);
+}
+
+TEST(HeightChangeFactorDeathTest, RejectsANonFiniteChangeOrABadSigma) {
+  EXPECT_DEATH(HeightChangeFactor::Create(std::nan(""), 0.1), "dz_m");
+  EXPECT_DEATH(HeightChangeFactor::Create(0.1, 0.0), "sigma_m");
+  EXPECT_DEATH(HeightChangeFactor::Create(0.1, 0.1, -1.0), "weight");
+}
+
 }  // namespace
 }  // namespace rovar::factors

@@ -140,6 +140,10 @@ void ExpectRoundTrip(const Recording& rec) {
     ASSERT_NEAR(back.vo[i].x, rec.vo[i].x, 1e-6) << i;
     ASSERT_NEAR(back.vo[i].yaw, rec.vo[i].yaw, 1e-6) << i;
     ASSERT_EQ(back.vo[i].keypoints, rec.vo[i].keypoints) << i;
+    ASSERT_EQ(back.vo[i].z.has_value(), rec.vo[i].z.has_value()) << i;
+    if (rec.vo[i].z) {
+      ASSERT_NEAR(*back.vo[i].z, *rec.vo[i].z, 1e-6) << i;
+    }
   }
   for (size_t i = 0; i < rec.gt.size(); ++i) {
     ASSERT_EQ(back.gt[i].t_ns, rec.gt[i].t_ns) << i;
@@ -359,9 +363,9 @@ TEST(ImportNtuviral, Eee01CountsAnchorsAndOrder) {
   EXPECT_EQ(report.files.at("eee_01/ground_truth.csv").rows_read, 6616);
   EXPECT_GT(rec.gt.size(), 6500u);
   for (const GtSample& s : rec.gt) ASSERT_TRUE(s.z.has_value());
-  ASSERT_TRUE(rec.meta.tag_height_m);
-  EXPECT_GT(*rec.meta.tag_height_m, 3.0);
-  EXPECT_LT(*rec.meta.tag_height_m, 9.0);
+  // The height is a state (no GT median read into meta.yaml); the odometry gives z.
+  EXPECT_FALSE(rec.meta.tag_height_m.has_value());
+  for (const VoSample& s : rec.vo) ASSERT_TRUE(s.z.has_value());
   EXPECT_NEAR(rec.meta.vo_rate_hz, 10.0, 0.5);
   EXPECT_EQ(rec.meta.p_b_tag, Eigen::Vector3d::Zero());
   ExpectRoundTrip(rec);
@@ -439,7 +443,7 @@ TEST(ImportNtuviral, ReducedRangesMatchTheConstantHeight) {
   ASSERT_TRUE(rec.meta.tag_height_m);
   const std::vector<double> at_height = RangeResiduals(rec, rec.meta.tag_height_m);
   const Recording slant = ImportNtuviral(SharedDataPath(kNtuUwb), {});
-  const std::vector<double> slant_at_height = RangeResiduals(slant, slant.meta.tag_height_m);
+  const std::vector<double> slant_at_height = RangeResiduals(slant, rec.meta.tag_height_m);
   std::printf("ntuviral eee_01: ranges - GT at the tag height: reduced MAD %.3f m, slant %.3f m\n",
               Mad(at_height), Mad(slant_at_height));
   EXPECT_LT(std::abs(Median(at_height)), 0.15);

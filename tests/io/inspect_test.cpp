@@ -47,10 +47,10 @@ Recording HandMade() {
   // 5.0-5.3 s (0.3 s, too short) and 9.5-10.0 s (0.5 s, at the end), else 500.
   for (int i = 0; i <= 100; ++i) {
     const bool lost = (i >= 20 && i <= 26) || (i >= 50 && i <= 53) || i >= 95;
-    rec.vo.push_back({i * kS / 10, "p1", 0.0, 0.0, 0.0, lost ? 50 : 500});
+    rec.vo.push_back({i * kS / 10, "p1", 0.0, 0.0, 0.0, lost ? 50 : 500, std::nullopt});
   }
-  rec.vo.push_back({2 * kS, "p2", 0.0, 0.0, 0.0, 300});
-  rec.vo.push_back({4 * kS, "p2", 0.0, 0.0, 0.0, 200});
+  rec.vo.push_back({2 * kS, "p2", 0.0, 0.0, 0.0, 300, std::nullopt});
+  rec.vo.push_back({4 * kS, "p2", 0.0, 0.0, 0.0, 200, std::nullopt});
   return rec;
 }
 

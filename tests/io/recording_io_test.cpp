@@ -98,6 +98,36 @@ TEST(RecordingIo, AnEmptyKeypointsFieldIsOdometryThatIsNotVisual) {
   EXPECT_TRUE(Has(folder.ReadError(), "vo.csv:2:6 (keypoints): expected a non-negative integer"));
 }
 
+// Odometry that gives heights (a drone's): vo.csv's optional z column reads, writes back
+// (empty where a row has none) and is checked like every coordinate.
+TEST(RecordingIo, TheOptionalZColumnOfVoIsTheOdometrysHeight) {
+  FixtureCopy folder;
+  const Recording plain = ReadRecording(folder.path());
+  ASSERT_GE(plain.vo.size(), 2u);
+  EXPECT_FALSE(plain.vo[0].z.has_value());
+  // The column added, empty on every row but the first.
+  std::string with_z;
+  const std::vector<std::string> lines = folder.Lines("vo.csv");
+  for (size_t k = 0; k < lines.size(); ++k) {
+    with_z += k == 0   ? "t,agent,x,y,yaw,keypoints,z\n"
+              : k == 1 ? "0.000000000,p1,0.000000,0.000000,0.000000,300,1.250000\n"
+                       : lines[k] + ",\n";
+  }
+  folder.Set("vo.csv", with_z);
+  const Recording rec = ReadRecording(folder.path());
+  ASSERT_TRUE(rec.vo[0].z.has_value());
+  EXPECT_EQ(*rec.vo[0].z, 1.25);
+  EXPECT_FALSE(rec.vo[1].z.has_value());
+  TempDir out;
+  WriteRecording(rec, out.path());
+  const std::string written = ReadFile(out.File("vo.csv"));
+  EXPECT_TRUE(Has(written, "t,agent,x,y,yaw,keypoints,z\n"));
+  EXPECT_TRUE(Has(written, "\n0.000000000,p1,0.000000,0.000000,0.000000,300,1.250000\n"));
+  EXPECT_EQ(*ReadRecording(out.path()).vo[0].z, 1.25);
+  folder.ReplaceLine("vo.csv", 2, "0.000000000,p1,0.000000,0.000000,0.000000,300,high");
+  EXPECT_TRUE(Has(folder.ReadError(), "vo.csv:2:7 (z)"));
+}
+
 TEST(RecordingIo, WriterRemovesStaleOptionalFiles) {
   FixtureCopy folder;
   Recording rec = ReadRecording(folder.path());
@@ -155,7 +185,7 @@ TEST(RecordingIo, BadHeaderNamesFileLineAndExpectedHeader) {
   extra.ReplaceLine("vo.csv", 1, "t,agent,x,y,yaw,keypoints,score");
   error = extra.ReadError();
   EXPECT_TRUE(Has(error, "vo.csv:1: "));
-  EXPECT_TRUE(Has(error, "unexpected column(s) score"));
+  EXPECT_TRUE(Has(error, "column 'score' should be 'z'"));
 
   // A bad header is structural: skip_bad_rows does not help.
   ReadOptions skip;
@@ -412,7 +442,7 @@ TEST(RecordingIo, AgentsAndFindAnchor) {
   Recording rec = ReadRecording(FixtureDir());
   EXPECT_EQ(rec.Agents(), (std::vector<std::string>{"p1", "p2"}));
   rec.meta.agents = {"p2"};
-  rec.vo.push_back({0, "zed", 0, 0, 0, 1});
+  rec.vo.push_back({0, "zed", 0, 0, 0, 1, std::nullopt});
   rec.gt.push_back({0, "k9", 0, 0, std::nullopt});
   EXPECT_EQ(rec.Agents(), (std::vector<std::string>{"p2", "k9", "p1", "zed"}));
   ASSERT_NE(rec.FindAnchor("A4"), nullptr);

@@ -243,7 +243,8 @@ TEST(PlanarDrift, ResetsAndLostStretchesSplitSegments) {
     }
     prev_x = x, prev_y = y, prev_yaw = yaw;
     const int keypoints = t > 70.0 && t < 75.0 ? 50 : 500;  // lost before the re-init
-    rec.vo.push_back({SecondsToNs(t), "a", vx, vy, std::remainder(vyaw, 2 * M_PI), keypoints});
+    rec.vo.push_back(
+        {SecondsToNs(t), "a", vx, vy, std::remainder(vyaw, 2 * M_PI), keypoints, std::nullopt});
   }
   const DriftResult r = ComputeRecordingDrift(rec);
   EXPECT_EQ(r.n_estimate, static_cast<int>(rec.vo.size()));

@@ -73,6 +73,28 @@ TEST(VoFeatures, StraightMotionAtFusionTimesBetweenCameraFrames) {
   }
 }
 
+// Odometry that gives heights (a drone climbing at 0.5 m/s): each interval's height
+// change, interpolated at the node times; none where the stream has no heights.
+TEST(VoFeatures, TheHeightChangeWhereTheOdometryGivesHeights) {
+  std::vector<VoSample> stream = Stream(4.0, 1.2, 0.0);
+  const std::vector<int64_t> times = Times(10.51, 13.5, 15.0);
+  for (const VoFeatures& g : ComputeVoFeatures(stream, times)) EXPECT_FALSE(g.dz) << g.t0_ns;
+  for (VoSample& s : stream) s.z = 2.0 + 0.5 * (NsToSeconds(s.t_ns) - 10.0);
+  const std::vector<VoFeatures> f = ComputeVoFeatures(stream, times);
+  ASSERT_EQ(f.size(), times.size() - 1);
+  for (const VoFeatures& g : f) {
+    ASSERT_TRUE(g.dz.has_value());
+    EXPECT_NEAR(*g.dz, 0.5 / 15.0, 1e-9);
+    EXPECT_NEAR(g.dx, 1.2 / 15.0, 1e-9) << "the planar motion unchanged";
+  }
+  // A sample without a height leaves the intervals that read it without one.
+  stream[45].z.reset();  // t = 11.5 s
+  int without = 0;
+  for (const VoFeatures& g : ComputeVoFeatures(stream, times)) without += !g.dz.has_value();
+  EXPECT_GE(without, 1);
+  EXPECT_LE(without, 2);
+}
+
 TEST(VoFeatures, TurningMotionIsTheChordInTheBodyFrame) {
   const double v = 1.0, w = 0.8;
   const std::vector<VoSample> stream = Stream(3.0, v, w);

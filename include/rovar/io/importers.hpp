@@ -41,7 +41,8 @@
 //   "ntuviral"    NTU VIRAL via ntdathp/slam-uwb-calibration + ntu-aris/ntuviral_gt,
 //                 run = sequence (eee_01, ...): a drone, agent "drone" = one UWB antenna,
 //                 3 anchors in the SLAM frame of the site's sequence _01, vo.csv = SLICT
-//                 lidar-inertial odometry at that antenna (keypoints = kOdometryKeypoints),
+//                 lidar-inertial odometry at that antenna with its z (keypoints =
+//                 kOdometryKeypoints), no tag_height_m (the height is a state),
 //                 GT = the Leica prism track brought into the anchor frame by fitted
 //                 rigid transforms (no published one exists; src/io/import_ntuviral.cpp).
 //   "isas"        KIT-ISAS/SFUISE dataset/csv, run ISAS-Walk1 (the default): a pedestrian
@@ -110,8 +111,9 @@ struct ImportOptions {
   // residual spread on eee_01 (MAD 0.14 m against the odometry; others 0.15..0.22 m).
   std::string ntuviral_antenna = "200.0";
   // ntuviral: "slant" (default): the ranges as measured (minus the ranging bias of
-  // anchor_estimator_params.yaml), to be used with the constant meta tag_height_m;
-  // "reduced": each range re-projected to the tag flying at tag_height_m, using the
+  // anchor_estimator_params.yaml), the tag's height a state (no meta tag_height_m);
+  // "reduced": each range re-projected to the tag flying at tag_height_m (the median GT
+  // antenna z, written to meta.yaml: a planar projection that reads the GT), using the
   // tag's altitude from the SLAM odometry at the range time: r' = sqrt(r^2 - (z_tag -
   // z_a)^2 + (tag_height_m - z_a)^2) (ranges shorter than |z_tag - z_a| skipped, counted).
   std::string ntuviral_ranges = "slant";

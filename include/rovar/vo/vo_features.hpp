@@ -11,6 +11,7 @@
 // y left (rovar/vo/camera.hpp). Metres, radians in (-pi, pi], times int64 ns.
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -43,6 +44,8 @@ struct VoFeatures {
   bool reset = false;
   // Body-frame motion from t0 to t1, in the body frame at t0.
   double dx = 0.0, dy = 0.0, dyaw = 0.0;
+  // The height change from t0 to t1, where the odometry gives heights (VoSample::z).
+  std::optional<double> dz;
   double r_m = 0.0;            // |(dx, dy)|: the paper's relative translation r
   double direction_rad = 0.0;  // atan2(dy, dx): direction of travel in the body frame
   double theta_rad = 0.0;      // the VO heading at t1, in the VO frame (the paper's theta)

@@ -1,13 +1,19 @@
 #pragma once
 // Builder of the "vo_motion" factors (src/graph/factor_registry.cpp).
 // One factor between the agent's previous node and the new one from the VO features of
-// that interval (factors::VoMotionFromFeatures: none across a reset), weight a_vo.
+// that interval (factors::VoMotionFromFeatures: none across a reset), weight a_vo. Where
+// the odometry gives heights (VoFeatures::dz) and the agent's height is a state, a
+// "vo_height" factor too (factors::HeightChangeFactor): the two nodes' heights change by
+// dz, with the translation's std of the VoNoiseModel over the 3-D distance travelled,
+// (sigma_xy_min_m + sigma_xy_per_m * |(dx, dy, dz)|) * k(M).
 // Params (factors.vo_motion): the factors::VoNoiseModel fields by name.
 
+#include <cmath>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "factors/height_walk_factor.hpp"
 #include "factors/vo_motion_factor.hpp"
 #include "rovar/error.hpp"
 #include "rovar/graph/factor_builder.hpp"
@@ -43,6 +49,15 @@ class VoMotionBuilder : public FactorBuilder {
       return;
     }
     context.Add("vo_motion", factors::VoMotionFactor::Create(*z), nullptr, nodes);
+    const std::optional<StateKey> z0 = context.Height(nodes[0]), z1 = context.Height(nodes[1]);
+    if (input.vo->dz && z0 && z1) {
+      const double travelled = std::hypot(input.vo->r_m, *input.vo->dz);
+      const double sigma_m = (model_.sigma_xy_min_m + model_.sigma_xy_per_m * travelled) *
+                             model_.Inflation(input.vo->keypoints_min);
+      context.Add("vo_height",
+                  factors::HeightChangeFactor::Create(*input.vo->dz, sigma_m, input.weights.a_vo),
+                  nullptr, {*z0, *z1});
+    }
   }
 
  private:
