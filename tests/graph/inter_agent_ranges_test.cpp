@@ -6,9 +6,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <iterator>
 #include <map>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "rovar/eval/metrics.hpp"
@@ -126,6 +128,37 @@ TEST(InterAgentRanges, SimulatedRangesLeaveTheAgentsNoWorseOnAverage) {
               alone.mean_median_m, Count(joint.stats.rejected, "inter_agent_range"));
   EXPECT_LT(joint.mean_median_m, 1.08 * alone.mean_median_m);
   EXPECT_GT(Count(joint.stats.rejected, "inter_agent_range"), 0);
+}
+
+// A range at 0.5 s from b to a: between a's nodes at 0.45 and 0.55 s it is a factor;
+// with a's nodes at 0 and 1 s (a gap in them) it is not interpolated across the gap, and
+// with no node of a within max_dt_s (0.1 s) it is not used, counted.
+TEST(InterAgentRanges, NotInterpolatedAcrossAGapInTheNodes) {
+  const auto run = [](const std::vector<double>& a_times) {
+    std::vector<NodeInput> inputs;
+    const auto node = [&](const std::string& agent, double t_s) {
+      NodeInput in;
+      in.agent = agent;
+      in.t_ns = SecondsToNs(t_s);
+      in.fix_xy = Eigen::Vector2d(agent == "a" ? 0.0 : 3.0, 0.0);
+      return in;
+    };
+    std::vector<NodeInput> a, b;
+    for (double t : a_times) a.push_back(node("a", t));
+    for (double t : {0.0, 0.5, 1.0, 1.2, 1.4}) b.push_back(node("b", t + 0.01));
+    b[1].peer_ranges.push_back({"a", SecondsToNs(0.5), 3.0});
+    std::merge(a.begin(), a.end(), b.begin(), b.end(), std::back_inserter(inputs),
+               [](const NodeInput& x, const NodeInput& y) { return x.t_ns < y.t_ns; });
+    std::map<std::string, factors::TagMount> mounts = {{"a", {}}, {"b", {}}};
+    BatchSmoother batch(SmootherOptions{}, FactorConfig::Default(), mounts);
+    for (const NodeInput& input : inputs) batch.Update(input);
+    batch.Estimate();
+    return std::make_pair(Count(batch.stats().factors, "inter_agent_range"),
+                          Count(batch.stats().rejected, "inter_agent_range"));
+  };
+  EXPECT_EQ(run({0.0, 0.45, 0.55, 1.0, 1.2, 1.4}), std::make_pair(1, 0));
+  EXPECT_EQ(run({0.0, 1.0, 1.2, 1.4}), std::make_pair(0, 1));
+  EXPECT_EQ(run({0.0, 0.42, 1.0, 1.2, 1.4}), std::make_pair(1, 0)) << "0.42: the nearest";
 }
 
 }  // namespace

@@ -2,10 +2,10 @@
 // Builder of the "inter_agent_range" factors (src/graph/factor_registry.cpp).
 // One factor per inter-agent range, at the range's own time on each side: on that
 // agent's node when one is within kSameTimeNs of it, else between its two nodes around
-// that time (interpolated, as the uwb_range builder places a range older than the
-// node). The agents' nodes come at their own epochs, so the peer's node after the
-// range time is often not yet in the graph when the range arrives: the range then waits
-// (in the builder) for later nodes. Where a side has no node after the range time once
+// that time when both are within max_dt_s of it (interpolated, as the uwb_range builder
+// places a range older than the node). The agents' nodes come at their own epochs, so the peer's
+// node after the range time is often not yet in the graph when the range arrives: the range then
+// waits (in the builder) for later nodes. Where a side has no node after the range time once
 // max_dt_s has passed (a gap, the end of a window's input), or no node before it, the
 // range goes on that side's node nearest its time within max_dt_s, as before; else it is
 // not used (counted; so are those the batch holds when its input ends, Held; a window
@@ -64,8 +64,8 @@ class InterAgentRangeBuilder : public FactorBuilder {
     std::optional<StateKey> before;
     double share = 0.0;  // InterAgentRangeMeasurement::share_a / share_b
   };
-  // A node within this of the range time takes the range as it is (the simulator's and
-  // most devices' peer ranges are stamped at an epoch of one of the two).
+  // A node within this of the range time takes the range as it is (the simulator stamps
+  // a peer range at an epoch of the agents).
   static constexpr int64_t kSameTimeNs = 1'000'000;
 
   // Adds the range's factor, or counts it as unused; false while it waits.
@@ -105,7 +105,10 @@ class InterAgentRangeBuilder : public FactorBuilder {
     if (const std::optional<StateKey> at = context.NodeNear(agent, t, kSameTimeNs)) {
       return Side{*at, std::nullopt, 0.0};
     }
-    if (const auto around = context.NodesAround(agent, t)) {
+    // Interpolated only between nodes within max_dt_s of the range (not across a gap in
+    // the agent's nodes, an outage without odometry, where the motion is unknown).
+    const auto around = context.NodesAround(agent, t);
+    if (around && t - around->first.t_ns <= max_dt_ns_ && around->second.t_ns - t <= max_dt_ns_) {
       const double span = static_cast<double>(around->second.t_ns - around->first.t_ns);
       return Side{around->second, around->first,
                   static_cast<double>(around->second.t_ns - t) / span};
