@@ -96,7 +96,7 @@ std::array<double, 3> GraphCore::InitialGuess(const NodeInput& input,
   }
   const double* prev = graph_.Value(StateKey::Pose(input.agent, agent.node_times.back()));
   std::array<double, 3> x{prev[0], prev[1], prev[2]};
-  if (input.vo && input.vo->valid && !input.vo->reset) {
+  if (input.HasOdometry()) {
     const double c = std::cos(prev[2]), s = std::sin(prev[2]);
     x[0] += c * input.vo->dx - s * input.vo->dy;
     x[1] += s * input.vo->dx + c * input.vo->dy;
@@ -117,14 +117,13 @@ std::array<double, 3> GraphCore::InitialGuess(const NodeInput& input,
 }
 
 bool GraphCore::StartsAtFix(const NodeInput& input) const {
-  const bool odometry = input.vo && input.vo->valid && !input.vo->reset;
-  return !sliding_ && input.fix_xy && !odometry;
+  return !sliding_ && input.fix_xy && !input.HasOdometry();
 }
 
 Eigen::Matrix4d GraphCore::PredictionNoise(const NodeInput& input, int64_t dt_ns) const {
   const double dt = static_cast<double>(dt_ns) * 1e-9;
   double sigma_xy, sigma_yaw;
-  if (input.vo && input.vo->valid && !input.vo->reset) {
+  if (input.HasOdometry()) {
     sigma_xy = 0.05 + 0.1 * input.vo->r_m;
     sigma_yaw = 0.02 + 0.1 * std::abs(input.vo->dyaw);
   } else {
@@ -150,7 +149,7 @@ void GraphCore::AddHeight(const NodeInput& input, const AgentState& agent, bool 
     z0 = *input.fix_z;  // (the batch's previous node is a guess too)
   } else if (previous) {
     // Moved by the odometry's height change where it gives one.
-    const bool climbed = input.vo && input.vo->valid && !input.vo->reset && input.vo->dz;
+    const bool climbed = input.HasOdometry() && input.vo->dz;
     z0 = graph_.Value(*previous)[0] + (climbed ? *input.vo->dz : 0.0);
   }
   graph_.AddVariable(key, &z0);

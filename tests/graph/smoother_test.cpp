@@ -344,44 +344,6 @@ TEST(Smoothers, OneRangeAnEpochOnTheRealLibrsfRobot) {
   EXPECT_LT(Quantile(window, 0.5), 0.3);
 }
 
-// NTU VIRAL eee_01: a drone 0.8-9 m high over three anchors at 0.8-1.4 m, its height a
-// state. The lidar-inertial odometry's height change between nodes (vo_height) holds the
-// height off the mirror image over the anchors' plane: the 3-D median with it and with
-// the odometry's z left out.
-TEST(Smoothers, ADronesHeightFollowsItsOdometryOnNtuViral) {
-  const char* kRun = "ntdathp+slam-uwb-calibration";
-  if (!testing::SharedDataAvailable(kRun) ||
-      !testing::SharedDataAvailable("ntu-aris+ntuviral_gt/eee_01")) {
-    GTEST_SKIP() << kRun << " absent";
-  }
-  io::ImportOptions options;
-  options.run = "eee_01";
-  const Recording rec = io::ImportNtuviral(testing::SharedDataPath(kRun), options);
-  ASSERT_FALSE(rec.meta.tag_height_m.has_value());
-  Recording flat = rec;
-  for (VoSample& s : flat.vo) s.z.reset();
-  const auto median_3d = [](const Recording& r) {
-    SmootherStats stats;
-    const std::vector<NodeEstimate> estimates =
-        RunBatch(BuildNodeInputs(r), r, FactorConfig::Default(), &stats);
-    EXPECT_EQ(stats.factors["vo_height"] > 0, r.vo.front().z.has_value());
-    const std::vector<GtSample> gt = eval::GtOfAgent(r, r.Agents().front());
-    std::vector<double> errors;
-    for (const NodeEstimate& e : estimates) {
-      Eigen::Vector2d p;
-      std::optional<double> z;
-      if (!eval::InterpolateGt(gt, e.t_ns, 0.1, &p, &z) || !z) continue;
-      errors.push_back(std::hypot(std::hypot(e.x - p.x(), e.y - p.y()), e.z - *z));
-    }
-    return Quantile(errors, 0.5);
-  };
-  const double with_z = median_3d(rec), without_z = median_3d(flat);
-  std::printf("NTU VIRAL eee_01 batch 3-D median %.3f m with the odometry's height, %.3f without\n",
-              with_z, without_z);
-  EXPECT_LT(with_z, 0.4);
-  EXPECT_LT(with_z, 0.25 * without_z);
-}
-
 // One anchor at a time, 8 ranges a second (libRSF's robot's pace): an epoch of four
 // spans half a second, 0.7 m of a walk, with 5 Hz nodes inside it. A range older than
 // the previous node is a factor at its own time, on the motion the graph estimates

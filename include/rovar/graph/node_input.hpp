@@ -80,6 +80,10 @@ struct NodeInput {
   std::vector<ImuSample> imu;
   EpochWeights weights;
   std::optional<PositionPriorInput> prior;
+
+  // The interval since the agent's previous node has odometry to integrate: VO features
+  // that cover it (valid) without a reset inside.
+  bool HasOdometry() const { return vo && vo->valid && !vo->reset; }
 };
 
 }  // namespace rovar::graph

@@ -33,7 +33,7 @@ class ConstantVelocityBuilder : public FactorBuilder {
     Agent& agent = agents_[input.agent];
     if (input.restart) agent.restart_ns = input.t_ns;
     if (input.fix_xy) agent.estimator.Add(input.t_ns, *input.fix_xy);
-    const bool odometry = (input.vo && input.vo->valid && !input.vo->reset) || context.Added("imu");
+    const bool odometry = input.HasOdometry() || context.Added("imu");
     if (odometry && !with_odometry_) return;
     const std::vector<StateKey> nodes = context.RecentNodes(input.agent, 3);
     if (nodes.size() != 3 || nodes[0].t_ns < agent.restart_ns) return;

@@ -137,7 +137,7 @@ class ImuBuilder : public FactorBuilder {
     AddStates(context, node, tilt_j, v_j, Vec(context.Value(Key::Of(Kind::kGyroBias, pose_i))),
               Vec(context.Value(Key::Of(Kind::kAccBias, pose_i))));
     const NodeInput& input = context.input();
-    if (!(input.vo && input.vo->valid && !input.vo->reset)) {
+    if (!input.HasOdometry()) {
       const double pose_j[3] = {p_j.x(), p_j.y(), ypr[0]};
       context.SetGuess(node, pose_j);
     }
