@@ -47,7 +47,8 @@ factors:
   # is off by default.
   # noise_model: fixed (sigma_m), or estimated from the recording: gaussian (a scale and
   # a bias common to all anchors, the robust spread and median of the range errors at the
-  # solution), max_mixture | sum_mixture (`components` Gaussians by EM, no robust loss),
+  # solution), student_t (a scale, bias and dof by maximum likelihood, no robust loss),
+  # max_mixture | sum_mixture (`components` Gaussians by EM, no robust loss),
   # or auto (the default): sigma_m until the errors at the solution refute it (in every
   # quarter of them a common bias over half their spread, or a spread over 2 sigma_m),
   # then gaussian. Batch: auto keeps every simulated and most real recordings exactly as

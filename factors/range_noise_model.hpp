@@ -1,14 +1,13 @@
 #pragma once
 // The error model of a range factor when it is estimated from the data (uwb_range's
-// noise_model: gaussian | max_mixture | sum_mixture; graph/mixture_em.hpp fits it): a
-// mixture of K Gaussians over the range error e = predicted - measured (m),
+// noise_model: gaussian | student_t | max_mixture | sum_mixture; graph/mixture_em.hpp
+// fits it), over the range error e = predicted - measured (m).
 //
-//   p(e) = sum_k w_k N(e; mu_k, s_k^2),   c_k = w_k / s_k,   u_k = (e - mu_k) / s_k.
-//
-// Its negative log-likelihood as least-squares residuals (two per range, so that the
-// cost 0.5 |r|^2 is -ln p(e) up to a constant), after Pfeifer et al., "Expectation-
-// Maximization for Adaptive Mixture Models in Graph Optimization" (ICRA 2019), with the
-// sum-mixture split of Pfeifer, Lange and Protzel (RA-L 2021):
+// A mixture of K Gaussians: p(e) = sum_k w_k N(e; mu_k, s_k^2), c_k = w_k / s_k,
+// u_k = (e - mu_k) / s_k. Its negative log-likelihood as least-squares residuals (two
+// per range, so that the cost 0.5 |r|^2 is -ln p(e) up to a constant), after Pfeifer et
+// al., "Expectation-Maximization for Adaptive Mixture Models in Graph Optimization"
+// (ICRA 2019), with the sum-mixture split of Pfeifer, Lange and Protzel (RA-L 2021):
 //   m = argmax_k c_k exp(-u_k^2 / 2)   (the dominant component at e)
 //   max-mixture (ln p ~ ln max_k ...):   r0 = u_m,   r1 = sqrt(2 ln(c_max / c_m))
 //   sum-mixture (ln p exactly):          r0 = u_m,
@@ -23,6 +22,13 @@
 // configured sigma), huber_k > 0 bends a Gaussian's r0 as Ceres's HuberLoss would:
 // r0 = sign(u) sqrt(2 k |u| - k^2) for |u| > k, so that a first solve far from the
 // solution is not pulled by the Gaussian's quadratic tails.
+//
+// Kind::kStudentT: one component (mu, s) and dof nu, the Student-t density
+// p(e) ~ (1 + u^2 / nu)^(-(nu + 1) / 2), u = (e - mu) / s; heavy tails of its own (no
+// robust loss goes with it), a Gaussian as nu grows, Cauchy at nu = 1. One residual:
+//   r0 = u sqrt((nu + 1) / nu g(u^2 / nu)),  g(x) = ln(1 + x) / x  (g(0) = 1),
+// so 0.5 r0^2 = (nu + 1) / 2 ln(1 + u^2 / nu) = -ln p(e) up to a constant, and r0 is
+// smooth through u = 0 (r0 ~ u sqrt((nu + 1) / nu) there).
 
 #include <algorithm>
 #include <cmath>
@@ -32,7 +38,7 @@
 namespace rovar::factors {
 
 struct RangeNoiseModel {
-  enum class Kind { kGaussian, kMaxMixture, kSumMixture };
+  enum class Kind { kGaussian, kStudentT, kMaxMixture, kSumMixture };
   struct Component {
     double weight = 1.0;  // > 0; the weights sum to 1
     double mean_m = 0.0;
@@ -42,11 +48,17 @@ struct RangeNoiseModel {
   Kind kind = Kind::kSumMixture;
   std::vector<Component> components = {Component{}};
   double huber_k = 0.0;  // > 0: a Gaussian's r0 robust (in sigmas); 0: as is
+  double dof = 4.0;      // kStudentT's nu (> 0)
 
-  // Finite, positive weights summing to 1 (1e-6), positive sigmas, at least one.
+  // The factor's residual count: 1 for kGaussian and kStudentT, else 2.
+  int Residuals() const { return kind == Kind::kGaussian || kind == Kind::kStudentT ? 1 : 2; }
+
+  // Finite, positive weights summing to 1 (1e-6), positive sigmas, at least one (one
+  // for kGaussian and kStudentT, whose dof is finite and > 0).
   bool IsValid(std::string* error) const {
     double sum = 0.0;
-    bool ok = !components.empty();
+    bool ok = !components.empty() && (Residuals() == 2 || components.size() == 1) &&
+              (kind != Kind::kStudentT || (std::isfinite(dof) && dof > 0.0));
     for (const Component& c : components) {
       ok = ok && std::isfinite(c.weight) && c.weight > 0.0 && std::isfinite(c.mean_m) &&
            std::isfinite(c.sigma_m) && c.sigma_m > 0.0;
@@ -54,17 +66,40 @@ struct RangeNoiseModel {
     }
     ok = ok && std::abs(sum - 1.0) < 1e-6;
     if (!ok && error != nullptr) {
-      *error = "RangeNoiseModel: components need weights > 0 summing to 1 and sigmas > 0";
+      *error =
+          "RangeNoiseModel: components need weights > 0 summing to 1 and sigmas > 0 (one "
+          "for a Gaussian or a Student-t, with dof > 0)";
     }
     return ok;
   }
 
-  // r[0], r[1] for the range error e (double or ceres::Jet).
+  // The one residual of kGaussian ((e - mu) / s) or kStudentT (above) for the range
+  // error e (double or ceres::Jet).
+  template <typename T>
+  T WhitenOne(const T& e) const {
+    using std::log;
+    using std::sqrt;
+    const Component& c = components[0];
+    const T u = (e - c.mean_m) / c.sigma_m;
+    if (kind != Kind::kStudentT) return u;
+    const T x = u * u / dof;
+    // g(x) = ln(1 + x) / x; below 1e-6 its series 1 - x / 2 (exact to 3e-13).
+    const T g = ScalarPart(x) < 1e-6 ? T(1.0) - 0.5 * x : log(T(1.0) + x) / x;
+    return u * sqrt((dof + 1.0) / dof * g);
+  }
+
+  // r[0], r[1] for the range error e (double or ceres::Jet): a mixture's, or a one-
+  // residual kind's r0 with r1 = 0.
   template <typename T>
   void Whiten(const T& e, T* r) const {
     using std::exp;
     using std::log;
     using std::sqrt;
+    if (kind == Kind::kStudentT) {
+      r[0] = WhitenOne(e);
+      r[1] = T(0.0);
+      return;
+    }
     const int m = Dominant(ScalarPart(e));
     const Component& cm = components[m];
     r[0] = (e - cm.mean_m) / cm.sigma_m;
@@ -107,8 +142,14 @@ struct RangeNoiseModel {
 
   // Whether an innovation nu (predicted - measured, m) with the prediction's own variance
   // var_pred (m^2) is plausible under some component: (nu - mu_k)^2 / (var_pred + s_k^2)
-  // <= chi2 (a gate for the mixture, as for one Gaussian).
+  // <= chi2 (a gate for the mixture, as for one Gaussian); a Student-t's residual at that
+  // standardised innovation, r0^2 <= chi2 (its tails pass what a Gaussian's would not).
   bool Plausible(double nu, double var_pred, double chi2) const {
+    if (kind == Kind::kStudentT) {
+      const Component& c = components[0];
+      const double u_sq = (nu - c.mean_m) * (nu - c.mean_m) / (var_pred + c.sigma_m * c.sigma_m);
+      return (dof + 1.0) * std::log1p(u_sq / dof) <= chi2;
+    }
     return std::any_of(components.begin(), components.end(), [&](const Component& c) {
       const double d = nu - c.mean_m;
       return d * d <= chi2 * (var_pred + c.sigma_m * c.sigma_m);

@@ -3,7 +3,7 @@
 //
 //   e = |p_w_tag(pose_w_b, z_tag) - p_w_anchor| + bias_m - range_m      (the range error)
 //   fixed noise:   r = weight * e / sigma_m                                   (1 residual)
-//   one Gaussian:  r = weight * (e - mu) / s        (1 residual; the model's kGaussian)
+//   one Gaussian or a Student-t:  r = weight * model.WhitenOne(e)   (1 residual)
 //   a mixture:     r = weight * model.Whiten(e)       (2 residuals; range_noise_model.hpp)
 //
 // p_w_tag as in factors/pose2.hpp (TagPosition: tag height and rotated horizontal lever
@@ -12,7 +12,8 @@
 //   CreateWithBias:  pose_w_b [3], bias_m [1: metres]                      -> <1, 3, 1>
 //   CreateWithHeight: pose_w_b [3], z_tag [1: metres] (, bias_m [1])       -> <1, 3, 1(, 1)>
 //   CreateWithModel: as RangeBlocks says (previous: a second pose), 1 residual for the
-//                    fixed noise or one Gaussian, 2 for a mixture -> <1|2, 3(, 3)(, 1)(, 1)>
+//                    fixed noise, one Gaussian or a Student-t, 2 for a mixture
+//                    -> <1|2, 3(, 3)(, 1)(, 1)>
 // With a second pose (the node before, pose_before) the range is at its own time between
 // the two: the body is at (x, y) + s ((x, y)_before - (x, y)) with the later node's yaw,
 // s = UwbRangeMeasurement::previous_share. z_tag is the node's tag height state
@@ -61,9 +62,9 @@ struct RangeBlocks {
   bool previous = false;
 };
 
-// The functor: kResiduals 1 for the fixed noise or one Gaussian, 2 for a mixture
-// (UwbRangeFactor makes them); kBetween: the second block is the pose
-// before (RangeBlocks::previous).
+// The functor: kResiduals 1 for the fixed noise, one Gaussian or a Student-t, 2 for a
+// mixture (UwbRangeFactor makes them); kBetween: the second block is the pose before
+// (RangeBlocks::previous).
 template <int kResiduals, bool kBetween = false>
 class UwbRangeFunctor {
  public:
@@ -96,8 +97,7 @@ class UwbRangeFunctor {
       if (model_ == nullptr) {
         residual[0] = scale_ * e;
       } else {
-        const RangeNoiseModel::Component& c = model_->components[0];
-        residual[0] = weight_ * (e - c.mean_m) / c.sigma_m;
+        residual[0] = weight_ * model_->WhitenOne(e);
       }
     } else {
       model_->Whiten(e, residual);
@@ -144,7 +144,7 @@ class UwbRangeFunctor {
   double scale_;  // weight / sigma_m (fixed noise)
   double share_;  // previous_share
   RangeBlocks blocks_;
-  const RangeNoiseModel* model_;  // null: sigma_m; kGaussian: 1 residual; else 2
+  const RangeNoiseModel* model_;  // null: sigma_m; else model_->Residuals()
 };
 
 class UwbRangeFactor : public UwbRangeFunctor<1> {
@@ -190,8 +190,7 @@ class UwbRangeFactor : public UwbRangeFunctor<1> {
                                                bool with_bias) {
     return CreateWithModel(z, mount, {true, with_bias}, nullptr);
   }
-  // model null: the fixed noise sigma_m (1 residual); a kGaussian model: 1 residual; a
-  // mixture: 2.
+  // model null: the fixed noise sigma_m (1 residual); else model->Residuals().
   static ceres::CostFunction* CreateWithModel(const UwbRangeMeasurement& z,
                                               const TagMount& mount,
                                               RangeBlocks blocks,
@@ -200,7 +199,7 @@ class UwbRangeFactor : public UwbRangeFunctor<1> {
     CHECK(IsValid(z, &error)) << error;
     CHECK(mount.IsValid(&error)) << error;
     CHECK(model == nullptr || model->IsValid(&error)) << error;
-    if (model == nullptr || model->kind == RangeNoiseModel::Kind::kGaussian) {
+    if (model == nullptr || model->Residuals() == 1) {
       return blocks.previous ? Make<1, true>(z, mount, blocks, model)
                              : Make<1, false>(z, mount, blocks, model);
     }

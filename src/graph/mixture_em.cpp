@@ -69,6 +69,75 @@ bool FitMixture(const std::vector<double>& errors_m,
   return true;
 }
 
+namespace {
+
+// The mean log-likelihood of a Student-t (mu, s, nu) over the errors.
+double StudentTLogLikelihood(const std::vector<double>& errors_m,
+                             const factors::RangeNoiseModel::Component& c,
+                             double nu) {
+  const double constant = std::lgamma(0.5 * (nu + 1.0)) - std::lgamma(0.5 * nu) -
+                          0.5 * std::log(nu * factors::kPi) - std::log(c.sigma_m);
+  double sum = 0.0;
+  for (double e : errors_m) {
+    const double u = (e - c.mean_m) / c.sigma_m;
+    sum += std::log1p(u * u / nu);
+  }
+  return constant - 0.5 * (nu + 1.0) * sum / static_cast<double>(errors_m.size());
+}
+
+// EM of mu and s for a fixed nu, from c, until they move by less than 1e-4 s.
+factors::RangeNoiseModel::Component FitStudentTScale(const std::vector<double>& errors_m,
+                                                     factors::RangeNoiseModel::Component c,
+                                                     double nu,
+                                                     double sigma_floor,
+                                                     const MixtureEmOptions& options) {
+  for (int iteration = 0; iteration < options.max_iterations; ++iteration) {
+    double sum_w = 0.0, sum_we = 0.0;
+    for (double e : errors_m) {
+      const double u = (e - c.mean_m) / c.sigma_m;
+      const double w = (nu + 1.0) / (nu + u * u);
+      sum_w += w;
+      sum_we += w * e;
+    }
+    const double mean = sum_we / sum_w;
+    double sum_wee = 0.0;
+    for (double e : errors_m) {
+      const double u = (e - c.mean_m) / c.sigma_m;
+      sum_wee += (nu + 1.0) / (nu + u * u) * (e - mean) * (e - mean);
+    }
+    const double sigma =
+        std::max(std::sqrt(sum_wee / static_cast<double>(errors_m.size())), sigma_floor);
+    const double step = std::max(std::abs(mean - c.mean_m), std::abs(sigma - c.sigma_m));
+    c.mean_m = mean;
+    c.sigma_m = sigma;
+    if (step < 1e-4 * sigma) break;
+  }
+  return c;
+}
+
+}  // namespace
+
+bool FitStudentT(const std::vector<double>& errors_m,
+                 factors::RangeNoiseModel* model,
+                 const MixtureEmOptions& options) {
+  if (errors_m.size() < static_cast<size_t>(std::max(options.min_samples, 1))) return false;
+  const auto [median, spread] = RobustCentre(errors_m);
+  const double sigma_floor = std::max(options.min_sigma_m, options.min_sigma_of_spread * spread);
+  const factors::RangeNoiseModel::Component start{1.0, median, std::max(spread, sigma_floor)};
+  double best_log_likelihood = -INFINITY;
+  for (double nu : {1.0, 1.5, 2.0, 3.0, 4.0, 6.0, 8.0, 12.0, 16.0, 24.0, 32.0, 64.0}) {
+    const factors::RangeNoiseModel::Component c =
+        FitStudentTScale(errors_m, start, nu, sigma_floor, options);
+    const double log_likelihood = StudentTLogLikelihood(errors_m, c, nu);
+    if (log_likelihood > best_log_likelihood) {
+      best_log_likelihood = log_likelihood;
+      model->components = {c};
+      model->dof = nu;
+    }
+  }
+  return true;
+}
+
 bool FitRobustGaussian(const std::vector<double>& errors_m,
                        factors::RangeNoiseModel* model,
                        const MixtureEmOptions& options) {
@@ -86,6 +155,9 @@ double ModelChange(const factors::RangeNoiseModel& before, const factors::RangeN
     const auto& a = after.components[k];
     change = std::max({change, std::abs(a.mean_m - b.mean_m) / b.sigma_m,
                        std::abs(a.sigma_m - b.sigma_m) / b.sigma_m, std::abs(a.weight - b.weight)});
+  }
+  if (before.kind == factors::RangeNoiseModel::Kind::kStudentT) {
+    change = std::max(change, std::abs(after.dof - before.dof) / before.dof);
   }
   return change;
 }

@@ -405,5 +405,69 @@ TEST(RangeNoiseModelTest, FactorsWithAModelCheckAndGiveTheirErrorBack) {
   EXPECT_FALSE(UwbRangeFactor::ErrorOf(*other, params, &e));
 }
 
+// A Student-t: 0.5 r0^2 is (nu + 1) / 2 ln(1 + u^2 / nu), through u = 0 too (the
+// series branch), one residual scaled by the weight, Jacobians in every layout (errors
+// near the mean included), ErrorOf, and its gate: the t's tails pass where a Gaussian's
+// would not.
+TEST(RangeNoiseModelTest, AStudentTIsOneResidualOfItsNegativeLogLikelihood) {
+  RangeNoiseModel t;
+  t.kind = RangeNoiseModel::Kind::kStudentT;
+  t.components = {{1.0, 0.05, 0.1}};
+  std::string error;
+  for (double nu : {1.0, 3.0, 30.0}) {
+    t.dof = nu;
+    ASSERT_TRUE(t.IsValid(&error)) << error;
+    for (double e : {-1.0, -0.2, 0.05 - 1e-6, 0.05, 0.05 + 2e-5, 0.1, 0.6, 4.0}) {
+      const double u = (e - 0.05) / 0.1;
+      const double r = t.WhitenOne(e);
+      EXPECT_NEAR(0.5 * r * r, 0.5 * (nu + 1.0) * std::log1p(u * u / nu), 1e-12) << e;
+      EXPECT_EQ(r < 0.0, u < 0.0) << e;
+      double two[2];
+      t.Whiten(e, two);
+      EXPECT_EQ(two[0], r);
+      EXPECT_EQ(two[1], 0.0);
+    }
+  }
+  t.dof = 3.0;
+  // The t's residual bends within its scale (0.1 m): the numeric steps start small.
+  JacobianCheckOptions small_steps;
+  small_steps.ridders_relative_initial_step_size = 1e-6;
+  small_steps.relative_precision = 1e-6;
+  std::mt19937 rng(13);
+  for (int i = 0; i < 6; ++i) {
+    RandomCase c = Draw(rng);
+    // Every third case at the t's mean, where r0 takes the series.
+    const double e = i % 3 == 0 ? 0.05 : std::uniform_real_distribution<double>(-0.5, 1.0)(rng);
+    c.z.range_m = Distance(c.pose, c.mount, c.z.p_w_anchor) - e;
+    const double z_tag = c.mount.tag_height_m;
+    for (const RangeBlocks blocks : {RangeBlocks{false, false}, RangeBlocks{true, false}}) {
+      std::unique_ptr<ceres::CostFunction> cost(
+          UwbRangeFactor::CreateWithModel(c.z, c.mount, blocks, &t));
+      std::vector<const double*> params = {c.pose.data()};
+      if (blocks.height) params.push_back(&z_tag);
+      ASSERT_EQ(cost->num_residuals(), 1);
+      EXPECT_NEAR(Residual(*cost, params), c.z.weight * t.WhitenOne(e), 1e-9);
+      double back = 0.0;
+      ASSERT_TRUE(UwbRangeFactor::ErrorOf(*cost, params.data(), &back));
+      EXPECT_NEAR(back, e, 1e-9);
+      EXPECT_TRUE(CheckJacobians(*cost, params, small_steps)) << "state " << i;
+    }
+  }
+  // 6 sigma out: r0^2 = 4 ln(13) = 10.3 at nu = 3, under a 4-sigma gate (16); not for a
+  // Gaussian (36); the prediction's variance counts as for a Gaussian.
+  RangeNoiseModel gaussian = t;
+  gaussian.kind = RangeNoiseModel::Kind::kGaussian;
+  EXPECT_TRUE(t.Plausible(0.65, 0.0, 16.0));
+  EXPECT_FALSE(gaussian.Plausible(0.65, 0.0, 16.0));
+  EXPECT_FALSE(t.Plausible(50.0, 0.0, 16.0));
+  EXPECT_TRUE(t.Plausible(50.0, 100.0, 16.0));
+  t.dof = 0.0;
+  EXPECT_FALSE(t.IsValid(&error));
+  t.dof = 3.0;
+  t.components.push_back(t.components[0]);
+  EXPECT_FALSE(t.IsValid(&error));
+  EXPECT_NE(error.find("one for a Gaussian or a Student-t"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace rovar::factors

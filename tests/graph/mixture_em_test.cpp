@@ -68,5 +68,38 @@ TEST(MixtureEm, AComponentDoesNotCollapseOntoExactFits) {
   EXPECT_EQ(ModelChange(Start(2, 0.1), untouched), 0.0);
 }
 
+// Student-t errors (nu 3, +0.05 m, 0.08 m): the fit finds the dof on its grid's
+// neighbourhood, the bias and the scale; Gaussian errors give a large dof; too few
+// errors leave the model.
+TEST(MixtureEm, AStudentTFitFindsItsDegreesOfFreedom) {
+  std::mt19937 rng(7);
+  std::student_t_distribution<double> t3(3.0);
+  std::normal_distribution<double> gauss(-0.02, 0.1);
+  std::vector<double> heavy, light;
+  for (int i = 0; i < 20000; ++i) {
+    heavy.push_back(0.05 + 0.08 * t3(rng));
+    light.push_back(gauss(rng));
+  }
+  RangeNoiseModel model;
+  model.kind = RangeNoiseModel::Kind::kStudentT;
+  ASSERT_TRUE(FitStudentT(heavy, &model));
+  EXPECT_GE(model.dof, 2.0);
+  EXPECT_LE(model.dof, 4.0);
+  ASSERT_EQ(model.components.size(), 1u);
+  EXPECT_NEAR(model.components[0].mean_m, 0.05, 0.003);
+  EXPECT_NEAR(model.components[0].sigma_m, 0.08, 0.006);
+  std::string error;
+  EXPECT_TRUE(model.IsValid(&error)) << error;
+  RangeNoiseModel other = model;
+  ASSERT_TRUE(FitStudentT(light, &other));
+  EXPECT_GE(other.dof, 24.0);
+  EXPECT_NEAR(other.components[0].mean_m, -0.02, 0.003);
+  EXPECT_NEAR(other.components[0].sigma_m, 0.1, 0.006);
+  EXPECT_GT(ModelChange(model, other), 1.0);  // the dof moved 8x or more
+  const RangeNoiseModel before = other;
+  EXPECT_FALSE(FitStudentT({light.begin(), light.begin() + 20}, &other));
+  EXPECT_EQ(ModelChange(before, other), 0.0);
+}
+
 }  // namespace
 }  // namespace rovar::graph

@@ -398,9 +398,10 @@ FactorConfig WithRangeNoise(const std::string& noise_model) {
 // Every range reads 0.3 m long (a device's constant delay) and is 2x noisier than the
 // configured sigma: the self-tuned models move to the common bias (e = predicted -
 // measured: -0.3) and the scale from the errors at the solution, batch and window, and
-// track better than the fixed model that assumes neither. auto (the default) finds the
-// configured noise refuted and is the Gaussian; on the same recording unmodified it
-// keeps the configured noise: the fixed model's estimates exactly.
+// track better than the fixed model that assumes neither (a Student-t finds Gaussian
+// tails: its largest dof). auto (the default) finds the configured noise refuted and is
+// the Gaussian; on the same recording unmodified it keeps the configured noise: the
+// fixed model's estimates exactly.
 TEST(Smoothers, SelfTunedRangeNoiseFindsACommonBiasAndTheScale) {
   Recording rec = Office("favorable", 2);
   std::mt19937 rng(9);
@@ -410,10 +411,11 @@ TEST(Smoothers, SelfTunedRangeNoiseFindsACommonBiasAndTheScale) {
   const auto batch = [&](const std::string& model, SmootherStats* stats) {
     return Quantile(Errors(RunBatch(inputs, rec, WithRangeNoise(model), stats), rec), 0.5);
   };
-  SmootherStats fixed_stats, gaussian_stats, mixture_stats, window_stats, auto_stats;
+  SmootherStats fixed_stats, gaussian_stats, mixture_stats, window_stats, auto_stats, t_stats;
   const double fixed = batch("fixed", &fixed_stats);
   const double gaussian = batch("gaussian", &gaussian_stats);
   const double mixture = batch("sum_mixture", &mixture_stats);
+  const double student = batch("student_t", &t_stats);
   EXPECT_NEAR(batch("auto", &auto_stats), gaussian, 1e-9);
   EXPECT_EQ(auto_stats.tuned, gaussian_stats.tuned);
   const double window_fixed =
@@ -421,9 +423,9 @@ TEST(Smoothers, SelfTunedRangeNoiseFindsACommonBiasAndTheScale) {
   const double window =
       Quantile(Errors(RunWindow(inputs, rec, WithRangeNoise("gaussian"), &window_stats), rec), 0.5);
   std::printf(
-      "biased ranges: batch median fixed %.3f, gaussian %.3f, sum_mixture %.3f; window "
-      "fixed %.3f, gaussian %.3f m\n",
-      fixed, gaussian, mixture, window_fixed, window);
+      "biased ranges: batch median fixed %.3f, gaussian %.3f, sum_mixture %.3f, student_t "
+      "%.3f (dof %.0f); window fixed %.3f, gaussian %.3f m\n",
+      fixed, gaussian, mixture, student, t_stats.tuned.at("uwb_range dof"), window_fixed, window);
   EXPECT_TRUE(fixed_stats.tuned.empty());
   // The positions take up part of the bias at each solve, so the alternation approaches
   // it from 0: -0.24 after 10 rounds, the window -0.18 (it sees its newest errors only).
@@ -433,6 +435,9 @@ TEST(Smoothers, SelfTunedRangeNoiseFindsACommonBiasAndTheScale) {
   ASSERT_EQ(mixture_stats.tuned.count("uwb_range k1 weight"), 1u);
   EXPECT_LT(gaussian, 0.7 * fixed);
   EXPECT_LT(mixture, 0.7 * fixed);
+  EXPECT_LT(student, 0.7 * fixed);
+  EXPECT_NEAR(t_stats.tuned.at("uwb_range k0 mean_m"), -0.27, 0.05);
+  EXPECT_GE(t_stats.tuned.at("uwb_range dof"), 24.0);  // Gaussian errors: a Gaussian's tails
   EXPECT_LT(window, 0.8 * window_fixed);
 
   const Recording plain = Office("favorable", 2);
@@ -517,8 +522,9 @@ TEST(GraphConfig, StrictErrorsNameTheKey) {
                     "> 0");
   ExpectConfigError(base + "factors: {uwb_range: {loss: tukey}}\n", "factors.uwb_range.loss",
                     "huber");
-  ExpectConfigError(base + "factors: {uwb_range: {noise_model: student}}\n",
-                    "factors.uwb_range.noise_model", "fixed | auto | gaussian | max_mixture");
+  ExpectConfigError(base + "factors: {uwb_range: {noise_model: laplace}}\n",
+                    "factors.uwb_range.noise_model",
+                    "fixed | auto | gaussian | student_t | max_mixture");
   ExpectConfigError(base + "factors: {uwb_range: {components: 2.5}}\n",
                     "factors.uwb_range.components", "an integer in [1, 8]");
   ExpectConfigError(base + "factors: {wheel_odometry: {}}\n", "factors.wheel_odometry",

@@ -32,6 +32,17 @@ bool FitMixture(const std::vector<double>& errors_m,
                 factors::RangeNoiseModel* model,
                 const MixtureEmOptions& options = {});
 
+// A Student-t (its kind kStudentT) by maximum likelihood: for each nu of a grid from 1
+// (Cauchy) to 64 (nearly Gaussian), EM of mu and s (Lange, Little and Taylor, "Robust
+// statistical modeling using the t distribution", JASA 1989: weights w_i = (nu + 1) /
+// (nu + u_i^2), mu = sum w e / sum w, s^2 = sum w (e - mu)^2 / n, from the errors'
+// median and robust spread, until mu and s move by less than 1e-4 s), then
+// the nu of the largest log-likelihood. s has MixtureEm's floor. False (unchanged) for
+// fewer than min_samples errors.
+bool FitStudentT(const std::vector<double>& errors_m,
+                 factors::RangeNoiseModel* model,
+                 const MixtureEmOptions& options = {});
+
 // One Gaussian that a robust loss goes with: the errors' median and robust spread (at
 // least min_sigma_m), not EM's mean and std, which follow the outliers the loss is there
 // for; false (unchanged) for fewer than min_samples errors.
@@ -43,7 +54,8 @@ bool FitRobustGaussian(const std::vector<double>& errors_m,
 std::pair<double, double> RobustCentre(std::vector<double> x);
 
 // The largest change between two models of the same K, in units a caller can threshold:
-// max over components of |dmu| / s, |ds| / s and |dw| (s: the old sigma).
+// max over components of |dmu| / s, |ds| / s and |dw| (s: the old sigma), and a
+// Student-t's |dnu| / nu.
 double ModelChange(const factors::RangeNoiseModel& before, const factors::RangeNoiseModel& after);
 
 }  // namespace rovar::graph

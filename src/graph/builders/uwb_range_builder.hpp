@@ -16,22 +16,26 @@
 // go in ungated (under the robust loss) until one passes again: the window re-acquires.
 //
 // The noise: fixed (sigma_m, or a range's own sigma), a model estimated from the
-// recording (factors/range_noise_model.hpp), or auto: sigma_m while the errors at the solution
-// agree with it, the estimated Gaussian where they refute it (Refutes). A model starts
-// from sigma_m and is re-fitted (rovar/graph/mixture_em.hpp) to the ranges' errors at the
-// solution: the batch alternates solve and fit until the model settles; the window
-// takes each range's error once, as its node passes halfway through the window, and
-// refits over its newest tuning_samples errors after every kRefitAfter new ones (a
-// mixture: one EM step). gaussian: one component (a scale and a bias common to all
-// anchors: the errors' median and robust spread); max_mixture / sum_mixture:
-// `components` of them (NLoS), without a robust loss (the mixture is the robust model).
-// The gate then asks whether any component explains the innovation.
+// recording (factors/range_noise_model.hpp), or auto: sigma_m while the errors at the
+// solution agree with it, the estimated Gaussian where they refute it (Refutes). A model
+// starts from sigma_m and is re-fitted (rovar/graph/mixture_em.hpp) to the ranges'
+// errors at the solution: the batch alternates solve and fit until the model settles;
+// the window takes each range's error once, as its node passes halfway through the
+// window, and refits over its newest tuning_samples errors after every kRefitAfter new
+// ones (a mixture: one EM step). gaussian: one component (a scale and a bias common to
+// all anchors: the errors' median and robust spread); student_t: a Student-t's scale,
+// bias and dof by maximum likelihood (FitStudentT), starting at sigma_m and dof 4 (Lange
+// et al.'s robust choice), its scale never below sigma_m (where few ranges fix each node
+// the errors at the solution understate the noise: RCV's fit 1 mm); max_mixture /
+// sum_mixture: `components` Gaussians (NLoS). The t and the mixtures go without a robust
+// loss (they are the robust model). The gate then asks whether the model explains the
+// innovation (RangeNoiseModel::Plausible).
 //
 // Params (config/tracker.yaml factors.uwb_range): sigma_m (0.1), loss (huber | cauchy |
 // none, huber), loss_scale (in sigmas, 2), gate_chi2 (0: off, 25), gate_reset_s (0: never,
 // 2), anchor_bias (false: a per-anchor constant bias state), bias_prior_sigma_m (0.5),
-// noise_model (fixed | auto | gaussian | max_mixture | sum_mixture, auto), components
-// (2), tuning_samples (1000).
+// noise_model (fixed | auto | gaussian | student_t | max_mixture | sum_mixture, auto),
+// components (2), tuning_samples (1000).
 
 #include <ceres/jet.h>
 
@@ -69,7 +73,10 @@ class UwbRangeBuilder : public FactorBuilder {
         bias_prior_sigma_m_(params.Positive("bias_prior_sigma_m", 0.5)),
         tuning_samples_(static_cast<size_t>(params.Integer("tuning_samples", 1000, 100, 1000000))) {
     model_ = MakeModel(params, params.Positive("loss_scale", 2.0));
-    if (components_ > 1) loss_ = nullptr;  // the mixture is the robust model
+    // The mixture or the t is the robust model.
+    if (model_ != nullptr && model_->kind != factors::RangeNoiseModel::Kind::kGaussian) {
+      loss_ = nullptr;
+    }
   }
 
   void Build(FactorContext& context) override {
@@ -125,7 +132,11 @@ class UwbRangeBuilder : public FactorBuilder {
     // The window starts a mixture from half its samples (a few dozen errors give a
     // Gaussian's two numbers, and auto's test of them, not a mixture's shape).
     if (first && context.Sliding() && errors.size() < tuning_samples_ / 2) return false;
-    if (components_ == 1) {
+    if (fitted.kind == factors::RangeNoiseModel::Kind::kStudentT) {
+      MixtureEmOptions floor;
+      floor.min_sigma_m = sigma_m_;
+      if (!FitStudentT(errors, &fitted, floor)) return false;
+    } else if (components_ == 1) {
       if (!FitRobustGaussian(errors, &fitted)) return false;
       if (until_refuted_ && !Refutes(errors, fitted.components[0])) {
         fitted.components = {{1.0, 0.0, sigma_m_}};
@@ -151,6 +162,9 @@ class UwbRangeBuilder : public FactorBuilder {
         context.ReportTuned(name + "weight", c.weight);
         context.ReportTuned(name + "mean_m", c.mean_m);
         context.ReportTuned(name + "sigma_m", c.sigma_m);
+      }
+      if (model_->kind == factors::RangeNoiseModel::Kind::kStudentT) {
+        context.ReportTuned("uwb_range dof", model_->dof);
       }
     }
     return changed;
@@ -190,18 +204,21 @@ class UwbRangeBuilder : public FactorBuilder {
   }
 
   // noise_model: null for fixed; else one Gaussian at sigma_m (under a Huber bend at
-  // loss_scale for a mixture, which has no Ceres loss), the mixture's components from the
-  // first fit.
+  // loss_scale for a mixture, which has no Ceres loss; the mixture's components come
+  // from the first fit), or a Student-t at sigma_m with dof 4.
   std::unique_ptr<factors::RangeNoiseModel> MakeModel(const FactorParams& params,
                                                       double loss_scale) {
-    const std::string kind = params.Choice(
-        "noise_model", "auto", {"fixed", "auto", "gaussian", "max_mixture", "sum_mixture"});
+    const std::string kind =
+        params.Choice("noise_model", "auto",
+                      {"fixed", "auto", "gaussian", "student_t", "max_mixture", "sum_mixture"});
     const int components = params.Integer("components", 2, 1, 8);
     if (kind == "fixed") return nullptr;
     until_refuted_ = kind == "auto";
-    components_ = kind == "gaussian" || kind == "auto" ? 1 : static_cast<size_t>(components);
+    const bool mixture = kind == "max_mixture" || kind == "sum_mixture";
+    components_ = mixture ? static_cast<size_t>(components) : 1;
     auto model = std::make_unique<factors::RangeNoiseModel>();
-    model->kind = components_ == 1        ? factors::RangeNoiseModel::Kind::kGaussian
+    model->kind = kind == "student_t"     ? factors::RangeNoiseModel::Kind::kStudentT
+                  : components_ == 1      ? factors::RangeNoiseModel::Kind::kGaussian
                   : kind == "max_mixture" ? factors::RangeNoiseModel::Kind::kMaxMixture
                                           : factors::RangeNoiseModel::Kind::kSumMixture;
     model->components = {{1.0, 0.0, sigma_m_}};
