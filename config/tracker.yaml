@@ -60,6 +60,10 @@ factors:
               noise_model: auto, components: 2, tuning_samples: 1000}
   # Where the odometry gives heights (vo.csv z) and the tag height is a state, also their
   # change between nodes (vo_height), with the translation's std over the 3-D step.
+  # noise: fixed (the default), or estimated: every sigma of both scaled by one factor
+  # from the recording's variance components (see the README: it finds a misstated
+  # noise on the simulator, and loosens NTU VIRAL's lidar-inertial odometry, whose
+  # drift is not the white noise this model has, to its cost).
   vo_motion: {sigma_xy_min_m: 0.003, sigma_xy_per_m: 0.015, sigma_yaw_min_rad: 0.001,
               sigma_yaw_per_rad: 0.01, sigma_yaw_per_m: 0.003}
   # Each side of a range at its own time (between that agent's two nodes around it); the

@@ -6,7 +6,10 @@
 #include <Eigen/Sparse>
 #include <algorithm>
 #include <chrono>
+#include <functional>
 #include <limits>
+#include <random>
+#include <set>
 #include <utility>
 
 #include "factors/marginal_prior.hpp"
@@ -349,6 +352,70 @@ std::map<StateKey, Eigen::MatrixXd> FactorGraph::SparseCovariances(
     const double* v = Value(k);
     if (covariance.GetCovarianceBlock(v, v, block.data())) out[k] = block;
   }
+  return out;
+}
+
+std::optional<FactorGraph::Redundancy> FactorGraph::RedundancyOf(const std::set<std::string>& types,
+                                                                 int exact_columns) const {
+  std::vector<ceres::ResidualBlockId> group;
+  for (const Factor& f : factors_) {
+    if (types.count(*f.type) != 0) group.push_back(f.id);
+  }
+  if (group.empty()) return std::nullopt;
+  std::vector<double*> blocks;
+  for (const auto& entry : variables_)
+    blocks.push_back(const_cast<double*>(entry.second.value.data()));
+  // The Jacobians (through the losses, as the solver sees them) of the whole graph and
+  // of the group, over the same columns.
+  ceres::Problem::EvaluateOptions options;
+  options.parameter_blocks = blocks;
+  options.apply_loss_function = true;
+  const auto jacobian = [&](ceres::CRSMatrix* crs, std::vector<double>* residuals) {
+    return problem_->Evaluate(options, nullptr, residuals, nullptr, crs);
+  };
+  ceres::CRSMatrix all_crs, group_crs;
+  std::vector<double> residuals;
+  if (!jacobian(&all_crs, nullptr)) return std::nullopt;
+  options.residual_blocks = group;
+  if (!jacobian(&group_crs, &residuals)) return std::nullopt;
+  using RowSparse = Eigen::Map<const Eigen::SparseMatrix<double, Eigen::RowMajor>>;
+  const RowSparse J(all_crs.num_rows, all_crs.num_cols, static_cast<int>(all_crs.values.size()),
+                    all_crs.rows.data(), all_crs.cols.data(), all_crs.values.data());
+  const RowSparse Jg(group_crs.num_rows, group_crs.num_cols,
+                     static_cast<int>(group_crs.values.size()), group_crs.rows.data(),
+                     group_crs.cols.data(), group_crs.values.data());
+  // H = J^T J, damped by 1e-9 of its largest diagonal entry so that directions no
+  // factor constrains (where the group adds nothing either) do not make it singular.
+  Eigen::SparseMatrix<double> H = J.transpose() * J;
+  double largest = 0.0;
+  for (int k = 0; k < H.cols(); ++k) largest = std::max(largest, H.coeff(k, k));
+  for (int k = 0; k < H.cols(); ++k) H.coeffRef(k, k) += 1e-9 * std::max(largest, 1.0);
+  const Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(H);
+  if (ldlt.info() != Eigen::Success) return std::nullopt;
+  Redundancy out;
+  out.factors = static_cast<int>(group.size());
+  for (double r : residuals) out.squared_residuals += r * r;
+  // tr(J_g Sigma J_g^T) = tr(H^-1 J_g^T J_g): exactly, column block by column block, up
+  // to exact_columns unknowns; beyond, Hutchinson's estimate z^T H^-1 J_g^T J_g z over
+  // kProbes Rademacher vectors z (a fixed seed), which is within ~1 % there.
+  const Eigen::SparseMatrix<double> Jgt = Jg.transpose();
+  const int n = static_cast<int>(H.cols());
+  double trace = 0.0;
+  if (n <= exact_columns) {
+    for (int c0 = 0; c0 < n; c0 += 256) {
+      const int width = std::min(256, n - c0);
+      const Eigen::MatrixXd X = ldlt.solve(Eigen::MatrixXd(Jgt * Jg.middleCols(c0, width)));
+      for (int c = 0; c < width; ++c) trace += X(c0 + c, c);
+    }
+  } else {
+    std::mt19937_64 rng(20241225);
+    Eigen::MatrixXd Z(n, kProbes);
+    for (int k = 0; k < Z.size(); ++k) Z.data()[k] = (rng() & 1) ? 1.0 : -1.0;
+    const Eigen::MatrixXd X = ldlt.solve(Eigen::MatrixXd(Jgt * (Jg * Z)));
+    trace = (Z.cwiseProduct(X)).sum() / kProbes;
+  }
+  if (ldlt.info() != Eigen::Success) return std::nullopt;
+  out.redundancy = static_cast<double>(Jg.rows()) - trace;
   return out;
 }
 

@@ -88,6 +88,22 @@ class FactorGraph {
   // Per-key marginal covariance blocks through ceres::Covariance (sparse; batch).
   std::map<StateKey, Eigen::MatrixXd> SparseCovariances(const std::vector<StateKey>& keys) const;
 
+  // What the factors of `types` leave over at the current estimate (a variance
+  // component, Foerstner's): their squared residuals, whitened and through their losses,
+  // and their redundancy, the residual count less tr(J_g Sigma J_g^T) = tr(H^-1 J_g^T
+  // J_g), J_g their Jacobian, H = J^T J the whole graph's information (exact up to
+  // exact_columns unknowns, beyond that a stochastic trace estimate). Nullopt without
+  // such factors or where H cannot be factored.
+  struct Redundancy {
+    int factors = 0;
+    double squared_residuals = 0.0;  // sum |r|^2
+    double redundancy = 0.0;         // n_residuals - tr(J_g Sigma J_g^T)
+  };
+  std::optional<Redundancy> RedundancyOf(const std::set<std::string>& types,
+                                         int exact_columns = kExactColumns) const;
+  static constexpr int kExactColumns = 2000;
+  static constexpr int kProbes = 64;
+
   // Calls visit(cost, values, t_ns) for each factor of `type` (values in the cost's
   // block order, t_ns: its first variable's time).
   void ForEachFactor(

@@ -554,6 +554,13 @@ void GraphCore::CountRejected(const std::string& type) { ++stats_.rejected[type]
 
 void GraphCore::ReportTuned(const std::string& name, double value) { stats_.tuned[name] = value; }
 
+std::optional<TuningContext::VarianceComponent> GraphCore::Variance(
+    const std::set<std::string>& types) const {
+  const std::optional<FactorGraph::Redundancy> r = graph_.RedundancyOf(types);
+  if (!r) return std::nullopt;
+  return VarianceComponent{r->squared_residuals, r->redundancy};
+}
+
 void GraphCore::ForEachFactor(const std::string& type, const FactorVisitor& visit) const {
   graph_.ForEachFactor(type, visit);
 }

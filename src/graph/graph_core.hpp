@@ -87,6 +87,7 @@ class GraphCore : public FactorContext, public TuningContext {
   // --- TuningContext ---
   void ForEachFactor(const std::string& type, const FactorVisitor& visit) const override;
   bool Sliding() const override { return sliding_; }
+  std::optional<VarianceComponent> Variance(const std::set<std::string>& types) const override;
 
  private:
   struct AgentState {

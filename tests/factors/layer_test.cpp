@@ -5,9 +5,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
-#include <regex>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -15,17 +15,38 @@
 namespace rovar::factors {
 namespace {
 
+// The "..." include of a line ("" for none).
+std::string QuotedInclude(const std::string& line) {
+  size_t at = line.find_first_not_of(" \t");
+  if (at == std::string::npos || line[at] != '#') return "";
+  at = line.find_first_not_of(" \t", at + 1);
+  if (at == std::string::npos || line.compare(at, 7, "include") != 0) return "";
+  at = line.find_first_not_of(" \t", at + 7);
+  if (at == std::string::npos || line[at] != '"') return "";
+  const size_t end = line.find('"', at + 1);
+  return end == std::string::npos ? "" : line.substr(at + 1, end - at - 1);
+}
+
+// factors/NAME, rovar/NAME.hpp (the public types), rovar/vo/...
+bool Allowed(const std::string& path) {
+  const auto under = [&](const std::string& folder) {
+    return path.rfind(folder, 0) == 0 && path.size() > folder.size();
+  };
+  const std::string rest = path.substr(std::min(path.size(), path.find('/') + 1));
+  if (under("factors/")) return rest.find('/') == std::string::npos;
+  if (under("rovar/vo/")) return true;
+  if (!under("rovar/") || rest.find('/') != std::string::npos) return false;
+  return rest.size() > 4 && rest.compare(rest.size() - 4, 4, ".hpp") == 0 &&
+         rest.find_first_not_of("abcdefghijklmnopqrstuvwxyz_") == rest.size() - 4;
+}
+
 // The project includes of `text` that a factor header may not make.
 std::vector<std::string> UpwardIncludes(const std::string& text) {
-  static const std::regex include(R"re(^\s*#\s*include\s*"([^"]+)")re");
-  static const std::regex allowed(R"re(^(factors/[^/]+|rovar/[a-z_]+\.hpp|rovar/vo/.+)$)re");
   std::vector<std::string> out;
   std::istringstream lines(text);
-  std::smatch m;
   for (std::string line; std::getline(lines, line);) {
-    if (std::regex_search(line, m, include) && !std::regex_match(m[1].str(), allowed)) {
-      out.push_back(m[1].str());
-    }
+    const std::string path = QuotedInclude(line);
+    if (!path.empty() && !Allowed(path)) out.push_back(path);
   }
   return out;
 }
@@ -40,6 +61,8 @@ TEST(FactorLayer, TheCheckCatchesAnIncludeOfTheGraph) {
             std::vector<std::string>{"graph/graph_core.hpp"});
   EXPECT_EQ(UpwardIncludes("#include \"rovar/sim/imu_model.hpp\"\n"),
             std::vector<std::string>{"rovar/sim/imu_model.hpp"});
+  EXPECT_EQ(UpwardIncludes("#include \"factors/sub/x.hpp\"\n#include \"rovar/Types.hpp\"\n"),
+            (std::vector<std::string>{"factors/sub/x.hpp", "rovar/Types.hpp"}));
 }
 
 TEST(FactorLayer, NoFactorHeaderIncludesTheGraphOrAbove) {

@@ -1,11 +1,12 @@
 // The smoothers' Ceres adapter: marginalisation by Schur complement is exact on a
-// linear-Gaussian problem (the window matches the batch solution), covariances, outlier
-// removal with and without Ceres' fast removal.
+// linear-Gaussian problem (the window matches the batch solution), covariances, variance
+// components, outlier removal with and without Ceres' fast removal.
 #include "graph/factor_graph.hpp"
 
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <cstdio>
 #include <map>
 #include <memory>
 #include <random>
@@ -159,6 +160,74 @@ TEST(FactorGraph, SparseAndDenseCovariancesAgree) {
   ASSERT_TRUE(dense.has_value());
   ASSERT_EQ(sparse.count(key), 1u);
   EXPECT_LT((*dense - sparse.at(key)).cwiseAbs().maxCoeff(), 1e-9);
+}
+
+// The redundancies of all factors sum to the residuals less the unknowns (the hat
+// matrix's trace is the parameter count), each group's is within (0, its residuals),
+// and its squared residuals are twice its cost; the stochastic trace is within 3 % of
+// the exact one. Re-weighted by their variance components until they settle, a group
+// stated 6x too loose (the absolute priors: sigma 0.3 for noise of 0.05) and one stated
+// right (the odometry) both end at their noise.
+TEST(FactorGraph, VarianceComponentsFindEachGroupsNoise) {
+  const Chain chain = MakeChain(12, 3);
+  FactorGraph graph;
+  for (int k = 0; k < 12; ++k) AddNode(&graph, chain, k);
+  graph.Solve(Exact());
+  const auto both = graph.RedundancyOf({"abs", "odo"});
+  const auto abs = graph.RedundancyOf({"abs"});
+  const auto odo = graph.RedundancyOf({"odo"});
+  ASSERT_TRUE(both && abs && odo);
+  EXPECT_EQ(both->factors, 4 + 11);
+  EXPECT_NEAR(both->redundancy, 3.0 * (4 + 11) - 3.0 * 12, 1e-6);
+  EXPECT_NEAR(abs->redundancy + odo->redundancy, both->redundancy, 1e-6);
+  EXPECT_GT(abs->redundancy, 0.0);
+  EXPECT_LT(abs->redundancy, 12.0);
+  EXPECT_NEAR(both->squared_residuals, 2.0 * graph.Cost(), 1e-9);
+  EXPECT_FALSE(graph.RedundancyOf({"none"}).has_value());
+
+  const int n = 600;
+  const Chain long_chain = MakeChain(n, 7);
+  FactorGraph longer;
+  auto abs_scale = std::make_shared<ceres::LossFunctionWrapper>(
+      new ceres::ScaledLoss(nullptr, 1.0, ceres::TAKE_OWNERSHIP), ceres::TAKE_OWNERSHIP);
+  auto odo_scale = std::make_shared<ceres::LossFunctionWrapper>(
+      new ceres::ScaledLoss(nullptr, 1.0, ceres::TAKE_OWNERSHIP), ceres::TAKE_OWNERSHIP);
+  const double zero[3] = {0.0, 0.0, 0.0};
+  for (int k = 0; k < n; ++k) {
+    const StateKey key = StateKey::Pose("a", k);
+    longer.AddVariable(key, zero);
+    if (k % 3 == 0) {
+      longer.AddFactor("abs", LinearPose::Create(long_chain.absolute[k], 0.3), abs_scale, {key});
+    }
+    if (k > 0) {
+      longer.AddFactor("odo", LinearOdometry::Create(long_chain.odometry[k - 1], 0.05), odo_scale,
+                       {StateKey::Pose("a", k - 1), key});
+    }
+  }
+  SolveOptions sparse = Exact();
+  sparse.linear_solver = ceres::SPARSE_NORMAL_CHOLESKY;
+  longer.Solve(sparse);
+  const auto exact = longer.RedundancyOf({"abs"});
+  const auto probed = longer.RedundancyOf({"abs"}, 0);
+  ASSERT_TRUE(exact && probed);
+  EXPECT_NEAR(probed->redundancy / exact->redundancy, 1.0, 0.03);
+  double s_abs = 1.0, s_odo = 1.0;
+  for (int round = 0; round < 12; ++round) {
+    const auto a = longer.RedundancyOf({"abs"});
+    const auto o = longer.RedundancyOf({"odo"});
+    ASSERT_TRUE(a && o);
+    s_abs *= std::sqrt(a->squared_residuals / a->redundancy);
+    s_odo *= std::sqrt(o->squared_residuals / o->redundancy);
+    abs_scale->Reset(new ceres::ScaledLoss(nullptr, 1.0 / (s_abs * s_abs), ceres::TAKE_OWNERSHIP),
+                     ceres::TAKE_OWNERSHIP);
+    odo_scale->Reset(new ceres::ScaledLoss(nullptr, 1.0 / (s_odo * s_odo), ceres::TAKE_OWNERSHIP),
+                     ceres::TAKE_OWNERSHIP);
+    longer.Solve(sparse);
+  }
+  std::printf("variance components: abs sigma %.4f, odo sigma %.4f (noise 0.05 both)\n",
+              0.3 * s_abs, 0.05 * s_odo);
+  EXPECT_NEAR(0.3 * s_abs, 0.05, 0.01);
+  EXPECT_NEAR(0.05 * s_odo, 0.05, 0.0075);
 }
 
 // Outliers out, then solved again: the batch's problem (no fast removal: one rebuild)

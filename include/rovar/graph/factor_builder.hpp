@@ -100,6 +100,17 @@ class TuningContext {
   virtual void ForEachFactor(const std::string& type, const FactorVisitor& visit) const = 0;
   // A sliding window (its factors leave as nodes are marginalised), not a whole recording.
   virtual bool Sliding() const = 0;
+  // A variance component of the factors of `types` at the solution (Foerstner 1979):
+  // their squared whitened residuals and their redundancy, n - tr(J Sigma J^T) over
+  // their n residuals, Sigma the solution's covariance (the batch's, or the window's
+  // with its marginal prior). The ratio is those factors' unit variance, counting the
+  // part of their errors the solution took up, which the errors alone understate.
+  // Nullopt without such factors or where the covariance cannot be computed.
+  struct VarianceComponent {
+    double squared_residuals = 0.0;
+    double redundancy = 0.0;
+  };
+  virtual std::optional<VarianceComponent> Variance(const std::set<std::string>& types) const = 0;
   virtual void ReportTuned(const std::string& name, double value) = 0;
 };
 
