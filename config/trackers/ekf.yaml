@@ -32,6 +32,7 @@ yaw_sigma: 0.0025  # process noise of yaw, rad / sqrt(s)
 speed_sigma: 0.5  # process noise of the speed, (m/s) / sqrt(s)
 no_vo_noise_scale: 1e+01  # process noise variance factor without VO (constant-speed model)
 range_sigma_m: 0.075  # ranges: sigma of one UWB range, m
+range_noise_window: 0  # ranges: > 0: the range noise from this many newest innovations; 0: fixed
 fix_sigma_m: 0.15  # fix: range sigma of the multilateration fix's covariance, m
 range_gate_chi2: 9  # gate of a range, chi-square 1 dof
 fix_gate_chi2: 13.8  # gate of a fix, chi-square 2 dof

@@ -18,7 +18,9 @@
 // taken in turn) refers to p_tag + u (t_i - t_k), u the world velocity of the last
 // prediction (R(yaw) d / dt or v (c, s_)), treated as known.
 //   ranges: h_i = |(p_tag + u (t_i - t_k) - a_i.xy, z_tag - a_i.z)|, H_i = dh_i / ds,
-//           S = H P H^T + sigma_r^2, gate (r_i - h_i)^2 / S <= range_gate_chi2.
+//           S = H P H^T + sigma_r^2, gate (r_i - h_i - b)^2 / S <= range_gate_chi2;
+//           sigma_r = range_sigma_m and b = 0, or both estimated from the innovations
+//           r_i - h_i (range_noise_window: their median b, 1.4826 MAD^2 - median H P H^T).
 //   fix:    z = the multilateration fix (x_u, y_u) (its ranges corrected by the same
 //           motion offsets), R = its covariance at fix_sigma_m, h = p_tag,
 //           H = [I, dR(yaw) l, 0], gate nu^T S^-1 nu <= fix_gate_chi2.
@@ -38,6 +40,7 @@
 
 #include "rovar/error.hpp"
 #include "rovar/graph/acceleration_estimate.hpp"
+#include "rovar/graph/mixture_em.hpp"
 
 namespace rovar::baselines {
 namespace {
@@ -48,7 +51,8 @@ constexpr int kX = 0, kY = 1, kYaw = 2, kV = 3;
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kMinRangeM = 1e-3;  // |p_tag - anchor| below this: no derivative, skipped
 constexpr double kMinPositionVar = 1e-6;
-constexpr size_t kMaxInitSamples = 450;  // fixes kept for the yaw initialisation (30 s)
+constexpr double kMinRangeSigmaM = 0.01;  // the estimated range sigma's floor (1 cm)
+constexpr size_t kMaxInitSamples = 450;   // fixes kept for the yaw initialisation (30 s)
 // The slowest speed that turns the heading of an agent without VO (below it the heading
 // noise stays that of this speed), m/s.
 constexpr double kMinTurnSpeedMps = 0.5;
@@ -87,6 +91,7 @@ class AgentFilter {
         options.update == EkfUpdate::kRanges ? options.range_sigma_m : options.fix_sigma_m;
     if (!multilateration_.tag_height_m) multilateration_.tag_height_m = recording.meta.tag_height_m;
     lever_ = recording.meta.p_b_tag.head<2>();
+    range_sigma_m_ = options.range_sigma_m;
   }
 
   Trajectory Run() {
@@ -136,6 +141,13 @@ class AgentFilter {
       point.cov_xy = P_.topLeftCorner<2, 2>();
       out.points.push_back(std::move(point));
       ++report_.points;
+    }
+    if (options_.range_noise_window > 0) {
+      LOG(INFO) << "ekf: agent " << agent_ << ": range noise from its innovations: "
+                << (innovations_.size() * 2 >= static_cast<size_t>(options_.range_noise_window)
+                        ? "bias " + std::to_string(range_bias_m_) + " m, sigma " +
+                              std::to_string(range_sigma_m_) + " m"
+                        : std::string("too few, the configured sigma"));
     }
     if (!has_vo_) {
       const std::optional<double> a = acceleration_.q();
@@ -441,11 +453,35 @@ class AgentFilter {
     H(0, kX) = e.x() / h;
     H(0, kY) = e.y() / h;
     if (YawKnown()) H(0, kYaw) = e.dot(DRot(s_(kYaw)) * lever_) / h;
-    const Eigen::Matrix<double, 1, 1> nu(range.range_m - h);
-    const Eigen::Matrix<double, 1, 1> R(options_.range_sigma_m * options_.range_sigma_m);
+    if (options_.range_noise_window > 0) LearnRangeNoise(range.range_m - h, H * P_ * H.transpose());
+    const Eigen::Matrix<double, 1, 1> nu(range.range_m - h - range_bias_m_);
+    const Eigen::Matrix<double, 1, 1> R(range_sigma_m_ * range_sigma_m_);
     const bool ok = Update<1>(nu, H, R, options_.range_gate_chi2);
     ++(ok ? report_.ranges_used : report_.ranges_gated);
     return ok;
+  }
+
+  // range_noise_window: the innovation and its predicted variance of a range update
+  // tried, and every kRefitEvery of them the noise from the newest ones (EkfOptions).
+  void LearnRangeNoise(double nu, double predicted_var) {
+    constexpr int kRefitEvery = 25;
+    const size_t window = static_cast<size_t>(options_.range_noise_window);
+    innovations_.emplace_back(nu, predicted_var);
+    while (innovations_.size() > window) innovations_.pop_front();
+    if (++since_refit_ < kRefitEvery || innovations_.size() < window / 2) return;
+    since_refit_ = 0;
+    std::vector<double> nus, vars;
+    for (const auto& [n, v] : innovations_) {
+      nus.push_back(n);
+      vars.push_back(v);
+    }
+    const auto [bias, spread] = graph::RobustCentre(nus);
+    const double predicted = graph::RobustCentre(vars).first;
+    const double most = 10.0 * options_.range_sigma_m;
+    range_bias_m_ = std::clamp(bias, -most, most);
+    range_sigma_m_ =
+        std::clamp(std::sqrt(std::max(spread * spread - predicted, 0.0)), kMinRangeSigmaM, most);
+    report_.range_noise[agent_] = {range_bias_m_, range_sigma_m_};
   }
 
   bool UpdateFix(const rf::RfFeatures& fix) {
@@ -475,6 +511,11 @@ class AgentFilter {
   Vec4 s_ = Vec4::Zero();
   Mat4 P_ = Mat4::Identity();
   Eigen::Vector2d u_w_ = Eigen::Vector2d::Zero();  // world velocity of the last prediction
+  // The range noise in use: range_sigma_m and no bias, or estimated (LearnRangeNoise).
+  double range_bias_m_ = 0.0;
+  double range_sigma_m_ = 0.0;
+  std::deque<std::pair<double, double>> innovations_;  // (nu, H P H^T), newest last
+  int since_refit_ = 0;
   int rejected_run_ = 0;
 
   // Yaw initialisation.

@@ -21,6 +21,8 @@ const std::vector<io::ParamField<EkfOptions>>& Fields() {
       io::RealField("no_vo_noise_scale", &O::no_vo_noise_scale,
                     "process noise variance factor without VO (constant-speed model)"),
       io::RealField("range_sigma_m", &O::range_sigma_m, "ranges: sigma of one UWB range, m"),
+      io::IntegerField("range_noise_window", &O::range_noise_window,
+                       "ranges: > 0: the range noise from this many newest innovations; 0: fixed"),
       io::RealField("fix_sigma_m", &O::fix_sigma_m,
                     "fix: range sigma of the multilateration fix's covariance, m"),
       io::RealField("range_gate_chi2", &O::range_gate_chi2, "gate of a range, chi-square 1 dof"),
@@ -78,6 +80,7 @@ bool EkfOptions::IsValid(std::string* error) const {
   if (!(speed_sigma > 0.0)) return fail("speed_sigma must be > 0");
   if (!(no_vo_noise_scale >= 1.0)) return fail("no_vo_noise_scale must be >= 1");
   if (!(range_sigma_m > 0.0)) return fail("range_sigma_m must be > 0");
+  if (range_noise_window < 0) return fail("range_noise_window must be >= 0");
   if (!(fix_sigma_m > 0.0)) return fail("fix_sigma_m must be > 0");
   if (!(range_gate_chi2 > 0.0)) return fail("range_gate_chi2 must be > 0");
   if (!(fix_gate_chi2 > 0.0)) return fail("fix_gate_chi2 must be > 0");

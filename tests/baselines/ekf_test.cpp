@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -257,6 +258,45 @@ TEST(Ekf, NlosOutlierRangesAreGated) {
   const Trajectory fixed = Ekf(rec, fix, &fix_report).at("a0");
   EXPECT_GE(fix_report.fixes_gated, 25);
   EXPECT_LT(WorstErrorAfter(fixed, 3.0), 0.03);
+}
+
+// Every range reads 0.3 m long (a device's delay) with noise of 0.2 m: with
+// range_noise_window the filter's innovations give the bias and the sigma back, and it
+// tracks closer than with the configured noise (0.15 m, no bias) kept fixed.
+TEST(Ekf, TheRangeNoiseIsEstimatedFromTheInnovations) {
+  Recording rec = Walk();
+  std::mt19937 rng(4);
+  std::normal_distribution<double> noise(0.0, 0.2);
+  for (UwbRange& r : rec.uwb) r.range_m += 0.3 + noise(rng);
+  const auto mean_error_after = [](const Trajectory& trajectory, double t0_s) {
+    double sum = 0.0;
+    int n = 0;
+    for (const TrajectoryPoint& p : trajectory.points) {
+      const double t = NsToSeconds(p.t_ns);
+      if (t < t0_s) continue;
+      sum += (p.p_w_b.head<2>() - Truth(t)).norm();
+      ++n;
+    }
+    return sum / std::max(n, 1);
+  };
+  EkfReport fixed_report, adaptive_report;
+  const double fixed = mean_error_after(Ekf(rec, {}, &fixed_report).at("a0"), 4.0);
+  EkfOptions adaptive;
+  adaptive.range_noise_window = 200;
+  const double estimated = mean_error_after(Ekf(rec, adaptive, &adaptive_report).at("a0"), 4.0);
+  ASSERT_EQ(adaptive_report.range_noise.count("a0"), 1u);
+  const auto [bias, sigma] = adaptive_report.range_noise.at("a0");
+  std::printf(
+      "ranges 0.3 m long, noise 0.2: mean error after 4 s fixed %.3f m (%d gated), "
+      "estimated %.3f (bias %.3f, sigma %.3f, %d gated)\n",
+      fixed, fixed_report.ranges_gated, estimated, bias, sigma, adaptive_report.ranges_gated);
+  EXPECT_TRUE(fixed_report.range_noise.empty());
+  EXPECT_NEAR(bias, 0.3, 0.06);
+  EXPECT_NEAR(sigma, 0.2, 0.06);
+  EXPECT_LT(estimated, 0.7 * fixed);
+  EkfOptions negative;
+  negative.range_noise_window = -1;
+  EXPECT_THROW(Ekf(rec, negative), DataError);
 }
 
 TEST(EkfOptions, YamlRoundTrip) {

@@ -34,6 +34,7 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <utility>
 
 #include "rovar/recording.hpp"
 #include "rovar/rf/epochs.hpp"
@@ -68,6 +69,13 @@ struct EkfOptions {
   double no_vo_noise_scale = 10.0;
   // "ranges": the sigma of one UWB range, m.
   double range_sigma_m = 0.15;
+  // "ranges": > 0: the range noise estimated from the filter's own innovations nu
+  // (measured - predicted) over the newest range_noise_window range updates tried
+  // (gated ones too): a bias common to the anchors, their median, and the variance
+  // 1.4826 MAD(nu)^2 - median(H P H^T), its sigma within [0.01 m, 10 range_sigma_m],
+  // the bias within 10 range_sigma_m (innovation-based adaptive estimation, Mohamed and
+  // Schwarz 1999); refitted every 25 updates once half the window is there. 0: fixed.
+  int range_noise_window = 0;
   // "fix": the fix's covariance is the multilateration's (x, y) covariance with every
   // range at this sigma (its shape is the anchors' geometry), m.
   double fix_sigma_m = 0.15;
@@ -119,6 +127,8 @@ struct EkfReport {
   int cv_predictions = 0;     // predictions with the constant-speed model
   int ranges_used = 0;        // "ranges": accepted scalar updates
   int ranges_gated = 0;       // "ranges": rejected by the gate
+  // "ranges" with range_noise_window: the last estimate per agent (bias m, sigma m).
+  std::map<std::string, std::pair<double, double>> range_noise;
   int fixes_used = 0;         // "fix": accepted fix updates
   int fixes_gated = 0;        // "fix": rejected by the gate
   int fixes_failed = 0;       // epochs whose multilateration failed (where a fix was asked)
