@@ -293,6 +293,7 @@ int RunStream(const Flags& flags) {
   // --- the loop: never throws on data; memory bounded whatever the input -------------
   StreamLoop loop(inputs, windows, listed, joint, max_line_bytes, online_options.max_range_m);
   loop.Run(std::cin);
+  windows.Finish();
   std::cerr << Summary(loop.counts, inputs.report(), windows.stats(), loop.line_ms, loop.update_ms)
             << "\n";
   return 0;

@@ -157,6 +157,12 @@ std::optional<NodeEstimate> WindowSmoother::Newest(const std::string& agent) con
   return newest;
 }
 
+void WindowSmoother::Finish() {
+  if (finished_) return;
+  finished_ = true;
+  core_->CountHeld();
+}
+
 const SmootherStats& WindowSmoother::stats() const { return core_->stats(); }
 
 // --- AgentWindows -------------------------------------------------------------------
@@ -171,6 +177,10 @@ std::optional<NodeEstimate> AgentWindows::Update(const NodeInput& input) {
   std::unique_ptr<WindowSmoother>& window = windows_[joint_ ? "" : input.agent];
   if (!window) window = std::make_unique<WindowSmoother>(options_, factors_, mounts_);
   return window->Update(input);
+}
+
+void AgentWindows::Finish() {
+  for (auto& [key, window] : windows_) window->Finish();
 }
 
 SmootherStats AgentWindows::stats() const {

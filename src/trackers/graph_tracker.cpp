@@ -165,6 +165,7 @@ std::vector<graph::NodeEstimate> GraphTracker::SmoothOnline(
             .count());
     if (newest) estimates.push_back(*newest);
   }
+  windows.Finish();
   report_.stats = windows.stats();
   return estimates;
 }

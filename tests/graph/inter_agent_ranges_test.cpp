@@ -161,5 +161,33 @@ TEST(InterAgentRanges, NotInterpolatedAcrossAGapInTheNodes) {
   EXPECT_EQ(run({0.0, 0.42, 1.0, 1.2, 1.4}), std::make_pair(1, 0)) << "0.42: the nearest";
 }
 
+// A range to a peer whose stream has ended waits for the peer's later node: when the
+// input ends with it still held, the window counts it as not used at Finish (once),
+// as the batch counts it at its solve.
+TEST(InterAgentRanges, ARangeStillHeldWhenTheInputEndsIsCounted) {
+  const auto node = [](const std::string& agent, double t_s) {
+    NodeInput in;
+    in.agent = agent;
+    in.t_ns = SecondsToNs(t_s);
+    in.fix_xy = Eigen::Vector2d(agent == "a" ? 0.0 : 3.0, 0.0);
+    return in;
+  };
+  std::vector<NodeInput> inputs = {node("a", 0.0),  node("b", 0.01), node("a", 0.2),
+                                   node("b", 0.21), node("a", 0.4),  node("b", 0.41)};
+  inputs.back().peer_ranges.push_back({"a", SecondsToNs(0.45), 3.0});  // after a's last node
+  const std::map<std::string, factors::TagMount> mounts = {{"a", {}}, {"b", {}}};
+  AgentWindows windows(SmootherOptions{}, FactorConfig::Default(), mounts, true);
+  for (const NodeInput& input : inputs) windows.Update(input);
+  EXPECT_EQ(Count(windows.stats().rejected, "inter_agent_range"), 0);
+  windows.Finish();
+  windows.Finish();
+  EXPECT_EQ(Count(windows.stats().rejected, "inter_agent_range"), 1);
+  EXPECT_EQ(Count(windows.stats().factors, "inter_agent_range"), 0);
+  BatchSmoother batch(SmootherOptions{}, FactorConfig::Default(), mounts);
+  for (const NodeInput& input : inputs) batch.Update(input);
+  batch.Estimate();
+  EXPECT_EQ(Count(batch.stats().rejected, "inter_agent_range"), 1);
+}
+
 }  // namespace
 }  // namespace rovar::graph

@@ -125,8 +125,9 @@ class FactorBuilder {
     (void)context;
     return false;
   }
-  // Measurements the builder holds for nodes still to come (the default: none); the
-  // batch counts those left when its input ends as not used (SmootherStats::rejected).
+  // Measurements the builder holds for nodes still to come (the default: none); those
+  // left when the input ends count as not used (SmootherStats::rejected: the batch at
+  // its first solve, a window at WindowSmoother::Finish).
   virtual int Held() const { return 0; }
 };
 

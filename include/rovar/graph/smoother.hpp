@@ -124,10 +124,15 @@ class WindowSmoother {
   // The smoothed window, all agents, in time order.
   std::vector<NodeEstimate> Window() const;
   std::optional<NodeEstimate> Newest(const std::string& agent) const;
+  // The input has ended: what the builders still hold for nodes that will not come (an
+  // inter-agent range waiting for its peer's later node) is counted as not used
+  // (stats().rejected), as the batch counts it. Once; later calls do nothing.
+  void Finish();
   const SmootherStats& stats() const;
 
  private:
   SmootherOptions options_;
+  bool finished_ = false;
   std::unique_ptr<GraphCore> core_;
 };
 
@@ -141,6 +146,7 @@ class AgentWindows {
                std::map<std::string, factors::TagMount> mounts,
                bool joint);
   std::optional<NodeEstimate> Update(const NodeInput& input);
+  void Finish();                // each window's WindowSmoother::Finish
   SmootherStats stats() const;  // summed over the windows
 
  private:

@@ -1,18 +1,19 @@
 #pragma once
-// Builder of the "inter_agent_range" factors (src/graph/factor_registry.cpp).
-// One factor per inter-agent range, at the range's own time on each side: on that
-// agent's node when one is within kSameTimeNs of it, else between its two nodes around
-// that time when both are within max_dt_s of it (interpolated, as the uwb_range builder
-// places a range older than the node). The agents' nodes come at their own epochs, so the peer's
-// node after the range time is often not yet in the graph when the range arrives: the range then
-// waits (in the builder) for later nodes. Where a side has no node after the range time once
-// max_dt_s has passed (a gap, the end of a window's input), or no node before it, the
-// range goes on that side's node nearest its time within max_dt_s, as before; else it is
-// not used (counted; so are those the batch holds when its input ends, Held; a window
-// holds the last node interval's until a later node comes). A tag height that is a state enters at
-// the (later) node's current estimate, held fixed in the factor (the range does not move it). The
-// batch drops a factor whose whitened squared residual at the solution exceeds gate_chi2 (0:
-// never), counted as rejected: a range through walls or bodies reads long, by metres at times.
+// Builder of the "inter_agent_range" factors (src/graph/factor_registry.cpp). One factor
+// per inter-agent range, at the range's own time on each side: on that agent's node when
+// one is within kSameTimeNs of it, else between its two nodes around that time when both
+// are within max_dt_s of it (interpolated, as the uwb_range builder places a range older
+// than the node). The agents' nodes come at their own epochs, so the peer's node after
+// the range time is often not yet in the graph when the range arrives: the range then
+// waits (in the builder) for later nodes. Where a side has no node after the range time
+// once max_dt_s has passed (a gap, the end of a window's input), or no node before it,
+// the range goes on that side's node nearest its time within max_dt_s, as before; else
+// it is not used (counted; so are those still held when the input ends, Held: the batch
+// counts them at its solve, a window at WindowSmoother::Finish). A tag height that is a
+// state enters at the (later) node's current estimate, held fixed in the factor (the
+// range does not move it). The batch drops a factor whose whitened squared residual at
+// the solution exceeds gate_chi2 (0: never), counted as rejected: a range through walls
+// or bodies reads long, by metres at times.
 // Params (factors.inter_agent_range): sigma_m (0.1), max_dt_s (0.1), loss (huber),
 // loss_scale (2), gate_chi2 (16).
 
