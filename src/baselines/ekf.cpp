@@ -143,11 +143,11 @@ class AgentFilter {
       ++report_.points;
     }
     if (options_.range_noise_window > 0) {
+      const bool estimated = report_.range_noise.count(agent_) != 0;
       LOG(INFO) << "ekf: agent " << agent_ << ": range noise from its innovations: "
-                << (innovations_.size() * 2 >= static_cast<size_t>(options_.range_noise_window)
-                        ? "bias " + std::to_string(range_bias_m_) + " m, sigma " +
-                              std::to_string(range_sigma_m_) + " m"
-                        : std::string("too few, the configured sigma"));
+                << (estimated ? "bias " + std::to_string(range_bias_m_) + " m, sigma " +
+                                    std::to_string(range_sigma_m_) + " m"
+                              : std::string("too few, the configured sigma"));
     }
     if (!has_vo_) {
       const std::optional<double> a = acceleration_.q();

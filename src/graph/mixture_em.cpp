@@ -91,19 +91,19 @@ factors::RangeNoiseModel::Component FitStudentTScale(const std::vector<double>& 
                                                      double nu,
                                                      double sigma_floor,
                                                      const MixtureEmOptions& options) {
+  std::vector<double> w(errors_m.size());  // the E-step's weights at (mu, s)
   for (int iteration = 0; iteration < options.max_iterations; ++iteration) {
     double sum_w = 0.0, sum_we = 0.0;
-    for (double e : errors_m) {
-      const double u = (e - c.mean_m) / c.sigma_m;
-      const double w = (nu + 1.0) / (nu + u * u);
-      sum_w += w;
-      sum_we += w * e;
+    for (size_t i = 0; i < errors_m.size(); ++i) {
+      const double u = (errors_m[i] - c.mean_m) / c.sigma_m;
+      w[i] = (nu + 1.0) / (nu + u * u);
+      sum_w += w[i];
+      sum_we += w[i] * errors_m[i];
     }
     const double mean = sum_we / sum_w;
     double sum_wee = 0.0;
-    for (double e : errors_m) {
-      const double u = (e - c.mean_m) / c.sigma_m;
-      sum_wee += (nu + 1.0) / (nu + u * u) * (e - mean) * (e - mean);
+    for (size_t i = 0; i < errors_m.size(); ++i) {
+      sum_wee += w[i] * (errors_m[i] - mean) * (errors_m[i] - mean);
     }
     const double sigma =
         std::max(std::sqrt(sum_wee / static_cast<double>(errors_m.size())), sigma_floor);
