@@ -32,8 +32,10 @@ function(rovar_target_defaults target)
   target_compile_features(${target} PUBLIC cxx_std_17)
   target_compile_options(${target} PRIVATE -Wall -Wextra)
   if(ROVAR_SANITIZE)
+    # -g1: the line tables a sanitizer's report needs (file:line of each frame, inlined
+    # ones too), not the full debug information, which took a third of its build time.
     target_compile_options(${target} PRIVATE -fsanitize=address,undefined -fno-omit-frame-pointer
-                                             -fno-sanitize-recover=undefined)
+                                             -fno-sanitize-recover=undefined -g1)
     target_link_options(${target} PUBLIC -fsanitize=address,undefined)
     # Eigen drops its "glibc malloc is 16-byte aligned" assumption under ASan and then
     # frees with its own aligned allocator; Debian's (unsanitized) Ceres keeps it. Eigen
@@ -67,13 +69,15 @@ target_link_libraries(rovar_core
   PUBLIC rovar_factors Eigen3::Eigen ${OpenCV_LIBS}
   PRIVATE yaml-cpp ${OCTOMAP_LIBRARIES})
 target_include_directories(rovar_core SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
+# The graph first: its factor table (the six builders in one file, the longest compile)
+# then starts the build instead of ending it alone on one core while everything waits.
+add_subdirectory(src/graph)
 add_subdirectory(src/io)
 add_subdirectory(src/sim)
 add_subdirectory(src/eval)
 add_subdirectory(src/vo)
 add_subdirectory(src/rf)
 add_subdirectory(src/baselines)
-add_subdirectory(src/graph)
 
 # --- rovar_learned: libtorch models, optional ------------------------------------
 add_subdirectory(learned)
