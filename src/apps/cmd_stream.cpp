@@ -4,12 +4,15 @@
 //
 // Input: one measurement per line in the line protocol of rovar/io/stream_line.hpp
 //   uwb,t,agent,anchor,range[,cir_power,preamble_count,rx_power,fp_power]
-//   vo,t,agent,x,y,yaw,keypoints
+//   vo,t,agent,x,y,yaw,keypoints[,z]
+//   imu,t,agent,ax,ay,az,gx,gy,gz
 //   peer,t,agent,peer,range          (with --joint only)
 // An empty rx_power is derived from cir_power and preamble_count (DW1000, meta.yaml's
 // prf_mhz) as the uwb.csv reader does. Each stream (kind and agent) must be in
 // non-decreasing time; streams are expected roughly in time order with each other
-// (graph/online_inputs.hpp). Empty lines and lines starting with '#' are skipped.
+// (graph/online_inputs.hpp). Empty lines and lines starting with '#' are skipped. The
+// IMU is fused where the window fuses it (a known tag height, graph::WindowFusesImu, and
+// an imu factor in the configuration); else its lines are counted and go nowhere.
 //
 // Each agent has its own window smoother (as each device would), or with --joint one
 // window holds every agent, and the inter-agent ranges become factors.
@@ -93,22 +96,25 @@ std::string FormatEstimate(const graph::NodeEstimate& e) {
 }
 
 std::string Summary(const StreamCounts& counts,
+                    bool imu_fused,
                     const graph::OnlineInputReport& report,
                     const graph::SmootherStats& stats,
                     const eval::QuantileSketch& line_ms,
                     const eval::QuantileSketch& update_ms) {
   std::ostringstream out;
   out << "rovar stream: " << counts.lines << " lines: " << report.uwb << " uwb, " << report.vo
-      << " vo, " << report.peer << " peer accepted; " << counts.malformed << " malformed; "
+      << " vo, " << report.imu << " imu" << (imu_fused || report.imu == 0 ? "" : " (not fused)")
+      << ", " << report.peer << " peer accepted; " << counts.malformed << " malformed; "
       << counts.rejected << " rejected (late " << report.late << ", duplicate " << report.duplicate
       << ", unknown anchor " << report.unknown_anchor << ", invalid " << report.invalid
       << ", ahead of the clock " << report.ahead << ", over the agent cap " << report.over_agent_cap
       << ", unlisted agent " << counts.unlisted << ", peer without --joint " << counts.without_joint
       << "); " << report.clock_jumps << " clock jumps; " << stats.nodes << " nodes ("
       << report.inputs.fill_nodes << " fixed-rate, " << report.vo_timeouts
-      << " without VO in time, " << report.inputs.restarts << " restarts after a gap), "
-      << counts.estimates << " estimates (withheld: " << stats.withheld << " undetermined, "
-      << counts.unreachable << " out of the anchors' reach); ";
+      << " without VO in time, " << report.imu_timeouts << " without the IMU in time, "
+      << report.inputs.restarts << " restarts after a gap), " << counts.estimates
+      << " estimates (withheld: " << stats.withheld << " undetermined, " << counts.unreachable
+      << " out of the anchors' reach); ";
   char latency[256];
   std::snprintf(latency, sizeof(latency),
                 "per line: median %.3f ms, p99 %.3f ms, max %.3f ms; per update: median %.3f ms, "
@@ -190,11 +196,22 @@ struct StreamLoop {
       return;
     }
     std::string why;
-    const bool accepted = m.kind == io::StreamMeasurement::Kind::kUwb  ? inputs.Push(m.uwb, &why)
-                          : m.kind == io::StreamMeasurement::Kind::kVo ? inputs.Push(m.vo, &why)
-                                                                       : inputs.Push(m.peer, &why);
-    if (!accepted) Reject(why);
+    if (!Push(m, &why)) Reject(why);
     for (const graph::NodeInput& node : inputs.Pop()) Update(node);
+  }
+
+  bool Push(const io::StreamMeasurement& m, std::string* why) {
+    switch (m.kind) {
+      case io::StreamMeasurement::Kind::kUwb:
+        return inputs.Push(m.uwb, why);
+      case io::StreamMeasurement::Kind::kVo:
+        return inputs.Push(m.vo, why);
+      case io::StreamMeasurement::Kind::kImu:
+        return inputs.Push(m.imu, why);
+      case io::StreamMeasurement::Kind::kPeer:
+        return inputs.Push(m.peer, why);
+    }
+    return false;
   }
 
   void Update(const graph::NodeInput& node) {
@@ -255,6 +272,7 @@ int RunStream(const Flags& flags) {
   input_options.horizon_s = config.horizon_s;
   input_options.vo.deltas.max_gap_s = config.vo_gap_s;
   input_options.vo.deltas.gap_intervals = config.vo_gap_intervals;
+  input_options.with_imu = config.factors.Has("imu") && graph::WindowFusesImu(mount);
   graph::OnlineInputOptions online_options;
   online_options.vo_wait_s = flags.GetDouble("vo-wait");
   online_options.max_ahead_s = flags.GetDouble("max-ahead");
@@ -287,14 +305,16 @@ int RunStream(const Flags& flags) {
             << "); " << anchors_path << "; tag height " << height.str() << "; agents "
             << (agent_names.empty() ? "any" : agent_names) << "; selector "
             << (selection.has_selector() ? flags.Get("selector") : "none") << "; VO wait "
-            << online_options.vo_wait_s << " s; "
+            << online_options.vo_wait_s << " s; IMU "
+            << (input_options.with_imu ? "fused" : "not fused") << "; "
             << (joint ? "one window for all agents" : "a window per agent") << "\n";
 
   // --- the loop: never throws on data; memory bounded whatever the input -------------
   StreamLoop loop(inputs, windows, listed, joint, max_line_bytes, online_options.max_range_m);
   loop.Run(std::cin);
   windows.Finish();
-  std::cerr << Summary(loop.counts, inputs.report(), windows.stats(), loop.line_ms, loop.update_ms)
+  std::cerr << Summary(loop.counts, input_options.with_imu, inputs.report(), windows.stats(),
+                       loop.line_ms, loop.update_ms)
             << "\n";
   return 0;
 }

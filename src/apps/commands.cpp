@@ -292,8 +292,9 @@ const std::vector<Command>& Commands() {
        RunTuneEkf},
       {"stream",
        "rovar-graph online on live streams: measurement lines on stdin (uwb,t,agent,anchor,range"
-       "[,cir_power,preamble_count,rx_power,fp_power] | vo,t,agent,x,y,yaw,keypoints | "
-       "peer,t,agent,peer,range with --joint; t in seconds), one estimate line per update on "
+       "[,cir_power,preamble_count,rx_power,fp_power] | vo,t,agent,x,y,yaw,keypoints[,z] | "
+       "imu,t,agent,ax,ay,az,gx,gy,gz | peer,t,agent,peer,range with --joint; t in seconds), one "
+       "estimate line per update on "
        "stdout (t,agent,x,y,yaw,cov_xx,cov_xy,cov_yy); a bad line is reported on stderr and "
        "skipped",
        "< LINES",
@@ -303,7 +304,8 @@ const std::vector<Command>& Commands() {
         {"agents", "A,B", "the agents (default: meta.yaml's; needed with a tag mount)", ""},
         kSelectorFlag,
         {"map", "ENV", "environment YAML whose walls the selector's ray casts use", ""},
-        {"vo-wait", "S", "how long a node waits for its agent's VO, measurement seconds", "0.25"},
+        {"vo-wait", "S", "how long a node waits for its agent's VO and IMU, measurement seconds",
+         "0.25"},
         {"max-ahead", "S",
          "a measurement more than S seconds ahead of the clock is rejected (5 in a row that "
          "far ahead: the clock jumps)",

@@ -16,7 +16,8 @@
 // at or after t1 (interpolation, BodyDeltas steps, keypoint statistics), all held once VO
 // has reached t1; the buffer keeps the last sample at or before the previous node, so its
 // first sample is at or before t0 (or the stream's first), and the coverage check of
-// ComputeVoFeatures against the stream's ends gives the same answer.
+// ComputeVoFeatures against the stream's ends gives the same answer; (d) the IMU samples
+// of an interval are all pushed once the IMU has reached its end.
 
 #include <glog/logging.h>
 
@@ -80,6 +81,10 @@ struct OnlineInputs::AgentState {
   std::vector<VoSample> vo;
   int vo_total = 0;
   int64_t vo_first_ns = 0;
+  // IMU: the samples not yet given to a node (with_imu).
+  bool imu_seen = false;
+  int64_t imu_last_ns = 0;
+  std::deque<ImuSample> imu;
   // Inter-agent ranges not yet given to a node.
   bool peer_seen = false;
   int64_t peer_last_ns = 0;
@@ -175,6 +180,12 @@ bool UsablePower(const std::optional<double>& value) {
                     *value <= limits::kMaxPowerDbm);
 }
 
+bool UsableImu(const ImuSample& s) {
+  return s.acc.allFinite() && s.gyro.allFinite() &&
+         s.acc.cwiseAbs().maxCoeff() <= limits::kMaxAccelerationMps2 &&
+         s.gyro.cwiseAbs().maxCoeff() <= limits::kMaxAngularRateRadps;
+}
+
 }  // namespace
 
 bool OnlineInputs::Push(const UwbRange& range, std::string* why) {
@@ -246,6 +257,42 @@ bool OnlineInputs::Push(const VoSample& sample, std::string* why) {
   ++agent.vo_total;
   agent.vo.push_back(sample);
   ++report_.vo;
+  clock_ns_ = clock_set_ ? std::max(clock_ns_, sample.t_ns) : sample.t_ns;
+  clock_set_ = true;
+  Advance();
+  return true;
+}
+
+bool OnlineInputs::Push(const ImuSample& sample, std::string* why) {
+  const std::string what = "imu sample of '" + sample.agent + "' at " + Seconds(sample.t_ns);
+  if (finished_) return Reject(&report_.invalid, what + ": pushed after Finish()", why);
+  if (!UsableId(sample.agent)) return Reject(&report_.invalid, what + ": empty agent id", why);
+  if (!UsableImu(sample)) {
+    return Reject(&report_.invalid,
+                  what + ": acceleration or rate outside the physical bounds (rovar/limits.hpp)",
+                  why);
+  }
+  if (!Admit(sample.agent, sample.t_ns, what, why)) return false;
+  AgentState& agent = Agent(sample.agent);
+  if (agent.imu_seen && sample.t_ns <= agent.imu_last_ns) {
+    const bool same = sample.t_ns == agent.imu_last_ns;
+    return Reject(same ? &report_.duplicate : &report_.late,
+                  what + (same ? ": duplicate time"
+                               : ": late (the stream is at " + Seconds(agent.imu_last_ns) + ")"),
+                  why);
+  }
+  if (options_.with_imu && agent.last_node_ns && sample.t_ns <= *agent.last_node_ns) {
+    return Reject(&report_.late,
+                  what + ": late (the agent's node at " + Seconds(*agent.last_node_ns) + " is out)",
+                  why);
+  }
+  agent.imu_seen = true;
+  agent.imu_last_ns = sample.t_ns;
+  if (options_.with_imu) {
+    agent.imu.push_back(sample);
+    ++report_.inputs.imu_samples;
+  }
+  ++report_.imu;
   clock_ns_ = clock_set_ ? std::max(clock_ns_, sample.t_ns) : sample.t_ns;
   clock_set_ = true;
   Advance();
@@ -350,87 +397,98 @@ void OnlineInputs::Advance() {
 }
 
 // Releases the agent's complete nodes in time order: fixed-rate nodes while the next
-// epoch is far enough away (WithFillNodes), then the next epoch node once VO is there.
+// epoch is far enough away (WithFillNodes), then the next epoch node once VO (and the IMU)
+// is there.
 void OnlineInputs::Release(AgentState* agent) {
-  const int64_t step = fill_step_ns_;
-  const int64_t max_gap = step + step / 2;
-  bool fills = step > 0 && !agent->fill_stopped;
+  bool fills = fill_step_ns_ > 0 && !agent->fill_stopped;
   while (true) {
     if (fills && agent->last_released_epoch_ns) {
-      const int64_t from = *agent->last_released_epoch_ns;
-      const int64_t t = from + agent->fill_k * step;
-      // Is the next epoch node after t + step / 2 (the batch condition `to - t > step / 2`)?
-      bool decided = true, before = false;
-      if (!agent->epochs.empty()) {
-        before = agent->epochs.front().t_ns - t > step / 2;
-      } else if (finished_) {
-        before = true;  // no epoch any more: the trailing fill of the batch path
-      } else {
-        // A lower bound on the next epoch's time: the open epoch ends at or after its last
-        // range; without one, every later range comes at or after the clock.
-        const auto& open = agent->grouper.open();
-        const int64_t bound = open ? open->t_ns : clock_ns_;
-        before = bound - t > step / 2;
-        decided = before;
+      int64_t t = 0;
+      const Fill fill = NextFill(agent, &t);
+      if (fill == Fill::kWait) return;
+      if (fill == Fill::kSkip) continue;
+      if (fill == Fill::kEmit) {
+        NodeInput node;
+        node.agent = agent->id;
+        node.t_ns = t;
+        Emit(agent, std::move(node));
+        continue;
       }
-      if (!decided) return;  // wait for the next range or a later clock
-      if (before) {
-        if (t - from > horizon_ns_) {  // dead reckoning too long: none until the next epoch
-          ++report_.inputs.fill_horizon_stops;
-          agent->fill_stopped = true;
-          fills = false;
-          continue;
-        }
-        if (agent->vo_total == 0 || t < agent->vo_first_ns) {  // before VO starts: none
-          ++agent->fill_k;
-          if (agent->vo_total == 0 && agent->epochs.empty() && finished_) fills = false;
-          continue;
-        }
-        // VO must cover t (batch: t <= the stream's end); with no later epoch known, also
-        // run on past the last epoch + 1.5 steps (the batch rule after the last epoch).
-        const int64_t need = agent->epochs.empty() ? std::max(t, from + max_gap + 1) : t;
-        if (agent->vo.back().t_ns >= need) {
-          if (vo::VoResumeTime(agent->vo, t, vo_gap_ns_) > t) {  // in a VO gap: none
-            ++agent->fill_k;
-            continue;
-          }
-          NodeInput node;
-          node.agent = agent->id;
-          node.t_ns = t;
-          ++report_.inputs.fill_nodes;
-          ++agent->fill_k;
-          Emit(agent, std::move(node));
-          continue;
-        }
-        if (finished_) {  // VO ended before t: no more fixed-rate nodes before the next epoch
-          if (agent->epochs.empty()) {
-            fills = false;
-          } else {
-            ++agent->fill_k;
-          }
-          continue;
-        }
-        if (clock_ns_ - need > vo_wait_ns_) {  // VO stopped: give this node up
-          ++report_.fill_skipped;
-          ++agent->fill_k;
-          continue;
-        }
-        return;  // wait for VO
-      }
+      fills = false;
     }
     if (agent->epochs.empty()) break;
     const int64_t t = agent->epochs.front().t_ns;
-    const bool vo_short = agent->vo_total > 0 && agent->vo.back().t_ns < t;
-    if (vo_short && !finished_ && clock_ns_ - t <= vo_wait_ns_) return;  // wait for VO
-    if (vo_short) ++report_.vo_timeouts;
+    if (Waits(agent, t, /*vo=*/true)) return;
     NodeInput node = std::move(agent->epochs.front());
     agent->epochs.pop_front();
     agent->last_released_epoch_ns = t;
     agent->fill_k = 1;
     agent->fill_stopped = false;
-    fills = step > 0;
+    fills = fill_step_ns_ > 0;
     Emit(agent, std::move(node));
   }
+}
+
+// The fixed-rate node at the last released epoch + fill_k steps, as far as the streams
+// decide it (WithFillNodes' rules).
+OnlineInputs::Fill OnlineInputs::NextFill(AgentState* agent, int64_t* t_out) {
+  const int64_t step = fill_step_ns_;
+  const int64_t from = *agent->last_released_epoch_ns;
+  const int64_t t = from + agent->fill_k * step;
+  // Is the next epoch node after t + step / 2 (the batch condition `to - t > step / 2`)?
+  // Without an epoch any more (finished) it is: the trailing fill of the batch path.
+  if (!agent->epochs.empty()) {
+    if (agent->epochs.front().t_ns - t <= step / 2) return Fill::kNone;
+  } else if (!finished_) {
+    // A lower bound on the next epoch's time: the open epoch ends at or after its last
+    // range; without one, every later range comes at or after the clock.
+    const auto& open = agent->grouper.open();
+    if ((open ? open->t_ns : clock_ns_) - t <= step / 2) return Fill::kWait;
+  }
+  if (t - from > horizon_ns_) {  // dead reckoning too long: none until the next epoch
+    ++report_.inputs.fill_horizon_stops;
+    agent->fill_stopped = true;
+    return Fill::kNone;
+  }
+  if (agent->vo_total == 0 || t < agent->vo_first_ns) {  // before VO starts: none
+    ++agent->fill_k;
+    return agent->vo_total == 0 && agent->epochs.empty() && finished_ ? Fill::kNone : Fill::kSkip;
+  }
+  // VO must cover t (batch: t <= the stream's end); with no later epoch known, also run on
+  // past the last epoch + 1.5 steps (the batch rule after the last epoch).
+  const int64_t need = agent->epochs.empty() ? std::max(t, from + step + step / 2 + 1) : t;
+  if (agent->vo.back().t_ns >= need) {
+    if (vo::VoResumeTime(agent->vo, t, vo_gap_ns_) > t) {  // in a VO gap: none
+      ++agent->fill_k;
+      return Fill::kSkip;
+    }
+    if (Waits(agent, t, /*vo=*/false)) return Fill::kWait;  // for the IMU
+    ++report_.inputs.fill_nodes;
+    ++agent->fill_k;
+    *t_out = t;
+    return Fill::kEmit;
+  }
+  if (finished_) {  // VO ended before t: no more fixed-rate nodes before the next epoch
+    if (agent->epochs.empty()) return Fill::kNone;
+    ++agent->fill_k;
+    return Fill::kSkip;
+  }
+  if (clock_ns_ - need > vo_wait_ns_) {  // VO stopped: give this node up
+    ++report_.fill_skipped;
+    ++agent->fill_k;
+    return Fill::kSkip;
+  }
+  return Fill::kWait;  // for VO
+}
+
+bool OnlineInputs::Waits(AgentState* agent, int64_t t, bool vo) {
+  const bool vo_short = vo && agent->vo_total > 0 && agent->vo.back().t_ns < t;
+  const bool imu_short = options_.with_imu && agent->imu_seen && agent->imu_last_ns < t;
+  if (!vo_short && !imu_short) return false;
+  if (!finished_ && clock_ns_ - t <= vo_wait_ns_) return true;
+  report_.vo_timeouts += vo_short;
+  report_.imu_timeouts += imu_short;
+  return false;
 }
 
 // A complete node: its VO interval from the agent's previous node, its inter-agent ranges.
@@ -454,6 +512,11 @@ void OnlineInputs::Emit(AgentState* agent, NodeInput node) {
       ++report_.inputs.vo_intervals;
       report_.inputs.vo_resets += features[0].reset;
     }
+  }
+  // IMU samples in (previous node, node]; before the agent's first node: to it.
+  while (!agent->imu.empty() && agent->imu.front().t_ns <= node.t_ns) {
+    node.imu.push_back(std::move(agent->imu.front()));
+    agent->imu.pop_front();
   }
   // Inter-agent ranges in (previous node, node]; before the agent's first node: unused.
   while (!agent->peers.empty() && agent->peers.front().t_ns <= node.t_ns) {
@@ -494,6 +557,11 @@ void OnlineInputs::Trim(AgentState* agent) {
       agent->vo.erase(agent->vo.begin(), agent->vo.begin() + last_at_or_before);
     }
   }
+  // IMU samples no node takes within the dead-reckoning horizon (memory stays bounded).
+  while (!agent->imu.empty() && clock_ns_ - agent->imu.front().t_ns > horizon_ns_) {
+    ++report_.inputs.imu_samples_unused;
+    agent->imu.pop_front();
+  }
   if (!agent->last_node_ns) {
     while (!agent->peers.empty() && agent->peers.front().t_ns < keep_from) {
       ++report_.inputs.peer_ranges_unused;
@@ -524,11 +592,15 @@ void OnlineInputs::Finish() {
   for (AgentState* agent : agent_order_) {
     report_.inputs.peer_ranges_unused += static_cast<int>(agent->peers.size());
     agent->peers.clear();
+    report_.inputs.imu_samples_unused +=
+        static_cast<int>(agent->imu.size());  // after the last node
+    agent->imu.clear();
   }
   LOG(INFO) << "online inputs: " << report_.inputs.epochs << " epochs, "
             << report_.inputs.fill_nodes << " fixed-rate nodes, " << report_.inputs.vo_intervals
             << " VO intervals (" << report_.inputs.vo_resets << " resets), " << report_.Rejected()
-            << " measurements rejected, " << report_.vo_timeouts << " nodes without VO in time";
+            << " measurements rejected, " << report_.vo_timeouts << " nodes without VO in time, "
+            << report_.imu_timeouts << " without the IMU in time";
 }
 
 }  // namespace rovar::graph

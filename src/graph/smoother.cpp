@@ -68,6 +68,11 @@ void FactorConfig::Set(const std::string& factor,
   throw DataError("FactorConfig::Set: no factor " + factor + " in the configuration");
 }
 
+bool FactorConfig::Has(const std::string& factor) const {
+  return std::any_of(factors.begin(), factors.end(),
+                     [&](const auto& entry) { return entry.first == factor; });
+}
+
 bool SmootherOptions::IsValid(std::string* error) const {
   const char* why = nullptr;
   if (!(lag_s > 0.0) || lag_s > 3600.0) {
@@ -273,6 +278,10 @@ std::map<std::string, factors::TagMount> TagMounts(const RecordingMeta& meta,
   std::map<std::string, factors::TagMount> mounts = {{kEveryOtherAgent, TagMountOf(meta)}};
   for (const std::string& agent : agents) mounts[agent] = TagMountOf(meta);
   return mounts;
+}
+
+bool WindowFusesImu(const factors::TagMount& mount) {
+  return !mount.height_state || mount.height_sigma_m > 0.0;
 }
 
 Trajectories ToTrajectories(const std::vector<NodeEstimate>& estimates) {

@@ -101,9 +101,21 @@ bool ParseVo(Fields* in, VoSample* s) {
   if (!in->Number(3, &s->x) || !in->Number(4, &s->y) || !in->Number(5, &s->yaw)) return false;
   if (in->f[6].empty()) {
     s->keypoints = VoSample::kNotVisual;
-    return true;
+  } else if (!ParseCount(in->f[6], &s->keypoints, &in->why)) {
+    return in->Fail(6);
   }
-  return ParseCount(in->f[6], &s->keypoints, &in->why) || in->Fail(6);
+  s->z.reset();
+  return in->OptionalNumber(7, &s->z);
+}
+
+bool ParseImu(Fields* in, ImuSample* s) {
+  for (int k = 0; k < 3; ++k) {
+    if (!in->Number(3 + k, &s->acc[k])) return false;
+  }
+  for (int k = 0; k < 3; ++k) {
+    if (!in->Number(6 + k, &s->gyro[k])) return false;
+  }
+  return true;
 }
 
 bool ParsePeer(Fields* in, InterAgentRange* r) {
@@ -121,7 +133,10 @@ bool ParseStreamLine(std::string_view line, StreamMeasurement* m, StreamLineErro
   static const std::vector<std::string> kUwb = {"kind",           "t",        "agent",
                                                 "anchor",         "range",    "cir_power",
                                                 "preamble_count", "rx_power", "fp_power"};
-  static const std::vector<std::string> kVo = {"kind", "t", "agent", "x", "y", "yaw", "keypoints"};
+  static const std::vector<std::string> kVo = {"kind", "t",   "agent",     "x",
+                                               "y",    "yaw", "keypoints", "z"};
+  static const std::vector<std::string> kImu = {"kind", "t",  "agent", "ax", "ay",
+                                                "az",   "gx", "gy",    "gz"};
   static const std::vector<std::string> kPeer = {"kind", "t", "agent", "peer", "range"};
   Fields in;
   in.f = SplitFields(line);
@@ -135,11 +150,15 @@ bool ParseStreamLine(std::string_view line, StreamMeasurement* m, StreamLineErro
     m->kind = StreamMeasurement::Kind::kVo;
     in.names = &kVo;
     min_fields = 7;
+  } else if (kind == "imu") {
+    m->kind = StreamMeasurement::Kind::kImu;
+    in.names = &kImu;
+    min_fields = 9;
   } else if (kind == "peer") {
     m->kind = StreamMeasurement::Kind::kPeer;
     in.names = &kPeer;
   } else {
-    *error = {1, "kind", "expected uwb, vo or peer, got " + QuoteForError(kind)};
+    *error = {1, "kind", "expected uwb, vo, imu or peer, got " + QuoteForError(kind)};
     return false;
   }
   const size_t n = in.f.size(), max_fields = in.names->size();
@@ -168,6 +187,10 @@ bool ParseStreamLine(std::string_view line, StreamMeasurement* m, StreamLineErro
       m->vo.t_ns = t_ns;
       m->vo.agent = agent;
       return ParseVo(&in, &m->vo);
+    case StreamMeasurement::Kind::kImu:
+      m->imu.t_ns = t_ns;
+      m->imu.agent = agent;
+      return ParseImu(&in, &m->imu);
     case StreamMeasurement::Kind::kPeer:
       m->peer.t_ns = t_ns;
       m->peer.agent = agent;

@@ -90,16 +90,9 @@ std::vector<graph::NodeInput> GraphTracker::NodeInputs(const Recording& recordin
   input_options.horizon_s = config_.horizon_s;
   input_options.vo.deltas.max_gap_s = config_.vo_gap_s;
   input_options.vo.deltas.gap_intervals = config_.vo_gap_intervals;
-  // The window fuses the IMU only where the tag height is known (fixed, or held by a
-  // prior): with a free height its 2 s do not determine the vertical channel (height,
-  // vertical velocity, accelerometer bias; ISAS-Walk1 online 0.113 -> 0.184 m with it).
-  // The batch fuses it always.
-  const factors::TagMount mount = graph::TagMountOf(recording.meta);
-  const bool height_known = !mount.height_state || mount.height_sigma_m > 0.0;
-  for (const auto& [name, params] : config_.factors.factors) {
-    input_options.with_imu =
-        input_options.with_imu || (name == "imu" && (config_.mode == "batch" || height_known));
-  }
+  input_options.with_imu =
+      config_.factors.Has("imu") &&
+      (config_.mode == "batch" || graph::WindowFusesImu(graph::TagMountOf(recording.meta)));
   graph::GraphInputReport input_report;
   std::vector<graph::NodeInput> inputs =
       graph::BuildNodeInputs(recording, input_options, &input_report);

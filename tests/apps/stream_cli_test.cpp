@@ -1,7 +1,8 @@
 // End-to-end test of `rovar stream`: the first 20 s of the sample recording's uwb.csv and
-// vo.csv, merged in time order into measurement lines, go in on stdin; the estimate
-// lines that come out parse, increase in time per agent and are close to gt.csv; a
-// malformed line is reported with its line number and field and skipped.
+// vo.csv (or a simulated walk's uwb.csv and imu.csv), merged in time order into
+// measurement lines, go in on stdin; the estimate lines that come out parse, increase in
+// time per agent and are close to gt.csv; a malformed line is reported with its line
+// number and field and skipped.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -63,8 +64,11 @@ std::vector<std::string> Split(const std::string& line) {
   return fields;
 }
 
-// The first `seconds` of uwb.csv and vo.csv as stream lines, in time order (ties: uwb).
-std::vector<std::string> SampleStream(double seconds) {
+// The first `seconds` of a recording's `files` (uwb.csv, vo.csv, imu.csv) as stream
+// lines, in time order (ties: in the order of `files`).
+std::vector<std::string> RecordingStream(const std::string& dir,
+                                         double seconds,
+                                         const std::vector<std::string>& files) {
   struct Line {
     double t;
     int order;
@@ -72,13 +76,13 @@ std::vector<std::string> SampleStream(double seconds) {
   };
   std::vector<Line> lines;
   int order = 0;
-  for (const char* file : {"uwb.csv", "vo.csv"}) {
-    const std::vector<std::string> rows =
-        Lines(testing::ReadFile(testing::SourcePath(std::string(kSample) + "/" + file)));
+  for (const std::string& file : files) {
+    const std::vector<std::string> rows = Lines(testing::ReadFile(dir + "/" + file));
+    const std::string kind = file.substr(0, file.find('.')) + ",";
     for (size_t i = 1; i < rows.size(); ++i) {
       const double t = std::stod(rows[i].substr(0, rows[i].find(',')));
       if (t >= seconds) continue;
-      lines.push_back({t, order++, std::string(file[0] == 'u' ? "uwb," : "vo,") + rows[i]});
+      lines.push_back({t, order++, kind + rows[i]});
     }
   }
   std::stable_sort(lines.begin(), lines.end(), [](const Line& a, const Line& b) {
@@ -87,6 +91,10 @@ std::vector<std::string> SampleStream(double seconds) {
   std::vector<std::string> out;
   for (const Line& line : lines) out.push_back(line.text);
   return out;
+}
+
+std::vector<std::string> SampleStream(double seconds) {
+  return RecordingStream(testing::SourcePath(kSample), seconds, {"uwb.csv", "vo.csv"});
 }
 
 std::string Joined(const std::vector<std::string>& lines) {
@@ -106,8 +114,11 @@ struct Scored {
   std::string agent;
   double error = -1.0;  // -1: no GT at that time
 };
-std::vector<Scored> ScoreAgainstGt(const std::string& out, double from = 1e300, double shift = 0) {
-  const Recording rec = ReadRecording(testing::SourcePath(kSample));
+std::vector<Scored> ScoreAgainstGt(const std::string& out,
+                                   double from = 1e300,
+                                   double shift = 0,
+                                   const std::string& dir = testing::SourcePath(kSample)) {
+  const Recording rec = ReadRecording(dir);
   std::vector<Scored> scored;
   for (const std::string& line : Lines(out)) {
     const std::vector<std::string> f = Split(line);
@@ -187,13 +198,15 @@ TEST(StreamCli, AMalformedLineIsReportedWithItsNumberAndSkipped) {
   std::vector<std::string> input = SampleStream(3.0);
   ASSERT_GT(input.size(), 100u);
   // Line 5: a bad time; line 9: a missing field; line 12: an unknown kind; line 20: a
-  // range to an unknown anchor (well-formed: rejected, not malformed).
+  // range to an unknown anchor (well-formed: rejected, not malformed); line 34: an imu
+  // line one field short.
   input.insert(input.begin() + 4, "uwb,abc,a0,H0,2.0");
   input.insert(input.begin() + 8, "vo,1.0,a0,0.0,0.0,0.1");
-  input.insert(input.begin() + 11, "imu,1.0,a0,0,0,0");
+  input.insert(input.begin() + 11, "odo,1.0,a0,0,0,0");
   input.insert(input.begin() + 19, "uwb,0.5,a0,H99,2.0");
   input.insert(input.begin() + 24, "peer,0.2,a0,a1,2.0");  // line 25: needs --joint
   input.insert(input.begin() + 30, "# a comment");
+  input.insert(input.begin() + 33, "imu,1.0,a0,0.1,0.2,9.8,0,0");  // line 34: gz missing
   testing::WriteFile(tmp.File("in.txt"), Joined(input));
   const StreamResult r = RunStream(Flags(), tmp.File("in.txt"), tmp);
   ASSERT_EQ(r.status, 0) << r.err;
@@ -205,13 +218,14 @@ TEST(StreamCli, AMalformedLineIsReportedWithItsNumberAndSkipped) {
   EXPECT_NE(r.err.find("line skipped"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("stdin:25: rejected: inter-agent ranges need --joint"), std::string::npos)
       << r.err;
-  EXPECT_NE(r.err.find("3 malformed; 2 rejected"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("stdin:34: field gz (column 9): missing"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("4 malformed; 2 rejected"), std::string::npos) << r.err;
   EXPECT_GT(Lines(r.out).size(), 20u) << r.err;  // the rest went through
 
   // With --joint one window holds both agents and takes the inter-agent line.
   const StreamResult joint = RunStream(Flags() + " --joint", tmp.File("in.txt"), tmp);
   ASSERT_EQ(joint.status, 0) << joint.err;
-  EXPECT_NE(joint.err.find("3 malformed; 1 rejected"), std::string::npos) << joint.err;
+  EXPECT_NE(joint.err.find("4 malformed; 1 rejected"), std::string::npos) << joint.err;
   EXPECT_NE(joint.err.find("1 peer accepted"), std::string::npos) << joint.err;
   EXPECT_EQ(Lines(joint.out).size(), Lines(r.out).size());
 
@@ -219,9 +233,48 @@ TEST(StreamCli, AMalformedLineIsReportedWithItsNumberAndSkipped) {
   testing::RovarResult help = testing::RunRovar("stream --help");
   EXPECT_EQ(help.status, 0);
   EXPECT_NE(help.output.find("vo,t,agent,x,y,yaw,keypoints"), std::string::npos) << help.output;
+  EXPECT_NE(help.output.find("imu,t,agent,ax,ay,az,gx,gy,gz"), std::string::npos) << help.output;
   const StreamResult missing = RunStream("stream", tmp.File("in.txt"), tmp);
   EXPECT_EQ(missing.status, 1);
   EXPECT_NE(missing.err.find("--anchors"), std::string::npos) << missing.err;
+}
+
+// A walker with UWB, VO and a 100 Hz IMU at a known tag height: the window fuses the
+// IMU lines. (Without VO an inertial walker's heading takes ~20 s of turns to be known,
+// and the window holds every node until then: too slow for the sanitizer build.)
+TEST(StreamCli, AnImuStreamIsFusedWhereTheTagHeightIsKnown) {
+  testing::TempDir tmp;
+  const std::string rec = tmp.File("rec");
+  const testing::RovarResult sim = testing::RunRovar(
+      "simulate --env config/environments/office-1.yaml --seed 5 --imu-rate 100 --out " + rec);
+  ASSERT_EQ(sim.status, 0) << sim.output;
+  const std::vector<std::string> input =
+      RecordingStream(rec, 10.0, {"uwb.csv", "vo.csv", "imu.csv"});
+  const long imu_lines = std::count_if(
+      input.begin(), input.end(), [](const std::string& l) { return l.rfind("imu,", 0) == 0; });
+  ASSERT_GT(imu_lines, 900);
+  testing::WriteFile(tmp.File("in.txt"), Joined(input));
+  const StreamResult r =
+      RunStream("stream --anchors " + rec + "/anchors.csv --meta " + rec + "/meta.yaml",
+                tmp.File("in.txt"), tmp);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.err.find("IMU fused"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find(" vo, " + std::to_string(imu_lines) +
+                       " imu, 0 peer accepted; 0 malformed; 0 rejected"),
+            std::string::npos)
+      << r.err;
+  // At most the last epoch, after the input's last IMU line, goes out without the IMU.
+  const size_t at = r.err.find(" without the IMU in time");
+  ASSERT_NE(at, std::string::npos) << r.err;
+  EXPECT_LE(std::stoi(r.err.substr(r.err.rfind(' ', at - 1) + 1)), 1) << r.err;
+  std::vector<double> errors;
+  for (const Scored& s : ScoreAgainstGt(r.out, 1e300, 0, rec)) {
+    if (s.error >= 0) errors.push_back(s.error);
+  }
+  ASSERT_GT(errors.size(), 100u) << r.err;
+  std::printf("rovar stream, UWB + VO + IMU, first 10 s: %zu estimates, median error %.3f m\n%s",
+              errors.size(), Median(errors), r.err.c_str());
+  EXPECT_LT(Median(errors), 0.3);
 }
 
 TEST(StreamCli, AFarFutureTimestampIsRejectedAndStopsNoAgent) {

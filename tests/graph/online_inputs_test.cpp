@@ -1,8 +1,8 @@
 // OnlineInputs (the streaming node inputs) against BuildNodeInputs (the batch path): a
 // simulated recording replayed in time order gives the same nodes (times, ranges, fixes,
 // VO features, inter-agent ranges) and the window smoother the same estimates; late,
-// duplicated and unknown measurements are rejected and counted; a node waits for VO only
-// up to vo_wait_s.
+// duplicated and unknown measurements are rejected and counted; a node waits for VO (and
+// the IMU) only up to vo_wait_s; IMU samples go to the nodes the batch path gives them.
 #include "rovar/graph/online_inputs.hpp"
 
 #include <gtest/gtest.h>
@@ -28,7 +28,11 @@ namespace {
 
 using testing::SourcePath;
 
-Recording Office(const std::string& conditions, uint64_t seed, int agents, bool inter_agent) {
+Recording Office(const std::string& conditions,
+                 uint64_t seed,
+                 int agents,
+                 bool inter_agent,
+                 double imu_rate_hz = 0.0) {
   const sim::Environment env =
       sim::LoadEnvironment(SourcePath("config/environments/office-1.yaml"));
   const sim::UwbModelParams uwb = sim::LoadUwbModelParams(SourcePath("config/sim/uwb_model.yaml"));
@@ -38,6 +42,7 @@ Recording Office(const std::string& conditions, uint64_t seed, int agents, bool 
   options.seed = seed;
   options.agents = agents;
   options.inter_agent_ranges = inter_agent;
+  options.imu_rate_hz = imu_rate_hz;
   return sim::Simulate(env, uwb, vo, options);
 }
 
@@ -47,7 +52,8 @@ struct Replay {
   OnlineInputReport report;
 };
 
-// Every measurement of `rec` pushed in time order (ties: uwb, vo, peer), Pop() after each.
+// Every measurement of `rec` pushed in time order (ties: uwb, vo, peer, imu), Pop() after
+// each.
 // `every_twice` > 0 pushes every n-th measurement twice (the second must be rejected).
 Replay ReplayRecording(const Recording& rec,
                        const GraphInputOptions& options = {},
@@ -64,6 +70,7 @@ Replay ReplayRecording(const Recording& rec,
   for (size_t i = 0; i < rec.inter_agent.size(); ++i) {
     events.push_back({rec.inter_agent[i].t_ns, 2, i});
   }
+  for (size_t i = 0; i < rec.imu.size(); ++i) events.push_back({rec.imu[i].t_ns, 3, i});
   std::stable_sort(events.begin(), events.end(), [](const Event& a, const Event& b) {
     return std::tie(a.t_ns, a.stream) < std::tie(b.t_ns, b.stream);
   });
@@ -83,6 +90,7 @@ Replay ReplayRecording(const Recording& rec,
       if (e.stream == 0) accepted = online_inputs.Push(rec.uwb[e.index]);
       if (e.stream == 1) accepted = online_inputs.Push(rec.vo[e.index]);
       if (e.stream == 2) accepted = online_inputs.Push(rec.inter_agent[e.index]);
+      if (e.stream == 3) accepted = online_inputs.Push(rec.imu[e.index]);
       EXPECT_EQ(accepted, k == 0) << "stream " << e.stream << " at " << e.t_ns;
       take();
     }
@@ -131,6 +139,12 @@ void ExpectSameNodes(const std::vector<NodeInput>& batch_in,
     ASSERT_EQ(b.fix_xy.has_value(), o.fix_xy.has_value());
     if (b.fix_xy) {
       EXPECT_LE((*b.fix_xy - *o.fix_xy).norm(), tol);
+    }
+    ASSERT_EQ(b.imu.size(), o.imu.size());
+    for (size_t k = 0; k < b.imu.size(); ++k) {
+      EXPECT_EQ(b.imu[k].t_ns, o.imu[k].t_ns);
+      EXPECT_EQ(b.imu[k].acc, o.imu[k].acc);
+      EXPECT_EQ(b.imu[k].gyro, o.imu[k].gyro);
     }
     ASSERT_EQ(b.peer_ranges.size(), o.peer_ranges.size());
     for (size_t k = 0; k < b.peer_ranges.size(); ++k) {
@@ -335,6 +349,89 @@ TEST(OnlineInputs, LateDuplicatedAndUnknownMeasurementsAreRejectedAndCounted) {
   OnlineInputOptions wrong;
   wrong.vo_wait_s = -1.0;
   EXPECT_THROW(OnlineInputs(rec.anchors, {}, {}, wrong), DataError);
+}
+
+// A 200 Hz IMU: every sample goes to the node the batch path gives it (the first node
+// takes those before it); without with_imu the samples are counted and go nowhere.
+TEST(OnlineInputs, ImuSamplesGoToTheNodesOfTheBatchPath) {
+  const Recording rec = Office("favorable", 3, 1, false, 200.0);
+  ASSERT_GT(rec.imu.size(), 2000u);
+  GraphInputOptions options;
+  options.with_imu = true;
+  GraphInputReport batch_report;
+  const std::vector<NodeInput> batch = BuildNodeInputs(rec, options, &batch_report);
+  const Replay online = ReplayRecording(rec, options);
+  ExpectSameNodes(batch, online.nodes, 1e-12);
+  EXPECT_EQ(online.report.Rejected(), 0);
+  EXPECT_EQ(online.report.imu, static_cast<int>(rec.imu.size()));
+  EXPECT_EQ(online.report.inputs.imu_samples, batch_report.imu_samples);
+  EXPECT_EQ(online.report.inputs.imu_samples_unused, batch_report.imu_samples_unused);
+  EXPECT_EQ(online.report.imu_timeouts, 0);
+
+  const Replay without = ReplayRecording(rec);
+  EXPECT_EQ(without.report.imu, static_cast<int>(rec.imu.size()));
+  EXPECT_EQ(without.report.inputs.imu_samples, 0);
+  for (const NodeInput& node : without.nodes) EXPECT_TRUE(node.imu.empty());
+}
+
+// A node waits for its agent's IMU up to vo_wait_s; a sample at or before the agent's
+// last node is late.
+TEST(OnlineInputs, ANodeWaitsForTheImuAndALateSampleIsRejected) {
+  const std::vector<Anchor> anchors = {{"A", {0, 0, 2}}, {"B", {6, 0, 2}}, {"C", {0, 6, 2}}};
+  const auto range = [&](double t_s, const Anchor& a) {
+    UwbRange r;
+    r.t_ns = SecondsToNs(t_s);
+    r.agent = "a0";
+    r.anchor = a.id;
+    r.range_m = (a.p_w_anchor - Eigen::Vector3d(2, 3, 1.2)).norm();
+    return r;
+  };
+  const auto imu = [](double t_s) {
+    ImuSample s;
+    s.t_ns = SecondsToNs(t_s);
+    s.agent = "a0";
+    s.acc = Eigen::Vector3d(0, 0, 9.81);
+    return s;
+  };
+  OnlineInputSettings settings;
+  settings.tag_height_m = 1.2;
+  GraphInputOptions options;
+  options.with_imu = true;
+  OnlineInputs inputs(anchors, settings, options);
+  for (double t : {0.0, 0.005, 0.01}) ASSERT_TRUE(inputs.Push(imu(t)));
+  for (int i = 0; i < 3; ++i) ASSERT_TRUE(inputs.Push(range(0.02 + 0.01 * i, anchors[i])));
+  ASSERT_TRUE(inputs.Push(range(0.2, anchors[0])));  // closes the epoch at 0.04 s
+  EXPECT_TRUE(inputs.Pop().empty());                 // the IMU is at 0.01 s
+  ASSERT_TRUE(inputs.Push(imu(0.04)));
+  std::vector<NodeInput> nodes = inputs.Pop();
+  ASSERT_EQ(nodes.size(), 1u);
+  EXPECT_EQ(nodes[0].t_ns, SecondsToNs(0.04));
+  EXPECT_EQ(nodes[0].imu.size(), 4u);
+
+  // The IMU stops: the next epoch goes out vo_wait_s after its time, counted.
+  for (int i = 1; i < 3; ++i) ASSERT_TRUE(inputs.Push(range(0.2 + 0.01 * i, anchors[i])));
+  ASSERT_TRUE(inputs.Push(range(0.4, anchors[0])));  // closes the epoch at 0.22 s
+  EXPECT_TRUE(inputs.Pop().empty());                 // 0.4 - 0.22 <= vo_wait_s
+  ASSERT_TRUE(inputs.Push(range(0.5, anchors[1])));
+  nodes = inputs.Pop();
+  ASSERT_EQ(nodes.size(), 1u);
+  EXPECT_EQ(nodes[0].t_ns, SecondsToNs(0.22));
+  EXPECT_TRUE(nodes[0].imu.empty());
+  EXPECT_EQ(inputs.report().imu_timeouts, 1);
+  std::string why;
+  EXPECT_FALSE(inputs.Push(imu(0.1), &why));  // its node (0.22 s) is out
+  EXPECT_NE(why.find("late (the agent's node at 0.220000000 s is out)"), std::string::npos) << why;
+  EXPECT_TRUE(inputs.Push(imu(0.3), &why)) << why;  // the next node's
+  EXPECT_FALSE(inputs.Push(imu(0.3), &why));
+  EXPECT_NE(why.find("duplicate"), std::string::npos) << why;
+  ImuSample wild = imu(0.6);
+  wild.gyro.x() = 1e3;
+  EXPECT_FALSE(inputs.Push(wild, &why));
+  EXPECT_NE(why.find("physical bounds"), std::string::npos) << why;
+  EXPECT_EQ(inputs.report().late, 1);
+  EXPECT_EQ(inputs.report().duplicate, 1);
+  EXPECT_EQ(inputs.report().invalid, 1);
+  EXPECT_EQ(inputs.report().imu, 5);
 }
 
 // Three anchors, one agent: an epoch closes by the next range or by the clock, and its

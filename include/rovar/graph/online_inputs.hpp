@@ -7,16 +7,18 @@
 // replayed in time order gives the nodes BuildNodeInputs gives, up to the differences
 // listed below.
 //
-// Streams: per agent, its UWB ranges, its VO samples and its inter-agent ranges, each in
-// non-decreasing time (VO: increasing). The measurement clock is the latest time pushed
-// on any stream (all agents). A node is complete, and Pop() returns it, when:
+// Streams: per agent, its UWB ranges, its VO samples, its IMU samples and its inter-agent
+// ranges, each in non-decreasing time (VO, IMU: increasing). The measurement clock is the latest
+// time pushed on any stream (all agents). A node is complete, and Pop() returns it, when:
 //  - epoch node: the epoch is closed (the agent's next range starts a new epoch, or the
 //    clock is more than epochs.max_span_s after its first range: in a time-ordered replay
 //    no later range can join it), and the agent's VO has reached the node time (a sample
 //    at or after it, so that the interval's end is interpolated as in the batch path), or
 //    the clock is more than OnlineInputOptions::vo_wait_s past the node time (the node
 //    then goes out with the VO there is: extrapolated by up to max_extrapolation_s, or
-//    without VO); an agent that has sent no VO yet waits for none;
+//    without VO); an agent that has sent no VO yet waits for none; where the IMU is
+//    attached (GraphInputOptions::with_imu) the node waits for the agent's IMU to reach
+//    its time in the same way;
 //  - fixed-rate node at t (while UWB is silent, every 1 / fill_rate_hz after the agent's
 //    last epoch, as BuildNodeInputs places them): the next epoch is known to come later
 //    than t + step / 2 (it is closed, or the clock / the open epoch's last range is past
@@ -24,7 +26,11 @@
 //    steps, the batch path's condition for fixed-rate nodes after an agent's last epoch).
 //    After vo_wait_s without VO there the node is skipped.
 //  - inter-agent ranges go to the agent's first node at or after their time; ranges
-//    before the agent's first node are unused (counted), as in the batch path.
+//    before the agent's first node are unused (counted), as in the batch path;
+//  - IMU samples (with_imu) go to the agent's first node at or after their time, those
+//    before its first node to that one, as in the batch path; without with_imu they are
+//    accepted and counted, and go nowhere. A sample at or before the agent's last node is
+//    late (rejected, counted).
 // Finish() ends the streams: open epochs close, nothing waits any more, and the fixed-rate
 // nodes after each agent's last epoch follow the batch rule exactly.
 //
@@ -40,8 +46,13 @@
 //    joined it to the previous one; an epoch that is not after the agent's last node is
 //    dropped and counted (late_epochs). The batch path sees none of this.
 //  - A late or duplicated measurement (same time and key as one already pushed, or an
-//    inter-agent range at or before the agent's last node) and a range to an unknown
-//    anchor are rejected and counted (batch: the reader or BuildNodeInputs throws).
+//    inter-agent range or IMU sample at or before the agent's last node) and a range to
+//    an unknown anchor are rejected and counted (batch: the reader or BuildNodeInputs
+//    throws).
+//  - IMU samples more than the dead-reckoning horizon older than the clock while their
+//    agent has no node to take them (a UWB silence without fixed-rate nodes) are dropped
+//    and counted as unused, so that memory stays bounded (batch: its next node takes them,
+//    and restarts its IMU states anyway).
 //
 // Trusted time and bounded work: a measurement more than max_ahead_s ahead of the clock
 // is rejected and counted (ahead), not adopted, unless jump_confirmations of them in a row
@@ -86,7 +97,8 @@ struct OnlineInputSettings {
 };
 
 struct OnlineInputOptions {
-  // How long a node waits for its agent's VO to reach its time, on the measurement clock, s.
+  // How long a node waits for its agent's VO (and IMU, where it is attached) to reach its
+  // time, on the measurement clock, s.
   double vo_wait_s = 0.25;
   // Largest range (UWB and inter-agent), m; as ReadOptions::max_range_m. Ranges must be > 0.
   double max_range_m = limits::kDefaultMaxRangeM;
@@ -105,8 +117,8 @@ struct OnlineInputOptions {
 };
 
 struct OnlineInputReport {
-  GraphInputReport inputs;        // the batch path's counts, for the nodes made so far
-  int uwb = 0, vo = 0, peer = 0;  // measurements accepted
+  GraphInputReport inputs;                 // the batch path's counts, for the nodes made so far
+  int uwb = 0, vo = 0, imu = 0, peer = 0;  // measurements accepted
   // Rejected: time before the stream's last (late); same time and key again (duplicate);
   // a range to an anchor not in the anchor list; a non-finite or out-of-range value or a
   // bad id (invalid).
@@ -117,6 +129,7 @@ struct OnlineInputReport {
   int clock_jumps = 0;                // confirmed jumps of the clock (a pause, a clock reset)
   int late_epochs = 0;                // closed epochs not after the agent's last node (stream skew)
   int vo_timeouts = 0;                // nodes that went out before VO reached their time
+  int imu_timeouts = 0;               // ... before the IMU (with_imu) reached their time
   int fill_skipped = 0;               // fixed-rate nodes given up for lack of VO
   std::vector<std::string> messages;  // the first max_messages rejection reasons
 
@@ -141,6 +154,7 @@ class OnlineInputs {
   // Finish() every push is rejected.
   bool Push(const UwbRange& range, std::string* why = nullptr);
   bool Push(const VoSample& sample, std::string* why = nullptr);
+  bool Push(const ImuSample& sample, std::string* why = nullptr);
   bool Push(const InterAgentRange& range, std::string* why = nullptr);
 
   // The nodes completed since the last call, in time order (ties: agents in the order they
@@ -159,6 +173,9 @@ class OnlineInputs {
 
  private:
   struct AgentState;
+  // The agent's next fixed-rate node: emit it (at *t), skip to the one after, wait for
+  // the streams, or none before the next epoch node.
+  enum class Fill { kEmit, kSkip, kWait, kNone };
 
   AgentState& Agent(const std::string& id);
   bool Reject(int* counter, const std::string& message, std::string* why);
@@ -167,6 +184,10 @@ class OnlineInputs {
   void CloseEpoch(AgentState* agent, rf::RangeEpoch epoch);
   void Advance();
   void Release(AgentState* agent);
+  Fill NextFill(AgentState* agent, int64_t* t);
+  // Whether the node at t waits for the agent's VO (vo) or IMU to reach t; past
+  // vo_wait_s it does not, and the shortfall is counted.
+  bool Waits(AgentState* agent, int64_t t, bool vo);
   void Emit(AgentState* agent, NodeInput node);
   void Trim(AgentState* agent);
 

@@ -38,6 +38,7 @@ struct FactorConfig {
   static FactorConfig Default();
   // Sets one parameter of the factor type `factor` (DataError when it is not listed).
   void Set(const std::string& factor, const std::string& key, const std::string& value);
+  bool Has(const std::string& factor) const;
 };
 
 struct SmootherOptions {
@@ -195,6 +196,12 @@ inline const std::string kEveryOtherAgent;
 factors::TagMount TagMountOf(const RecordingMeta& meta);
 std::map<std::string, factors::TagMount> TagMounts(const RecordingMeta& meta,
                                                    const std::vector<std::string>& agents);
+
+// Whether a window fuses the IMU of an agent with this mount (the batch always does):
+// only where the tag height is known (fixed, or held by a prior). With a free height the
+// window's lag does not determine the vertical channel (height, vertical velocity,
+// accelerometer bias; ISAS-Walk1 online 0.113 -> 0.184 m with it).
+bool WindowFusesImu(const factors::TagMount& mount);
 
 // Estimates as trajectories (one per agent, z = tag height), with the (x, y) covariance.
 Trajectories ToTrajectories(const std::vector<NodeEstimate>& estimates);

@@ -3,12 +3,14 @@
 // tabs around a field are ignored, a CR before the newline too; times in seconds as in the
 // recording CSV files, [+]DIGITS[.DIGITS] with at most 9 decimals; metres, radians):
 //   uwb,t,agent,anchor,range[,cir_power,preamble_count,rx_power,fp_power]
-//   vo,t,agent,x,y,yaw,keypoints
+//   vo,t,agent,x,y,yaw,keypoints[,z]
+//   imu,t,agent,ax,ay,az,gx,gy,gz
 //   peer,t,agent,peer,range
-// The optional uwb fields may be left out or empty; an empty keypoints field is odometry
-// that is not visual (VoSample::kNotVisual). The parser checks the syntax and the
-// field types with the recording readers' parsers and messages (src/io/csv.hpp); the
-// physical bounds and the time order are the online inputs' (graph/online_inputs.hpp).
+// (the columns of uwb.csv, vo.csv, imu.csv and inter_agent_uwb.csv). The optional fields
+// may be left out or empty; an empty keypoints field is odometry that is not visual
+// (VoSample::kNotVisual); z is the odometry's height (a drone's). The parser checks the syntax and
+// the field types with the recording readers' parsers and messages (src/io/csv.hpp); the physical
+// bounds and the time order are the online inputs' (graph/online_inputs.hpp).
 
 #include <string>
 #include <string_view>
@@ -18,12 +20,16 @@
 namespace rovar::io {
 
 struct StreamMeasurement {
-  enum class Kind { kUwb, kVo, kPeer } kind = Kind::kUwb;
+  enum class Kind { kUwb, kVo, kImu, kPeer } kind = Kind::kUwb;
   UwbRange uwb;
   VoSample vo;
+  ImuSample imu;
   InterAgentRange peer;
   const std::string& agent() const {
-    return kind == Kind::kUwb ? uwb.agent : kind == Kind::kVo ? vo.agent : peer.agent;
+    return kind == Kind::kUwb   ? uwb.agent
+           : kind == Kind::kVo  ? vo.agent
+           : kind == Kind::kImu ? imu.agent
+                                : peer.agent;
   }
 };
 
