@@ -17,6 +17,27 @@
 namespace rovar::graph {
 namespace {
 
+// The Jacobian over `blocks` (its columns, in that order) of the residual blocks `rows`
+// (empty: all), through the losses as the solver sees it, with their residuals.
+bool Jacobian(ceres::Problem* problem,
+              const std::vector<double*>& blocks,
+              const std::vector<ceres::ResidualBlockId>& rows,
+              ceres::CRSMatrix* jacobian,
+              std::vector<double>* residuals = nullptr) {
+  ceres::Problem::EvaluateOptions options;
+  options.parameter_blocks = blocks;
+  options.residual_blocks = rows;
+  options.apply_loss_function = true;
+  return problem->Evaluate(options, nullptr, residuals, nullptr, jacobian);
+}
+
+using RowSparse = Eigen::Map<const Eigen::SparseMatrix<double, Eigen::RowMajor>>;
+
+RowSparse AsSparse(const ceres::CRSMatrix& crs) {
+  return RowSparse(crs.num_rows, crs.num_cols, static_cast<int>(crs.values.size()), crs.rows.data(),
+                   crs.cols.data(), crs.values.data());
+}
+
 ceres::Problem::Options ProblemOptions(bool fast_removal) {
   ceres::Problem::Options options;
   options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
@@ -303,14 +324,9 @@ std::optional<Eigen::MatrixXd> FactorGraph::DenseCovariance(
     offset[entry->first] = n;
     n += entry->first.Size();
   }
-  ceres::Problem::EvaluateOptions options;
-  options.parameter_blocks = blocks;
-  options.apply_loss_function = true;
   ceres::CRSMatrix crs;
-  if (!problem_->Evaluate(options, nullptr, nullptr, nullptr, &crs)) return std::nullopt;
-  const Eigen::Map<const Eigen::SparseMatrix<double, Eigen::RowMajor>> J(
-      crs.num_rows, crs.num_cols, static_cast<int>(crs.values.size()), crs.rows.data(),
-      crs.cols.data(), crs.values.data());
+  if (!Jacobian(problem_.get(), blocks, {}, &crs)) return std::nullopt;
+  const RowSparse J = AsSparse(crs);
   const Eigen::SparseMatrix<double> H = J.transpose() * J;
   const Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower,
                               Eigen::NaturalOrdering<int>>
@@ -365,25 +381,14 @@ std::optional<FactorGraph::Redundancy> FactorGraph::RedundancyOf(const std::set<
   std::vector<double*> blocks;
   for (const auto& entry : variables_)
     blocks.push_back(const_cast<double*>(entry.second.value.data()));
-  // The Jacobians (through the losses, as the solver sees them) of the whole graph and
-  // of the group, over the same columns.
-  ceres::Problem::EvaluateOptions options;
-  options.parameter_blocks = blocks;
-  options.apply_loss_function = true;
-  const auto jacobian = [&](ceres::CRSMatrix* crs, std::vector<double>* residuals) {
-    return problem_->Evaluate(options, nullptr, residuals, nullptr, crs);
-  };
+  // The Jacobians of the whole graph and of the group, over the same columns.
   ceres::CRSMatrix all_crs, group_crs;
   std::vector<double> residuals;
-  if (!jacobian(&all_crs, nullptr)) return std::nullopt;
-  options.residual_blocks = group;
-  if (!jacobian(&group_crs, &residuals)) return std::nullopt;
-  using RowSparse = Eigen::Map<const Eigen::SparseMatrix<double, Eigen::RowMajor>>;
-  const RowSparse J(all_crs.num_rows, all_crs.num_cols, static_cast<int>(all_crs.values.size()),
-                    all_crs.rows.data(), all_crs.cols.data(), all_crs.values.data());
-  const RowSparse Jg(group_crs.num_rows, group_crs.num_cols,
-                     static_cast<int>(group_crs.values.size()), group_crs.rows.data(),
-                     group_crs.cols.data(), group_crs.values.data());
+  if (!Jacobian(problem_.get(), blocks, {}, &all_crs) ||
+      !Jacobian(problem_.get(), blocks, group, &group_crs, &residuals)) {
+    return std::nullopt;
+  }
+  const RowSparse J = AsSparse(all_crs), Jg = AsSparse(group_crs);
   // H = J^T J, damped by 1e-9 of its largest diagonal entry so that directions no
   // factor constrains (where the group adds nothing either) do not make it singular.
   Eigen::SparseMatrix<double> H = J.transpose() * J;
