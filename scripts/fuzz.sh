@@ -69,6 +69,8 @@ while IFS= read -r line; do
 done < <(sed -n 2,4p "$sample/vo.csv")
 printf 'uwb,0.5,a0,H1,2.3' > "$dir/seed-uwb-short"
 printf 'peer,0.5,a0,a1,3.25' > "$dir/seed-peer"
+printf 'imu,0.5,a0,0.12,-0.03,9.81,0.001,-0.002,0.35' > "$dir/seed-imu"
+printf 'vo,0.5,a0,1.0,2.0,0.1,,0.8' > "$dir/seed-vo-z"
 
 # ---- run ------------------------------------------------------------------------------
 export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
