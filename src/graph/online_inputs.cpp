@@ -64,31 +64,40 @@ bool OnlineInputOptions::IsValid(std::string* error) const {
   return false;
 }
 
+// The time order of one stream of an agent: its last time and the keys (anchors, peers;
+// "" for a stream without keys) seen at that time.
+struct OnlineInputs::StreamOrder {
+  std::optional<int64_t> last_ns;
+  std::set<std::string> keys_at_last;
+
+  void Note(int64_t t_ns, const std::string& key) {
+    if (!last_ns || t_ns > *last_ns) keys_at_last.clear();
+    last_ns = t_ns;
+    keys_at_last.insert(key);
+  }
+};
+
 struct OnlineInputs::AgentState {
   explicit AgentState(const rf::EpochOptions& epochs) : grouper(epochs), propagator(epochs) {}
 
   std::string id;
   int index = 0;
-  // UWB: the stream's last time and the anchors seen at it (duplicates), the open epoch.
-  bool uwb_seen = false;
-  int64_t uwb_last_ns = 0;
-  std::set<std::string> uwb_keys_at_last;
+  // UWB: the stream's order (the anchors at its last time: duplicates), the open epoch.
+  StreamOrder uwb_order;
   rf::EpochGrouper grouper;
   rf::MotionPropagator propagator;
   std::optional<int64_t> last_epoch_ns;  // the last epoch node made (released or not)
   std::deque<NodeInput> epochs;          // closed epoch nodes not yet released
   // VO: the samples from the last one at or before the previous node (or the first).
+  StreamOrder vo_order;
   std::vector<VoSample> vo;
   int vo_total = 0;
   int64_t vo_first_ns = 0;
   // IMU: the samples not yet given to a node (with_imu).
-  bool imu_seen = false;
-  int64_t imu_last_ns = 0;
+  StreamOrder imu_order;
   std::deque<ImuSample> imu;
   // Inter-agent ranges not yet given to a node.
-  bool peer_seen = false;
-  int64_t peer_last_ns = 0;
-  std::set<std::string> peer_keys_at_last;
+  StreamOrder peer_order;
   std::deque<InterAgentRange> peers;
   // Released nodes.
   std::optional<int64_t> last_node_ns;
@@ -206,22 +215,9 @@ bool OnlineInputs::Push(const UwbRange& range, std::string* why) {
   }
   if (!Admit(range.agent, range.t_ns, what, why)) return false;
   AgentState& agent = Agent(range.agent);
-  if (agent.uwb_seen && range.t_ns < agent.uwb_last_ns) {
-    return Reject(&report_.late,
-                  what + ": late (the stream is at " + Seconds(agent.uwb_last_ns) + ")", why);
-  }
-  if (agent.uwb_seen && range.t_ns == agent.uwb_last_ns &&
-      agent.uwb_keys_at_last.count(range.anchor) > 0) {
-    return Reject(&report_.duplicate, what + ": duplicate", why);
-  }
-  if (!agent.uwb_seen || range.t_ns > agent.uwb_last_ns) agent.uwb_keys_at_last.clear();
-  agent.uwb_seen = true;
-  agent.uwb_last_ns = range.t_ns;
-  agent.uwb_keys_at_last.insert(range.anchor);
+  if (!InOrder(agent.uwb_order, range.t_ns, range.anchor, what, why)) return false;
+  agent.uwb_order.Note(range.t_ns, range.anchor);
   ++report_.uwb;
-  clock_ns_ = clock_set_ ? std::max(clock_ns_, range.t_ns) : range.t_ns;
-  clock_set_ = true;
-
   UwbRange r = range;
   if (!r.rx_power_dbm && r.cir_power && r.preamble_count) {  // as the uwb.csv reader
     r.rx_power_dbm = RxPowerDbm(*r.cir_power, *r.preamble_count, prf_mhz_);
@@ -230,8 +226,7 @@ bool OnlineInputs::Push(const UwbRange& range, std::string* why) {
   if (std::optional<rf::RangeEpoch> closed = agent.grouper.Add(std::move(r))) {
     CloseEpoch(&agent, std::move(*closed));
   }
-  Advance();
-  return true;
+  return Accept(range.t_ns);
 }
 
 bool OnlineInputs::Push(const VoSample& sample, std::string* why) {
@@ -246,21 +241,13 @@ bool OnlineInputs::Push(const VoSample& sample, std::string* why) {
   }
   if (!Admit(sample.agent, sample.t_ns, what, why)) return false;
   AgentState& agent = Agent(sample.agent);
-  if (agent.vo_total > 0 && sample.t_ns <= agent.vo.back().t_ns) {
-    const bool same = sample.t_ns == agent.vo.back().t_ns;
-    return Reject(same ? &report_.duplicate : &report_.late,
-                  what + (same ? ": duplicate time"
-                               : ": late (the stream is at " + Seconds(agent.vo.back().t_ns) + ")"),
-                  why);
-  }
+  if (!InOrder(agent.vo_order, sample.t_ns, "", what, why)) return false;
+  agent.vo_order.Note(sample.t_ns, "");
   if (agent.vo_total == 0) agent.vo_first_ns = sample.t_ns;
   ++agent.vo_total;
   agent.vo.push_back(sample);
   ++report_.vo;
-  clock_ns_ = clock_set_ ? std::max(clock_ns_, sample.t_ns) : sample.t_ns;
-  clock_set_ = true;
-  Advance();
-  return true;
+  return Accept(sample.t_ns);
 }
 
 bool OnlineInputs::Push(const ImuSample& sample, std::string* why) {
@@ -274,29 +261,15 @@ bool OnlineInputs::Push(const ImuSample& sample, std::string* why) {
   }
   if (!Admit(sample.agent, sample.t_ns, what, why)) return false;
   AgentState& agent = Agent(sample.agent);
-  if (agent.imu_seen && sample.t_ns <= agent.imu_last_ns) {
-    const bool same = sample.t_ns == agent.imu_last_ns;
-    return Reject(same ? &report_.duplicate : &report_.late,
-                  what + (same ? ": duplicate time"
-                               : ": late (the stream is at " + Seconds(agent.imu_last_ns) + ")"),
-                  why);
-  }
-  if (options_.with_imu && agent.last_node_ns && sample.t_ns <= *agent.last_node_ns) {
-    return Reject(&report_.late,
-                  what + ": late (the agent's node at " + Seconds(*agent.last_node_ns) + " is out)",
-                  why);
-  }
-  agent.imu_seen = true;
-  agent.imu_last_ns = sample.t_ns;
+  if (!InOrder(agent.imu_order, sample.t_ns, "", what, why)) return false;
+  if (options_.with_imu && !AfterLastNode(agent, sample.t_ns, what, why)) return false;
+  agent.imu_order.Note(sample.t_ns, "");
   if (options_.with_imu) {
     agent.imu.push_back(sample);
     ++report_.inputs.imu_samples;
   }
   ++report_.imu;
-  clock_ns_ = clock_set_ ? std::max(clock_ns_, sample.t_ns) : sample.t_ns;
-  clock_set_ = true;
-  Advance();
-  return true;
+  return Accept(sample.t_ns);
 }
 
 bool OnlineInputs::Push(const InterAgentRange& range, std::string* why) {
@@ -311,27 +284,43 @@ bool OnlineInputs::Push(const InterAgentRange& range, std::string* why) {
   }
   if (!Admit(range.agent, range.t_ns, what, why)) return false;
   AgentState& agent = Agent(range.agent);
-  if (agent.peer_seen && range.t_ns < agent.peer_last_ns) {
-    return Reject(&report_.late,
-                  what + ": late (the stream is at " + Seconds(agent.peer_last_ns) + ")", why);
+  if (!InOrder(agent.peer_order, range.t_ns, range.peer, what, why) ||
+      !AfterLastNode(agent, range.t_ns, what, why)) {
+    return false;
   }
-  if (agent.peer_seen && range.t_ns == agent.peer_last_ns &&
-      agent.peer_keys_at_last.count(range.peer) > 0) {
-    return Reject(&report_.duplicate, what + ": duplicate", why);
-  }
-  if (agent.last_node_ns && range.t_ns <= *agent.last_node_ns) {
-    return Reject(&report_.late,
-                  what + ": late (the agent's node at " + Seconds(*agent.last_node_ns) + " is out)",
-                  why);
-  }
-  if (!agent.peer_seen || range.t_ns > agent.peer_last_ns) agent.peer_keys_at_last.clear();
-  agent.peer_seen = true;
-  agent.peer_last_ns = range.t_ns;
-  agent.peer_keys_at_last.insert(range.peer);
+  agent.peer_order.Note(range.t_ns, range.peer);
   agent.peers.push_back(range);
   ++report_.peer;
   ++report_.inputs.peer_ranges;
-  clock_ns_ = clock_set_ ? std::max(clock_ns_, range.t_ns) : range.t_ns;
+  return Accept(range.t_ns);
+}
+
+bool OnlineInputs::InOrder(const StreamOrder& order,
+                           int64_t t_ns,
+                           const std::string& key,
+                           const std::string& what,
+                           std::string* why) {
+  if (!order.last_ns || t_ns > *order.last_ns) return true;
+  if (t_ns < *order.last_ns) {
+    return Reject(&report_.late, what + ": late (the stream is at " + Seconds(*order.last_ns) + ")",
+                  why);
+  }
+  if (order.keys_at_last.count(key) == 0) return true;
+  return Reject(&report_.duplicate, what + ": duplicate", why);
+}
+
+bool OnlineInputs::AfterLastNode(const AgentState& agent,
+                                 int64_t t_ns,
+                                 const std::string& what,
+                                 std::string* why) {
+  if (!agent.last_node_ns || t_ns > *agent.last_node_ns) return true;
+  return Reject(&report_.late,
+                what + ": late (the agent's node at " + Seconds(*agent.last_node_ns) + " is out)",
+                why);
+}
+
+bool OnlineInputs::Accept(int64_t t_ns) {
+  clock_ns_ = clock_set_ ? std::max(clock_ns_, t_ns) : t_ns;
   clock_set_ = true;
   Advance();
   return true;
@@ -483,7 +472,8 @@ OnlineInputs::Fill OnlineInputs::NextFill(AgentState* agent, int64_t* t_out) {
 
 bool OnlineInputs::Waits(AgentState* agent, int64_t t, bool vo) {
   const bool vo_short = vo && agent->vo_total > 0 && agent->vo.back().t_ns < t;
-  const bool imu_short = options_.with_imu && agent->imu_seen && agent->imu_last_ns < t;
+  const bool imu_short =
+      options_.with_imu && agent->imu_order.last_ns && *agent->imu_order.last_ns < t;
   if (!vo_short && !imu_short) return false;
   if (!finished_ && clock_ns_ - t <= vo_wait_ns_) return true;
   report_.vo_timeouts += vo_short;

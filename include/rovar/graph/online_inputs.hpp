@@ -173,6 +173,7 @@ class OnlineInputs {
 
  private:
   struct AgentState;
+  struct StreamOrder;
   // The agent's next fixed-rate node: emit it (at *t), skip to the one after, wait for
   // the streams, or none before the next epoch node.
   enum class Fill { kEmit, kSkip, kWait, kNone };
@@ -181,6 +182,20 @@ class OnlineInputs {
   bool Reject(int* counter, const std::string& message, std::string* why);
   // The checks every push shares: an agent over the cap, a time far ahead of the clock.
   bool Admit(const std::string& agent, int64_t t_ns, const std::string& what, std::string* why);
+  // A measurement at t_ns (with key) in its stream's order: else rejected, late (before
+  // the stream's last time) or a duplicate (its key again at that time).
+  bool InOrder(const StreamOrder& order,
+               int64_t t_ns,
+               const std::string& key,
+               const std::string& what,
+               std::string* why);
+  // A measurement for the agent's nodes after its last one: else rejected, late.
+  bool AfterLastNode(const AgentState& agent,
+                     int64_t t_ns,
+                     const std::string& what,
+                     std::string* why);
+  // An accepted measurement at t_ns: the clock moves to it, complete nodes are released.
+  bool Accept(int64_t t_ns);
   void CloseEpoch(AgentState* agent, rf::RangeEpoch epoch);
   void Advance();
   void Release(AgentState* agent);
