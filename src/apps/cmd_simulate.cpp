@@ -35,6 +35,7 @@ int RunSimulate(const Flags& flags) {
   options.inter_agent_ranges = flags.Has("inter-agent");
   options.camera = flags.Get("camera");
   options.imu_rate_hz = flags.GetDouble("imu-rate");
+  options.range_error_time_constant_s = flags.GetDouble("range-memory");
   if (options.camera == "render") {
     options.rendered.frontend.num_features = flags.GetInt("orb-features");
     options.rendered.render.params = sim::LoadRenderParams(ResolvePath(flags.Get("render-model")));

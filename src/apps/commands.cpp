@@ -85,6 +85,10 @@ const std::vector<Command>& Commands() {
          "also write imu.csv: each agent's MEMS IMU (BMI088 noise, sim/imu_model.hpp) at HZ; 0: "
          "none",
          "0"},
+        {"range-memory", "S",
+         "time constant of each tag-anchor link's range error (a Gauss-Markov process, as real "
+         "ranges' errors are correlated over time); 0: white",
+         "0"},
         {"camera", "C",
          "VO source: model (formula, fast) | render (rendered stereo frames through the ORB "
          "front end, ~50 ms a frame)",

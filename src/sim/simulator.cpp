@@ -159,6 +159,8 @@ bool SimOptions::IsValid(std::string* error) const {
     why << "camera must be model, render or none, got '" << camera << "'";
   } else if (!(imu_rate_hz >= 0.0) || imu_rate_hz > 2000.0) {
     why << "imu_rate_hz must be in [0, 2000], got " << imu_rate_hz;
+  } else if (!(range_error_time_constant_s >= 0.0) || range_error_time_constant_s > 3600.0) {
+    why << "range_error_time_constant_s must be in [0, 3600], got " << range_error_time_constant_s;
   } else if (imu_rate_hz > 0.0 && !imu.IsValid(&rendered_error)) {
     why << rendered_error;
   } else if (camera == "render" && !rendered.IsValid(&rendered_error)) {
@@ -273,6 +275,8 @@ Recording Simulate(const Environment& environment,
     // UWB ranges to the anchors, in turn within each epoch.
     std::mt19937_64 uwb_rng = StreamRng(options.seed, index, Stream::kUwb);
     const double slot_rate_hz = options.uwb_rate_hz * static_cast<double>(n_anchors);
+    std::vector<RangeErrorMemory> memories(n_anchors,
+                                           RangeErrorMemory(options.range_error_time_constant_s));
     for (int64_t e = 0;; ++e) {
       const int64_t epoch = Tick(start, e, options.uwb_rate_hz);
       if (epoch > end) break;
@@ -283,7 +287,7 @@ Recording Simulate(const Environment& environment,
         const Anchor& anchor = rec.anchors[j];
         const LinkGeometry link =
             wall_map.Link(Eigen::Vector3d(s.x, s.y, tag_z), anchor.p_w_anchor);
-        const std::optional<UwbObservation> obs = channel.Sample(link, uwb_rng);
+        const std::optional<UwbObservation> obs = channel.Sample(link, uwb_rng, &memories[j], t);
         if (!obs) continue;  // under the receiver's sensitivity: the exchange failed
         UwbRange range;
         range.t_ns = t;

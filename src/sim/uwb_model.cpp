@@ -8,6 +8,9 @@
 //         (log-normal, median nlos_bias_per_wall_m * bias_scale, always positive)
 //   s ~ N(0, nlos_sigma_per_wall_m * sqrt(k))        (only when k > 0)
 // so a LoS link (k = 0) is Gaussian and every wall adds a positive excess delay.
+// With a link's RangeErrorMemory (SimOptions::range_error_time_constant_s), the standard
+// normals behind e0, each n_i and s are Gauss-Markov processes of that link over time:
+// each range keeps this distribution, consecutive ranges of the link correlate.
 //
 // Received power (dBm):
 //   rx = p0_dbm - 10 n log10(max(d, 0.5)) - sum_i attenuation_db(w_i) + N(0, power_sigma_db)
@@ -284,8 +287,27 @@ double UwbChannelModel::MeanLinkPowerDbm(const LinkGeometry& link) const {
                    Obstructions(params_, link));
 }
 
+RangeErrorMemory::RangeErrorMemory(double time_constant_s) : time_constant_s_(time_constant_s) {
+  CHECK(time_constant_s >= 0.0) << "RangeErrorMemory: negative time constant";
+}
+
+double RangeErrorMemory::Next(size_t index, int64_t t_ns, double w) {
+  if (processes_.size() <= index) processes_.resize(index + 1);
+  Process& p = processes_[index];
+  if (!p.started || time_constant_s_ <= 0.0) {
+    p = {t_ns, w, true};
+    return w;
+  }
+  const double dt_s = std::max(0.0, static_cast<double>(t_ns - p.t_ns) * 1e-9);
+  const double rho = std::exp(-dt_s / time_constant_s_);
+  p = {t_ns, rho * p.z + std::sqrt(1.0 - rho * rho) * w, true};
+  return p.z;
+}
+
 std::optional<UwbObservation> UwbChannelModel::Sample(const LinkGeometry& link,
-                                                      std::mt19937_64& rng) const {
+                                                      std::mt19937_64& rng,
+                                                      RangeErrorMemory* memory,
+                                                      int64_t t_ns) const {
   CHECK(std::isfinite(link.distance_m) && link.distance_m >= 0.0)
       << "UwbChannelModel::Sample: bad link distance " << link.distance_m;
   const UwbModelParams& p = params_;
@@ -293,13 +315,18 @@ std::optional<UwbObservation> UwbChannelModel::Sample(const LinkGeometry& link,
   const double k = static_cast<double>(walls.size());
   std::normal_distribution<double> normal(0.0, 1.0);
 
-  // Range: LoS Gaussian plus a positive log-normal excess per wall and a spread.
-  double error_m = p.los_bias_m + p.los_sigma_m * normal(rng);
-  for (const Obstruction& wall : walls) {
-    error_m +=
-        p.nlos_bias_per_wall_m * wall.bias_scale * std::exp(p.nlos_bias_log_sigma * normal(rng));
+  // Range: LoS Gaussian plus a positive log-normal excess per wall and a spread. The
+  // memory's processes: 0 the LoS error, 1 the spread, 2 + i wall i's excess.
+  const auto draw = [&](size_t index) {
+    const double w = normal(rng);
+    return memory ? memory->Next(index, t_ns, w) : w;
+  };
+  double error_m = p.los_bias_m + p.los_sigma_m * draw(0);
+  for (size_t i = 0; i < walls.size(); ++i) {
+    error_m += p.nlos_bias_per_wall_m * walls[i].bias_scale *
+               std::exp(p.nlos_bias_log_sigma * draw(2 + i));
   }
-  if (!walls.empty()) error_m += p.nlos_sigma_per_wall_m * std::sqrt(k) * normal(rng);
+  if (!walls.empty()) error_m += p.nlos_sigma_per_wall_m * std::sqrt(k) * draw(1);
 
   // Powers.
   const double power_noise_db = p.power_sigma_db * normal(rng);

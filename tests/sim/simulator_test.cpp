@@ -161,6 +161,8 @@ TEST(SimOptionsTest, IsValid) {
   invalid([](SimOptions& o) { o.vo_rate_hz = -30.0; }, "vo_rate_hz");
   invalid([](SimOptions& o) { o.gt_rate_hz = std::nan(""); }, "gt_rate_hz");
   invalid([](SimOptions& o) { o.agent_start_spacing_s = -1.0; }, "agent_start_spacing_s");
+  invalid([](SimOptions& o) { o.range_error_time_constant_s = -1.0; },
+          "range_error_time_constant_s");
 }
 
 TEST(SimulatorTest, RejectsBadInput) {
@@ -465,6 +467,46 @@ TEST(SimulatorTest, ImuStreamAndNoCamera) {
   options.camera = "stereo";
   EXPECT_FALSE(options.IsValid(&error));
   EXPECT_NE(error.find("model, render or none"), std::string::npos);
+}
+
+// range_error_time_constant_s gives each tag-anchor link's range error a memory: the
+// errors of consecutive epochs correlate (white: not), their spread stays the channel's,
+// and 0 is the channel without memory, range for range.
+TEST(SimulatorTest, RangeErrorMemoryCorrelatesALinksErrors) {
+  const Environment env = Load("office-1");
+  SimOptions options;
+  options.seed = 3;
+  const Recording white = Simulate(env, TestUwbParams(), VoModelParams{}, options);
+  options.range_error_time_constant_s = 2.0;
+  const Recording memory = Simulate(env, TestUwbParams(), VoModelParams{}, options);
+  ASSERT_EQ(white.uwb.size(), white.uwb_truth.size());
+  ASSERT_EQ(memory.uwb.size(), memory.uwb_truth.size());
+  // Per anchor, the errors in time order: their spread and lag-one correlation.
+  const auto stats = [](const Recording& r) {
+    std::map<std::string, std::vector<double>> errors;
+    for (size_t i = 0; i < r.uwb.size(); ++i) {
+      errors[r.uwb[i].anchor].push_back(r.uwb[i].range_m - r.uwb_truth[i].true_range_m);
+    }
+    double spread = 0.0, correlation = 0.0;
+    for (const auto& [anchor, e] : errors) {
+      double mean = 0.0, var = 0.0, cov = 0.0;
+      for (double x : e) mean += x / static_cast<double>(e.size());
+      for (size_t k = 0; k < e.size(); ++k) {
+        var += (e[k] - mean) * (e[k] - mean);
+        if (k > 0) cov += (e[k] - mean) * (e[k - 1] - mean);
+      }
+      spread += std::sqrt(var / static_cast<double>(e.size())) / static_cast<double>(errors.size());
+      correlation += cov / var / static_cast<double>(errors.size());
+    }
+    return std::make_pair(spread, correlation);
+  };
+  const auto [white_spread, white_correlation] = stats(white);
+  const auto [memory_spread, memory_correlation] = stats(memory);
+  EXPECT_LT(std::abs(white_correlation), 0.15);
+  EXPECT_GT(memory_correlation, 0.8);  // exp(-1 / (15 Hz * 2 s)) = 0.97 on a steady link
+  EXPECT_NEAR(memory_spread / white_spread, 1.0, 0.35);
+  options.range_error_time_constant_s = 0.0;
+  ExpectSameRecording(white, Simulate(env, TestUwbParams(), VoModelParams{}, options));
 }
 
 TEST(SimulatorTest, PracticalHasMoreNlosAndRunIsFaster) {

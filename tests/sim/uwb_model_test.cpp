@@ -91,6 +91,39 @@ TEST(UwbModelTest, SampleIsDeterministicForASeed) {
   EXPECT_TRUE(any_differs) << "another seed should give other draws";
 }
 
+// A link's memory: a time constant of 0 passes each draw through (the channel without
+// memory, draw for draw); else a stationary Gauss-Markov process: unit variance, the
+// correlation exp(-dt / tau) at a lag of dt, each process (index) its own.
+TEST(UwbModelTest, RangeErrorMemoryIsAGaussMarkovProcess) {
+  RangeErrorMemory white;
+  EXPECT_EQ(white.Next(0, 0, 0.7), 0.7);
+  EXPECT_EQ(white.Next(0, 1000, -1.2), -1.2);
+  const double tau_s = 0.5, dt_s = 0.1;
+  RangeErrorMemory memory(tau_s);
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  std::vector<double> z0, z1;
+  for (int k = 0; k < 20000; ++k) {
+    const int64_t t_ns = static_cast<int64_t>(k) * 100000000;  // dt_s apart
+    z0.push_back(memory.Next(0, t_ns, normal(rng)));
+    z1.push_back(memory.Next(1, t_ns, normal(rng)));
+  }
+  double var = 0.0, lag = 0.0, cross = 0.0;
+  for (size_t k = 1; k < z0.size(); ++k) {
+    var += z0[k] * z0[k];
+    lag += z0[k] * z0[k - 1];
+    cross += z0[k] * z1[k];
+  }
+  const double n = static_cast<double>(z0.size() - 1);
+  EXPECT_NEAR(var / n, 1.0, 0.1);
+  EXPECT_NEAR(lag / var, std::exp(-dt_s / tau_s), 0.02);
+  EXPECT_NEAR(cross / var, 0.0, 0.1);
+  // Its first draw is the generator's; a draw after a long gap nearly so.
+  RangeErrorMemory fresh(tau_s);
+  EXPECT_EQ(fresh.Next(3, 5, 0.25), 0.25);
+  EXPECT_NEAR(fresh.Next(3, 5 + 60000000000, 0.5), 0.5, 1e-12);
+}
+
 TEST(UwbModelTest, LosErrorDistributionMatchesParams) {
   const UwbModelParams p = TestParams();
   const UwbChannelModel model(p);

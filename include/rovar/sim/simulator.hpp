@@ -73,6 +73,9 @@ struct SimOptions {
   // rest of its parameters); 0: no imu.csv.
   double imu_rate_hz = 0.0;
   ImuModelParams imu;
+  // The time constant of each tag-anchor link's range error, s (RangeErrorMemory, 0 to
+  // 3600): 0 draws each range's error afresh (white, the default).
+  double range_error_time_constant_s = 0.0;
 
   bool IsValid(std::string* error) const;
 };

@@ -5,10 +5,13 @@
 // DW1000 data (`rovar calibrate`, src/sim/calibration.cpp) and stored in
 // config/sim/uwb_model.yaml.
 
+#include <cstddef>
+#include <cstdint>
 #include <map>
 #include <optional>
 #include <random>
 #include <string>
+#include <vector>
 
 #include "rovar/sim/wall_map.hpp"
 
@@ -67,6 +70,31 @@ struct UwbObservation {
   double fp_power_dbm = 0.0;
 };
 
+// The memory of one link's range error (a tag-anchor pair): the standard normal draws of
+// its LoS error, of each wall's excess (by the wall's order along the link) and of the
+// NLoS spread, each a first-order Gauss-Markov process of time constant tau, so that
+// the errors of one link are correlated over time as real ranges are (multipath that
+// changes as the tag moves: every real recording's range errors are, 0.2-0.9 at 0.5 s)
+// while each range's distribution stays the channel model's. tau = 0: white, each range
+// its own draws (the channel without memory, draw for draw).
+class RangeErrorMemory {
+ public:
+  explicit RangeErrorMemory(double time_constant_s = 0.0);
+  // The draw of process `index` at t_ns (times increase over the calls):
+  // z = rho z_before + sqrt(1 - rho^2) w, rho = exp(-dt / tau), w ~ N(0, 1) from the
+  // generator (one draw per call, as without memory).
+  double Next(size_t index, int64_t t_ns, double w);
+
+ private:
+  double time_constant_s_;
+  struct Process {
+    int64_t t_ns = 0;
+    double z = 0.0;
+    bool started = false;
+  };
+  std::vector<Process> processes_;
+};
+
 class UwbChannelModel {
  public:
   explicit UwbChannelModel(UwbModelParams params);
@@ -74,7 +102,11 @@ class UwbChannelModel {
   // Samples one range over the link; nullopt when the received power is under the
   // sensitivity (the exchange fails, no range). Throws DataError for a material that the
   // parameters do not know.
-  std::optional<UwbObservation> Sample(const LinkGeometry& link, std::mt19937_64& rng) const;
+  // With `memory`, the range error's draws come from the link's memory at t_ns.
+  std::optional<UwbObservation> Sample(const LinkGeometry& link,
+                                       std::mt19937_64& rng,
+                                       RangeErrorMemory* memory = nullptr,
+                                       int64_t t_ns = 0) const;
 
   // Mean reported received power (no noise) over the link, dBm.
   double MeanRxPowerDbm(const LinkGeometry& link) const;
