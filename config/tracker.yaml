@@ -5,8 +5,10 @@
 mode: batch
 window:
   lag_s: 2                 # fixed lag, s: older nodes are marginalised (Schur complement)
-  max_nodes: 0             # 0: no node limit besides the lag
-  init_yaw_sigma_rad: 0.1  # no marginalisation until the heading is known to this (std)
+  max_nodes: 31            # and at most this many nodes per agent (the lag at 15 Hz:
+                           # an update's cost bounded at any rate; 0: the lag alone)
+  init_yaw_sigma_rad: 0.1  # no marginalisation until the heading is known to this (std),
+                           # where a factor reads it (odometry, IMU, a lever arm)
   init_max_s: 30           # ... or for at most this long
   init_max_iterations: 10  # iterations per update until then
   max_iterations: 3        # Levenberg-Marquardt iterations per update (warm-started;

@@ -182,6 +182,7 @@ bool GraphCore::AddNode(const NodeInput& input) {
   const bool restart = input.restart && agent.started;
   if (restart) {
     agent.initialised = false;
+    agent.steered = false;
     agent.newest_cov.reset();
     ++stats_.restarts;
   }
@@ -195,6 +196,8 @@ bool GraphCore::AddNode(const NodeInput& input) {
   }
   graph_.AddVariable(key, x0.data());
   if (first) agent.first_t_ns = input.t_ns;
+  agent.steered = agent.steered || input.HasOdometry() || !input.imu.empty() ||
+                  !Mount(input.agent).p_b_tag.head<2>().isZero();
   if (input.fix_xy) agent.fixes.emplace_back(input.t_ns, *input.fix_xy);
   agent.node_times.push_back(input.t_ns);
   agent.last_t_ns = input.t_ns;
@@ -228,7 +231,7 @@ void GraphCore::MarginalizeOld(double lag_s,
       const bool too_long = agent.node_times.back() - agent.first_t_ns >
                             static_cast<int64_t>(std::llround(init_max_s * 1e9));
       agent.initialised = yaw_known || too_long;
-      if (!agent.initialised) continue;
+      if (!agent.initialised && agent.steered) continue;  // held until the heading is known
     }
     while (agent.node_times.size() > 1) {
       const int64_t oldest = agent.node_times.front();

@@ -29,7 +29,8 @@ class GraphCore : public FactorContext, public TuningContext {
   // non-finite input.
   bool AddNode(const NodeInput& input);
   // Marginalises each agent's nodes older than its newest minus lag_s (and beyond
-  // max_nodes), except while the agent initialises (SmootherOptions::init_*).
+  // max_nodes), except while the agent initialises (SmootherOptions::init_*: an agent
+  // whose heading a factor reads, until it is known).
   void MarginalizeOld(double lag_s, int max_nodes, double init_yaw_sigma_rad, double init_max_s);
   SolveSummary Solve(const SolveOptions& options);
   // Each builder's Retune at the current solution; true when any asks for a new solve.
@@ -96,6 +97,10 @@ class GraphCore : public FactorContext, public TuningContext {
     bool started = false;
     int64_t first_t_ns = 0;
     bool initialised = false;  // heading observed (or init_max_s passed)
+    // A factor reads the agent's heading (its odometry, IMU or lever arm): its nodes are
+    // held until the heading is known. Without (UWB alone) they leave at the lag from the
+    // start; the first init_max_s still get init_max_iterations.
+    bool steered = false;
     // (x, y, yaw, z_tag) at node_times.back(); z_tag's rows 0 for a fixed height.
     std::optional<Eigen::Matrix4d> newest_cov;
     // The fixes of the nodes in the graph (AlignInitialGuesses), oldest first; those of

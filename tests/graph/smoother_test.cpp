@@ -172,6 +172,47 @@ TEST(Smoothers, SurvivesATenSecondUwbOutage) {
   EXPECT_LT(after, 0.3);   // recovered
 }
 
+// The window holds an agent's nodes until its heading is known only where a factor reads
+// the heading: with a lever arm (the tag 0.3 m off the body origin) and UWB alone it
+// holds them past the lag (the ranges see the heading only as the agent turns); with UWB
+// alone and the tag at the origin there is nothing to wait for and its nodes leave at
+// the lag from the first (a 100 Hz tag held 30 s of nodes, 10 iterations an update:
+// LIAS fast online 7x slower than real time). And at most max_nodes (31) stay per agent
+// whatever the lag spans, so an update's cost does not grow with the stream's rate.
+TEST(Smoothers, AnAgentWithUwbAloneHasNoHeadingToWaitFor) {
+  Recording uwb_only = Office();
+  uwb_only.vo.clear();
+  const int64_t end = uwb_only.uwb.front().t_ns + 8 * kNsPerSecond;  // the first 8 s
+  uwb_only.uwb.erase(std::remove_if(uwb_only.uwb.begin(), uwb_only.uwb.end(),
+                                    [end](const UwbRange& r) { return r.t_ns > end; }),
+                     uwb_only.uwb.end());
+  Recording lever_arm = uwb_only;
+  lever_arm.meta.p_b_tag = Eigen::Vector3d(0.3, 0.0, 0.0);
+  const auto largest_window = [](const Recording& rec, const SmootherOptions& options) {
+    WindowSmoother window(options, FactorConfig::Default(), Mounts(rec));
+    size_t largest = 0;
+    for (const NodeInput& input : BuildNodeInputs(rec)) {
+      window.Update(input);
+      largest = std::max(largest, window.Window().size());
+    }
+    return largest;
+  };
+  SmootherOptions long_lag;
+  long_lag.lag_s = 5.0;  // 75 nodes at 15 Hz
+  const size_t held = largest_window(lever_arm, {}), uwb = largest_window(uwb_only, {});
+  const size_t capped = largest_window(uwb_only, long_lag);
+  long_lag.max_nodes = 0;
+  const size_t uncapped = largest_window(uwb_only, long_lag);
+  std::printf(
+      "largest window: %zu nodes with a lever arm, %zu without; 5 s lag: %zu, %zu "
+      "without max_nodes\n",
+      held, uwb, capped, uncapped);
+  EXPECT_GT(held, 100u);  // 8 s at 15 Hz: all of them
+  EXPECT_LE(uwb, 31u);    // 2 s
+  EXPECT_EQ(capped, 31u);
+  EXPECT_GT(uncapped, 70u);
+}
+
 // The first 10 s only NLoS: every range 0.5-2.5 m long (a start behind a wall). Both
 // smoothers are off while it lasts (the ranges agree on no position; the tracker cannot
 // tell) and recover once LoS returns: the window within a few seconds (the gate's

@@ -44,11 +44,16 @@ struct FactorConfig {
 struct SmootherOptions {
   // --- window (WindowSmoother) ---
   double lag_s = 2.0;  // nodes older than the agent's newest minus lag_s are marginalised
-  int max_nodes = 0;   // > 0: also at most this many pose nodes per agent
-  // Initialisation: an agent's nodes are not marginalised while its newest yaw std is
-  // over init_yaw_sigma_rad (its heading not yet observed, so a linearisation would bake
-  // a wrong yaw into the marginal prior), for at most init_max_s. Off without
-  // newest_covariance.
+  // > 0: also at most this many pose nodes per agent (0: none), so that an update's cost
+  // does not grow with the stream's rate: 31 is the lag at 15 Hz (a 100 Hz tag would
+  // hold 200; LIAS fast, 3 tags: 240 s for its 135 s, with 31 32 s, the same ATE).
+  int max_nodes = 31;
+  // Initialisation: once a factor reads an agent's heading (its odometry, IMU or lever
+  // arm), its nodes are not marginalised while its newest yaw std is over
+  // init_yaw_sigma_rad (its heading not yet observed, so a linearisation would bake a
+  // wrong yaw into the marginal prior), for at most init_max_s from its first node. An
+  // agent with UWB alone has no heading to wait for: only its updates in that time get
+  // init_max_iterations. The hold is off without newest_covariance.
   double init_yaw_sigma_rad = 0.1;
   double init_max_s = 30.0;
   int init_max_iterations = 10;   // per update while initialising
