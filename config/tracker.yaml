@@ -11,8 +11,11 @@ window:
                            # where a factor reads it (odometry, IMU, a lever arm)
   init_max_s: 30           # ... or for at most this long
   init_max_iterations: 10  # iterations per update until then
-  max_iterations: 3        # Levenberg-Marquardt iterations per update (warm-started;
-                           # 3 vs 5: same accuracy, 0.39 vs 0.51 ms on the sample)
+  max_iterations: 10       # Levenberg-Marquardt iterations per update (warm-started) ...
+  function_tolerance: 1e-5 # ... until one lowers the cost by less than this share of it
+                           # (a fixed 3: the simulator alike, 0.39 vs 0.42 ms an update
+                           # on office-3 practical, but windows without odometry short
+                           # of their solution: cucudasluv NLoS A 2 0.552 -> 0.485 m)
   max_solve_time_s: 0      # per-update solver budget, s (0: none; a budget makes results
                            # depend on the machine)
   newest_covariance: true  # the newest pose's covariance with every update

@@ -24,6 +24,7 @@ const std::vector<Field>& WindowFields() {
       io::RealField("init_max_s", &P::init_max_s),
       io::IntegerField("init_max_iterations", &P::init_max_iterations),
       io::IntegerField("max_iterations", &P::max_iterations),
+      io::RealField("function_tolerance", &P::function_tolerance),
       io::RealField("max_solve_time_s", &P::max_solve_time_s),
       io::FlagField("newest_covariance", &P::newest_covariance),
       io::RealField("covariance_scale", &P::covariance_scale),

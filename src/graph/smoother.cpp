@@ -83,6 +83,8 @@ bool SmootherOptions::IsValid(std::string* error) const {
     why = "max_nodes must be 0 (no limit) or >= 2";
   } else if (max_iterations < 1 || batch_max_iterations < 1 || init_max_iterations < 1) {
     why = "max_iterations, init_max_iterations and batch_max_iterations must be >= 1";
+  } else if (!(function_tolerance > 0.0 && function_tolerance < 1.0)) {
+    why = "function_tolerance must be in (0, 1)";
   } else if (!(max_solve_time_s >= 0.0)) {
     why = "max_solve_time_s must be >= 0";
   } else if (!(covariance_scale > 0.0) || !std::isfinite(covariance_scale)) {
@@ -124,6 +126,7 @@ std::optional<NodeEstimate> WindowSmoother::Update(const NodeInput& input) {
   solve.max_iterations = core_->Initialised(input.agent)
                              ? options_.max_iterations
                              : std::max(options_.max_iterations, options_.init_max_iterations);
+  solve.function_tolerance = options_.function_tolerance;
   solve.max_time_s = options_.max_solve_time_s;
   // The window is block-tridiagonal per agent: a sparse Cholesky costs O(nodes), a
   // dense QR O(nodes^3) (5 ms an iteration at 60 nodes).

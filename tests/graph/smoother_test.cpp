@@ -503,7 +503,9 @@ TEST(GraphConfig, CommittedFileLoadsAndMatchesTheDefaults) {
   const GraphConfig defaults;
   EXPECT_EQ(file.mode, defaults.mode);
   EXPECT_EQ(file.smoother.lag_s, defaults.smoother.lag_s);
+  EXPECT_EQ(file.smoother.max_nodes, defaults.smoother.max_nodes);
   EXPECT_EQ(file.smoother.max_iterations, defaults.smoother.max_iterations);
+  EXPECT_EQ(file.smoother.function_tolerance, defaults.smoother.function_tolerance);
   EXPECT_EQ(file.smoother.max_solve_time_s, defaults.smoother.max_solve_time_s);
   EXPECT_EQ(file.smoother.covariance_scale, defaults.smoother.covariance_scale);
   EXPECT_EQ(file.fill_rate_hz, defaults.fill_rate_hz);
@@ -544,9 +546,9 @@ void ExpectConfigError(const std::string& yaml, const std::string& field, const 
 
 TEST(GraphConfig, StrictErrorsNameTheKey) {
   const std::string base =
-      "mode: batch\nwindow: {lag_s: 2, max_nodes: 0, init_yaw_sigma_rad: 0.1, init_max_s: 30, "
+      "mode: batch\nwindow: {lag_s: 2, max_nodes: 31, init_yaw_sigma_rad: 0.1, init_max_s: 30, "
       "init_max_iterations: 10, "
-      "max_iterations: 3, max_solve_time_s: 0, "
+      "max_iterations: 10, function_tolerance: 1e-5, max_solve_time_s: 0, "
       "newest_covariance: true, covariance_scale: 5.5, max_output_sigma_m: 5}\nbatch: "
       "{max_iterations: 50, covariances: false, threads: 1, function_tolerance: 1e-8, "
       "max_retunes: 10}\n"
@@ -582,6 +584,10 @@ TEST(GraphConfig, StrictErrorsNameTheKey) {
   bad_tolerance.replace(bad_tolerance.find("function_tolerance: 1e-8"), 24,
                         "function_tolerance: 0");
   ExpectConfigError(bad_tolerance + "factors: {}\n", "", "batch_function_tolerance");
+  std::string bad_window_tolerance = base;
+  bad_window_tolerance.replace(bad_window_tolerance.find("function_tolerance: 1e-5"), 24,
+                               "function_tolerance: 1");
+  ExpectConfigError(bad_window_tolerance + "factors: {}\n", "", "function_tolerance must be");
 }
 
 // The batch builds its agents' smoothers from one config in parallel threads: building

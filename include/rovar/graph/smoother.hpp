@@ -56,8 +56,11 @@ struct SmootherOptions {
   // init_max_iterations. The hold is off without newest_covariance.
   double init_yaw_sigma_rad = 0.1;
   double init_max_s = 30.0;
-  int init_max_iterations = 10;   // per update while initialising
-  int max_iterations = 3;         // per update (warm-started from the previous solution)
+  int init_max_iterations = 10;  // per update while initialising
+  // Per update (warm-started from the previous solution): iterations until one lowers
+  // the cost by less than function_tolerance of it, at most max_iterations.
+  int max_iterations = 10;
+  double function_tolerance = 1e-5;
   double max_solve_time_s = 0;    // per-update solver budget; 0: none
   bool newest_covariance = true;  // the newest pose's covariance with every update
   // Reported covariances (window newest, batch marginals) are the graph's times this:
