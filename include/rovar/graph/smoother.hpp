@@ -46,7 +46,7 @@ struct SmootherOptions {
   double lag_s = 2.0;  // nodes older than the agent's newest minus lag_s are marginalised
   // > 0: also at most this many pose nodes per agent (0: none), so that an update's cost
   // does not grow with the stream's rate: 31 is the lag at 15 Hz (a 100 Hz tag would
-  // hold 200; LIAS fast, 3 tags: 240 s for its 135 s, with 31 32 s, the same ATE).
+  // hold 200; LIAS fast, 3 tags, online: 206 s for its 135 s, with 31 23 s, the same ATE).
   int max_nodes = 31;
   // Initialisation: once a factor reads an agent's heading (its odometry, IMU or lever
   // arm), its nodes are not marginalised while its newest yaw std is over
