@@ -1,30 +1,34 @@
 // Factor-graph smoother benchmarks (issue 5 "Measured").
 //
-// 1. BM_WindowUpdate/agents/cov/imu/noise: online per-update latency of graph::WindowSmoother
-//    (default options: 2 s lag, 5 iterations; FactorConfig::Default()), one agent, and
-//    three or four agents jointly with inter-agent ranges (one smoother, the agents'
-//    inputs interleaved in time); cov:1 the default newest_covariance = true, cov:0 without it
-//    and without the initialisation hold (init_max_s = 0; see BM_WindowUpdate): what the
-//    newest pose's covariance costs. Warm-up: until the window marginalises, then
-//    kWarmupS more (counter warmup_s: the time of the first timed node); then every
-//    Update() is timed alone (steady_clock, manual time). Counters (ms): median_ms,
-//    p99_ms, max_ms, mean_ms per Update(); for several agents also epoch_median_ms /
-//    epoch_p99_ms, the sum of the agents' updates of one UWB epoch; paper_ratio =
-//    median_ms / 2.61 ms (the paper's fusion step on a desktop; target median <= 0.5 ms,
-//    p99 <= 2 ms); rmse_m of the newest estimates against the truth (a sanity check),
-//    window_nodes, gated (ranges rejected by the chi-square gate). imu:1 - UWB + a 200 Hz
-//    IMU instead of the VO (the imu factor of FactorConfig::Default; the issue's case).
-//    noise:0 - FactorConfig::Default's range noise (auto: sigma_m until the errors refute
-//    it; its look at the window's errors included); noise:1 - a mixture estimated
-//    (uwb_range noise_model: sum_mixture), its refits included.
-// 2. BM_Batch/minutes/joint/imu/ftol: graph::BatchSmoother on minutes x 3 agents at 15 Hz.
+// 1. BM_WindowUpdate/agents/cov/imu/noise/tr: online per-update latency of
+//    graph::WindowSmoother (default options: 2 s lag, iterations to convergence;
+//    FactorConfig::Default()), one agent, and three or four agents jointly with inter-agent ranges
+//    (one smoother, the agents' inputs interleaved in time); cov:1 the default newest_covariance =
+//    true, cov:0 without it and without the initialisation hold (init_max_s = 0; see
+//    BM_WindowUpdate): what the newest pose's covariance costs. Warm-up: until the window
+//    marginalises, then kWarmupS more (counter warmup_s: the time of the first timed node); then
+//    every Update() is timed alone (steady_clock, manual time). Counters (ms): median_ms, p99_ms,
+//    max_ms, mean_ms per Update(); for several agents also epoch_median_ms / epoch_p99_ms, the sum
+//    of the agents' updates of one UWB epoch; paper_ratio = median_ms / 2.61 ms (the paper's fusion
+//    step on a desktop; target median <= 0.5 ms, p99 <= 2 ms); rmse_m of the newest estimates
+//    against the truth (a sanity check), window_nodes, gated (ranges rejected by the chi-square
+//    gate). imu:1 - UWB + a 200 Hz IMU instead of the VO (the imu factor of FactorConfig::Default;
+//    the issue's case). noise:0 - FactorConfig::Default's range noise (auto: sigma_m until the
+//    errors refute it; its look at the window's errors included); noise:1 - a mixture estimated
+//    (uwb_range noise_model: sum_mixture), its refits included. tr:1 - the default
+//    carry_trust_region (each update's Levenberg-Marquardt starts from the trust region
+//    the previous one ended with); tr:0 - from Ceres' default radius each time.
+//    Counter iterations: the solver's per timed update (its iteration 0 included).
+// 2. BM_Batch/minutes/joint/imu/ftol/tr: graph::BatchSmoother on minutes x 3 agents at 15 Hz.
 //    joint:0 - one BatchSmoother per agent, each in its own thread (as the tracker runs
 //    agents without inter-agent ranges), all three kept alive until the end; joint:1 -
 //    one problem with the inter-agent ranges. ftol: SmootherOptions::
-//    batch_function_tolerance = 1e-ftol. Time = the wall time from the first Update()
-//    to the last Estimate() (on a machine with fewer cores than problems, the threads
+//    batch_function_tolerance = 1e-ftol; tr: batch_carry_trust_region (a re-solve's trust
+//    region where the solve before ended; 0: Ceres' default). Time = the wall time from the first
+//    Update() to the last Estimate() (on a machine with fewer cores than problems, the threads
 //    share them); counters build_s, solve_s, ceres_s, thread_s (their sums over the
-//    threads), s_per_min (wall), mem_mb, mb_per_min, nodes, factors, outliers, rmse_m.
+//    threads), s_per_min (wall), mem_mb, mb_per_min, nodes, factors, outliers, rmse_m,
+//    iterations (the solver's, over every solve of every problem).
 //    Memory: the node inputs are made before the measurement; then malloc_trim, the
 //    process's peak RSS is reset (writing "5" to /proc/self/clear_refs, Linux >= 4.0),
 //    VmRSS is read, the case runs, and mem_mb = VmHWM after - VmRSS before (the case's
@@ -266,6 +270,7 @@ void BM_WindowUpdate(benchmark::State& state) {
   const bool imu = state.range(2) != 0;
   rovar::graph::SmootherOptions options;
   options.newest_covariance = state.range(1) != 0;
+  options.carry_trust_region = state.range(4) != 0;
   // Without the covariance the initialisation hold cannot end by the yaw std, only after
   // init_max_s (30 s); then one agent's 30 s of nodes are marginalised in one burst and
   // with inter-agent ranges that prior fills in over every held node of the others (a
@@ -292,6 +297,7 @@ void BM_WindowUpdate(benchmark::State& state) {
   const int gated_before = smoother.stats().rejected.count("uwb_range") != 0
                                ? smoother.stats().rejected.at("uwb_range")
                                : 0;
+  const int iterations_before = smoother.stats().iterations;
 
   std::vector<double> update_ms, epoch_ms;
   update_ms.reserve(state.max_iterations);
@@ -333,28 +339,32 @@ void BM_WindowUpdate(benchmark::State& state) {
   state.counters["gated"] =
       (stats.rejected.count("uwb_range") != 0 ? stats.rejected.at("uwb_range") : 0) - gated_before;
   state.counters["unusable_solves"] = stats.unusable_solves;
+  state.counters["iterations"] =
+      static_cast<double>(stats.iterations - iterations_before) / update_ms.size();
 }
 // One update per iteration: kTimedS of 15 Hz epochs (x 3 agents); cov: newest_covariance.
 BENCHMARK(BM_WindowUpdate)
-    ->ArgNames({"agents", "cov", "imu", "noise"})
-    ->Args({1, 1, 0, 0})
-    ->Args({1, 0, 0, 0})
-    ->Args({1, 1, 1, 0})
-    ->Args({1, 1, 0, 1})
+    ->ArgNames({"agents", "cov", "imu", "noise", "tr"})
+    ->Args({1, 1, 0, 0, 1})
+    ->Args({1, 1, 0, 0, 0})
+    ->Args({1, 0, 0, 0, 1})
+    ->Args({1, 1, 1, 0, 1})
+    ->Args({1, 1, 1, 0, 0})
+    ->Args({1, 1, 0, 1, 1})
     ->Iterations(kTimedEpochs)
     ->UseManualTime()
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_WindowUpdate)
-    ->ArgNames({"agents", "cov", "imu", "noise"})
-    ->Args({3, 1, 0, 0})
-    ->Args({3, 0, 0, 0})
+    ->ArgNames({"agents", "cov", "imu", "noise", "tr"})
+    ->Args({3, 1, 0, 0, 1})
+    ->Args({3, 0, 0, 0, 1})
     ->Iterations(3 * kTimedEpochs)
     ->UseManualTime()
     ->Unit(benchmark::kMillisecond);
 // Four agents with inter-agent ranges (issue 14 item 7: p99 <= 10 ms an update).
 BENCHMARK(BM_WindowUpdate)
-    ->ArgNames({"agents", "cov", "imu", "noise"})
-    ->Args({4, 1, 0, 0})
+    ->ArgNames({"agents", "cov", "imu", "noise", "tr"})
+    ->Args({4, 1, 0, 0, 1})
     ->Iterations(4 * kTimedEpochs)
     ->UseManualTime()
     ->Unit(benchmark::kMillisecond);
@@ -384,7 +394,7 @@ bool ResetPeakRss() {
 // One smoother's figures (BM_Batch): the time to build and to solve, what it made.
 struct BatchRun {
   double build_s = 0.0, solve_s = 0.0, ceres_s = 0.0, err_sq = 0.0;
-  int nodes = 0, factors = 0, outliers = 0, estimates = 0;
+  int nodes = 0, factors = 0, outliers = 0, estimates = 0, iterations = 0;
 };
 
 std::unique_ptr<rovar::graph::BatchSmoother> RunBatch(const rovar::graph::SmootherOptions& options,
@@ -407,6 +417,7 @@ std::unique_ptr<rovar::graph::BatchSmoother> RunBatch(const rovar::graph::Smooth
   }
   const rovar::graph::SmootherStats& stats = smoother->stats();
   run->nodes = stats.nodes;
+  run->iterations = stats.iterations;
   for (const auto& [type, n] : stats.factors) run->factors += n;
   for (const auto& [type, n] : stats.rejected) run->outliers += n;
   return smoother;
@@ -427,6 +438,7 @@ void BM_Batch(benchmark::State& state) {
   }
   rovar::graph::SmootherOptions options;  // batch: 50 iterations, no covariances, 1 thread
   options.batch_function_tolerance = std::pow(10.0, -static_cast<double>(state.range(3)));
+  options.batch_carry_trust_region = state.range(4) != 0;
 
   for (auto _ : state) {
     malloc_trim(0);
@@ -459,6 +471,7 @@ void BM_Batch(benchmark::State& state) {
       sum.factors += run.factors;
       sum.outliers += run.outliers;
       sum.estimates += run.estimates;
+      sum.iterations += run.iterations;
     }
     state.counters["hwm_reset"] = reset ? 1 : 0;
     state.counters["build_s"] = sum.build_s;  // summed over the problems' threads
@@ -469,24 +482,27 @@ void BM_Batch(benchmark::State& state) {
         std::chrono::duration<double>(Clock::now() - start).count() / minutes;
     state.counters["nodes"] = sum.nodes;
     state.counters["factors"] = sum.factors;
+    state.counters["iterations"] = sum.iterations;  // summed over the problems' solves
     state.counters["outliers"] = sum.outliers;
     state.counters["rmse_m"] = std::sqrt(sum.err_sq / std::max(sum.estimates, 1));
   }
 }
 // Increasing size (see the file comment on VmHWM); ftol: batch_function_tolerance 1e-ftol
-// (8 the default; 6 Ceres' default).
+// (8 the default; 6 Ceres' default); tr: batch_carry_trust_region (1 the default).
 BENCHMARK(BM_Batch)
-    ->ArgNames({"minutes", "joint", "imu", "ftol"})
-    ->Args({1, 0, 0, 8})
-    ->Args({1, 1, 0, 8})
-    ->Args({1, 0, 1, 8})
-    ->Args({10, 0, 0, 8})
-    ->Args({10, 1, 0, 8})
-    ->Args({10, 0, 1, 8})
-    ->Args({10, 0, 1, 6})
-    ->Args({60, 0, 0, 8})
-    ->Args({60, 0, 1, 8})
-    ->Args({60, 0, 1, 6})
+    ->ArgNames({"minutes", "joint", "imu", "ftol", "tr"})
+    ->Args({1, 0, 0, 8, 1})
+    ->Args({1, 1, 0, 8, 1})
+    ->Args({1, 0, 1, 8, 1})
+    ->Args({10, 0, 0, 8, 1})
+    ->Args({10, 1, 0, 8, 1})
+    ->Args({10, 0, 1, 8, 1})
+    ->Args({10, 0, 1, 8, 0})
+    ->Args({10, 0, 1, 6, 1})
+    ->Args({60, 0, 0, 8, 1})
+    ->Args({60, 0, 1, 8, 1})
+    ->Args({60, 0, 1, 8, 0})
+    ->Args({60, 0, 1, 6, 1})
     ->Iterations(1)
     ->UseManualTime()
     ->Unit(benchmark::kSecond);

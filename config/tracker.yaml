@@ -16,6 +16,9 @@ window:
                            # (a fixed 3: the simulator alike, 0.39 vs 0.42 ms an update
                            # on office-3 practical, but windows without odometry short
                            # of their solution: cucudasluv NLoS A 2 0.552 -> 0.485 m)
+  carry_trust_region: true # each update's trust region starts where the last one's
+                           # ended (false: Ceres' 1e4 radius every update; with an
+                           # IMU 7 iterations an update instead of 3, 1.7x the time)
   max_solve_time_s: 0      # per-update solver budget, s (0: none; a budget makes results
                            # depend on the machine)
   newest_covariance: true  # the newest pose's covariance with every update
@@ -28,7 +31,9 @@ batch:
   covariances: false       # marginal covariances of every node (sparse, slower)
   threads: 1
   function_tolerance: 1e-8 # a solve stops when an iteration lowers the cost by less
-                           # than this share of it (1e-6: 0.7x the time, +-2 mm)
+                           # than this share of it (1e-6: 0.95x the time, +-2 mm)
+  carry_trust_region: true # a re-solve's trust region starts where the last one's ended
+                           # (false: Ceres' default radius, 1.4x the time with an IMU)
   max_retunes: 10          # self-tuned noise models: at most this many fit + solve rounds
 nodes:
   fill_rate_hz: 5               # nodes while UWB is silent (0: only at UWB epochs)

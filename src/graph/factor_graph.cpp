@@ -50,7 +50,8 @@ ceres::Problem::Options ProblemOptions(bool fast_removal) {
 
 FactorGraph::FactorGraph(bool fast_removal)
     : fast_removal_(fast_removal),
-      problem_(std::make_unique<ceres::Problem>(ProblemOptions(fast_removal))) {}
+      problem_(std::make_unique<ceres::Problem>(ProblemOptions(fast_removal))),
+      trust_region_radius_(ceres::Solver::Options().initial_trust_region_radius) {}
 
 FactorGraph::~FactorGraph() {
   problem_.reset();  // before the cost functions it points to
@@ -178,6 +179,7 @@ SolveSummary FactorGraph::Solve(const SolveOptions& options) {
   solver.function_tolerance = options.function_tolerance;
   solver.gradient_tolerance = options.gradient_tolerance;
   solver.parameter_tolerance = options.parameter_tolerance;
+  if (options.warm_trust_region) solver.initial_trust_region_radius = trust_region_radius_;
   solver.minimizer_progress_to_stdout = false;
   solver.logging_type = ceres::SILENT;
   ceres::Solver::Summary summary;
@@ -187,6 +189,9 @@ SolveSummary FactorGraph::Solve(const SolveOptions& options) {
   out.initial_cost = summary.initial_cost;
   out.final_cost = summary.final_cost;
   out.time_s = summary.total_time_in_seconds;
+  if (out.usable && !summary.iterations.empty()) {
+    trust_region_radius_ = summary.iterations.back().trust_region_radius;
+  }
   out.message = summary.message;
   return out;
 }

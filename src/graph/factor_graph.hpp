@@ -37,6 +37,9 @@ struct SolveOptions {
   double function_tolerance = 1e-8;
   double gradient_tolerance = 1e-10;
   double parameter_tolerance = 1e-8;
+  // Levenberg-Marquardt starts from the trust region the graph's previous usable solve
+  // ended with (warm-started values, a warm solver), not from Ceres' default radius.
+  bool warm_trust_region = false;
 };
 
 struct SolveSummary {
@@ -154,6 +157,7 @@ class FactorGraph {
   VariableMap variables_;
   FactorList factors_;
   std::unique_ptr<ceres::Problem> problem_;
+  double trust_region_radius_;  // where the last usable solve ended
 };
 
 }  // namespace rovar::graph

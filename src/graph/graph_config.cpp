@@ -25,6 +25,7 @@ const std::vector<Field>& WindowFields() {
       io::IntegerField("init_max_iterations", &P::init_max_iterations),
       io::IntegerField("max_iterations", &P::max_iterations),
       io::RealField("function_tolerance", &P::function_tolerance),
+      io::FlagField("carry_trust_region", &P::carry_trust_region),
       io::RealField("max_solve_time_s", &P::max_solve_time_s),
       io::FlagField("newest_covariance", &P::newest_covariance),
       io::RealField("covariance_scale", &P::covariance_scale),
@@ -40,6 +41,7 @@ const std::vector<Field>& BatchFields() {
       io::FlagField("covariances", &P::batch_covariances),
       io::IntegerField("threads", &P::batch_threads),
       io::RealField("function_tolerance", &P::batch_function_tolerance),
+      io::FlagField("carry_trust_region", &P::batch_carry_trust_region),
       io::IntegerField("max_retunes", &P::batch_max_retunes),
   };
   return fields;

@@ -256,6 +256,7 @@ void GraphCore::MarginalizeOld(double lag_s,
 SolveSummary GraphCore::Solve(const SolveOptions& options) {
   const SolveSummary summary = graph_.Solve(options);
   ++stats_.solves;
+  stats_.iterations += summary.iterations;
   if (!summary.usable) {
     ++stats_.unusable_solves;
     LOG_EVERY_N(WARNING, 100) << "graph: solve not usable: " << summary.message;

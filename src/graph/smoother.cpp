@@ -132,6 +132,7 @@ std::optional<NodeEstimate> WindowSmoother::Update(const NodeInput& input) {
   // dense QR O(nodes^3) (5 ms an iteration at 60 nodes).
   solve.linear_solver = ceres::SPARSE_NORMAL_CHOLESKY;
   solve.sparse_library = ceres::SUITE_SPARSE;
+  solve.warm_trust_region = options_.carry_trust_region;
   core_->Solve(solve);
   core_->Retune();  // self-tuned noise models: from the window's newest errors
   if (options_.newest_covariance) core_->UpdateNewestCovariance(input.agent);
@@ -208,6 +209,7 @@ void Accumulate(const SmootherStats& stats, SmootherStats* total) {
   for (const auto& [name, value] : stats.tuned) total->tuned[name] = value;
   total->solves += stats.solves;
   total->unusable_solves += stats.unusable_solves;
+  total->iterations += stats.iterations;
 }
 
 // --- BatchSmoother ------------------------------------------------------------------
@@ -229,6 +231,7 @@ std::vector<NodeEstimate> BatchSmoother::Estimate() {
   solve.sparse_library = ceres::SUITE_SPARSE;
   solve.threads = options_.batch_threads;
   solve.function_tolerance = options_.batch_function_tolerance;
+  solve.warm_trust_region = options_.batch_carry_trust_region;
   const auto start = std::chrono::steady_clock::now();
   if (core_->stats().solves == 0) {  // the first solve only
     core_->CountHeld();

@@ -1,6 +1,6 @@
 // The smoothers' Ceres adapter: marginalisation by Schur complement is exact on a
 // linear-Gaussian problem (the window matches the batch solution), covariances, variance
-// components, outlier removal with and without Ceres' fast removal.
+// components, outlier removal with and without Ceres' fast removal, a warm trust region.
 #include "graph/factor_graph.hpp"
 
 #include <gtest/gtest.h>
@@ -263,6 +263,43 @@ TEST(FactorGraph, RemovingOutliersWithoutFastRemovalMatchesFastRemoval) {
   for (size_t i = 0; i < solutions[true].size(); ++i) {
     EXPECT_NEAR(solutions[false][i], solutions[true][i], 1e-9) << i;
   }
+}
+
+// A chain growing node by node, solved after each as the window is (warm-started, to a
+// function tolerance of 1e-5): its odometry is stiff (1 mm) and its absolute priors weak
+// (1 m), so the chain's common offset is poorly observed; Levenberg-Marquardt from Ceres'
+// default trust region is damped along it and needs steps that a warm trust region
+// (the previous solve's) does not.
+TEST(FactorGraph, AWarmTrustRegionTakesFewerIterationsToTheSameSolution) {
+  const int n = 30;
+  const Chain chain = MakeChain(n, 3);
+  SolveOptions window;
+  window.function_tolerance = 1e-5;
+  int iterations[2] = {0, 0};
+  std::vector<double> newest[2];
+  for (const bool warm : {false, true}) {
+    window.warm_trust_region = warm;
+    FactorGraph graph;
+    for (int k = 0; k < n; ++k) {
+      const StateKey key = StateKey::Pose("a", k);
+      const double zero[3] = {0.0, 0.0, 0.0};
+      graph.AddVariable(key, k > 0 ? graph.Value(StateKey::Pose("a", k - 1)) : zero);
+      if (k % 3 == 0)
+        graph.AddFactor("abs", LinearPose::Create(chain.absolute[k], 1.0), nullptr, {key});
+      if (k > 0) {
+        graph.AddFactor("odo", LinearOdometry::Create(chain.odometry[k - 1], 0.001), nullptr,
+                        {StateKey::Pose("a", k - 1), key});
+      }
+      const SolveSummary summary = graph.Solve(window);
+      ASSERT_TRUE(summary.usable);
+      iterations[warm] += summary.iterations;
+    }
+    const double* x = graph.Value(StateKey::Pose("a", n - 1));
+    newest[warm].assign(x, x + 3);
+  }
+  std::printf("iterations over %d solves: %d cold, %d warm\n", n, iterations[0], iterations[1]);
+  EXPECT_LT(iterations[1], 0.7 * iterations[0]);
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(newest[1][i], newest[0][i], 1e-3) << i;
 }
 
 }  // namespace

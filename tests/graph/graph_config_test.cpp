@@ -36,10 +36,10 @@ TEST(GraphConfig, StrictErrorsNameTheKey) {
   const std::string base =
       "mode: batch\nwindow: {lag_s: 2, max_nodes: 31, init_yaw_sigma_rad: 0.1, init_max_s: 30, "
       "init_max_iterations: 10, "
-      "max_iterations: 10, function_tolerance: 1e-5, max_solve_time_s: 0, "
-      "newest_covariance: true, covariance_scale: 5.5, max_output_sigma_m: 5}\nbatch: "
-      "{max_iterations: 50, covariances: false, threads: 1, function_tolerance: 1e-8, "
-      "max_retunes: 10}\n"
+      "max_iterations: 10, function_tolerance: 1e-5, carry_trust_region: true, "
+      "max_solve_time_s: 0, newest_covariance: true, covariance_scale: 5.5, "
+      "max_output_sigma_m: 5}\nbatch: {max_iterations: 50, covariances: false, threads: 1, "
+      "function_tolerance: 1e-8, carry_trust_region: true, max_retunes: 10}\n"
       "nodes: {fill_rate_hz: 5, horizon_s: 30, vo_gap_s: 0.5, vo_gap_intervals: 5, "
       "first_position_sigma_m: 5, first_yaw_sigma_rad: 3, "
       "no_vo_sigma_mps: 1.5, height_walk_sigma_m: 0.5}\n";
@@ -76,6 +76,9 @@ TEST(GraphConfig, StrictErrorsNameTheKey) {
   bad_window_tolerance.replace(bad_window_tolerance.find("function_tolerance: 1e-5"), 24,
                                "function_tolerance: 1");
   ExpectConfigError(bad_window_tolerance + "factors: {}\n", "", "function_tolerance must be");
+  std::string bad_carry = base;
+  bad_carry.replace(bad_carry.find("carry_trust_region: true"), 24, "carry_trust_region: 1e4");
+  ExpectConfigError(bad_carry + "factors: {}\n", "carry_trust_region", "expected true or false");
 }
 
 // The batch builds its agents' smoothers from one config in parallel threads: building

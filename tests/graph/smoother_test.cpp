@@ -506,6 +506,7 @@ TEST(GraphConfig, CommittedFileLoadsAndMatchesTheDefaults) {
   EXPECT_EQ(file.smoother.max_nodes, defaults.smoother.max_nodes);
   EXPECT_EQ(file.smoother.max_iterations, defaults.smoother.max_iterations);
   EXPECT_EQ(file.smoother.function_tolerance, defaults.smoother.function_tolerance);
+  EXPECT_EQ(file.smoother.carry_trust_region, defaults.smoother.carry_trust_region);
   EXPECT_EQ(file.smoother.max_solve_time_s, defaults.smoother.max_solve_time_s);
   EXPECT_EQ(file.smoother.covariance_scale, defaults.smoother.covariance_scale);
   EXPECT_EQ(file.fill_rate_hz, defaults.fill_rate_hz);

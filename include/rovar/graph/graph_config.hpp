@@ -4,7 +4,8 @@
 //
 //   mode: batch                      # batch | online (rovar track --online / --batch override)
 //   window: {lag_s: 2, max_nodes: 31, max_iterations: 10, function_tolerance: 1e-5,
-//            max_solve_time_s: 0, newest_covariance: true, max_output_sigma_m: 5}
+//            carry_trust_region: true, max_solve_time_s: 0, newest_covariance: true,
+//            max_output_sigma_m: 5}
 //   batch: {max_iterations: 50, covariances: false, threads: 1}
 //   nodes: {fill_rate_hz: 5, horizon_s: 30, vo_gap_s: 0.5, vo_gap_intervals: 5,
 //           first_position_sigma_m: 5, first_yaw_sigma_rad: 3, no_vo_sigma_mps: 1.5,

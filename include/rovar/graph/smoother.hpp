@@ -61,6 +61,11 @@ struct SmootherOptions {
   // the cost by less than function_tolerance of it, at most max_iterations.
   int max_iterations = 10;
   double function_tolerance = 1e-5;
+  // An update's Levenberg-Marquardt starts from the trust region the previous one ended
+  // with, the window being one solve continued as nodes arrive; false: from Ceres'
+  // default (a radius of 1e4) each time, whose damping lets each step go only about
+  // twice as far as the one before (a 200 Hz IMU window: 7-8 steps an update, not 2-3).
+  bool carry_trust_region = true;
   double max_solve_time_s = 0;    // per-update solver budget; 0: none
   bool newest_covariance = true;  // the newest pose's covariance with every update
   // Reported covariances (window newest, batch marginals) are the graph's times this:
@@ -72,10 +77,12 @@ struct SmootherOptions {
   bool batch_covariances = false;  // marginal (x, y) covariances of every node
   int batch_threads = 1;
   // A solve stops when an iteration lowers the cost by less than this share of it.
-  // Ceres' default, 1e-6, takes 0.7x the time with a 200 Hz IMU (a converged recording
-  // re-solved after removing 2 outliers of 90,000 factors: 1 iteration instead of 7)
-  // and moves the estimates by up to 2 mm (ATE medians +-0.002 m).
+  // Ceres' default, 1e-6, takes 0.95x the time with a 200 Hz IMU and moves the estimates
+  // by up to 2 mm (ATE medians +-0.002 m).
   double batch_function_tolerance = 1e-8;
+  // A re-solve (after a retune or the outliers' removal) starts from the trust region the
+  // solve before ended with (as carry_trust_region; false: 1.4x the time with the IMU).
+  bool batch_carry_trust_region = true;
   // Rounds of re-estimating self-tuned noise models (FactorBuilder::Retune) and solving
   // again, at most, after the first solve; 0: the models stay as configured.
   int batch_max_retunes = 10;
@@ -113,6 +120,7 @@ struct SmootherStats {
   std::map<std::string, int> rejected;  // measurements gated out, by type
   std::map<std::string, double> tuned;  // estimated from the data, by name: the newest
   int solves = 0, unusable_solves = 0;
+  int iterations = 0;  // the solver's, over all solves
 };
 
 class GraphCore;
