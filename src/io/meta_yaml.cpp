@@ -4,7 +4,8 @@
 // ill-typed value or a value out of range is a DataError naming the file, line and key.
 //
 //   format_version: 1        # required integer, must be 1
-//   source: simulator        # string: "simulator" or the dataset it was converted from
+//   source: simulator        # string: "simulator" (its options no other key records, where
+//                            #   not the defaults, in brackets), or the dataset converted
 //   environment: office-1    # string: config/environments/NAME.yaml
 //   environment_set: trained # trained | unseen | (absent for real data)
 //   conditions: practical    # favorable | practical | (absent)

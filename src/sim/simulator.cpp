@@ -36,6 +36,7 @@
 #include <optional>
 #include <sstream>
 #include <tuple>
+#include <vector>
 
 #include "rovar/error.hpp"
 #include "rovar/eval/metrics.hpp"
@@ -61,6 +62,28 @@ int64_t Tick(int64_t start_ns, int64_t k, double rate_hz) {
 std::string AgentId(int k) { return "a" + std::to_string(k); }
 
 bool Finite(double v) { return std::isfinite(v); }
+
+// meta.yaml's source: "simulator", with the options that no other meta key records where
+// they are not the defaults, so that the recording says how it was made.
+std::string SourceOf(const SimOptions& options) {
+  std::vector<std::string> parts;
+  std::ostringstream part;
+  const auto add = [&](const auto&... items) {
+    part.str("");
+    (part << ... << items);
+    parts.push_back(part.str());
+  };
+  if (!options.path.empty()) add("path ", options.path);
+  if (options.laps != 1) add(options.laps, " laps");
+  if (options.camera != "model") add("camera ", options.camera);
+  if (options.imu_rate_hz > 0.0) add("IMU ", options.imu_rate_hz, " Hz");
+  if (options.range_error_time_constant_s > 0.0) {
+    add("range memory ", options.range_error_time_constant_s, " s");
+  }
+  std::string source = "simulator";
+  for (size_t i = 0; i < parts.size(); ++i) source += (i == 0 ? " (" : ", ") + parts[i];
+  return parts.empty() ? source : source + ")";
+}
 
 // The agent's vo.csv stream from rendered frames tracked by the ORB front end.
 std::vector<VoSample> RenderedVo(const StereoRenderer& renderer,
@@ -219,14 +242,14 @@ Recording Simulate(const Environment& environment,
   const size_t n_anchors = rec.anchors.size();
 
   RecordingMeta& meta = rec.meta;
-  meta.source = "simulator";
+  meta.source = SourceOf(options);
   meta.environment = environment.name;
   meta.environment_set = environment.set;
   meta.conditions = options.conditions;
   meta.motion = options.motion;
   meta.seed = options.seed;
   meta.uwb_rate_hz = options.uwb_rate_hz;
-  meta.vo_rate_hz = options.vo_rate_hz;
+  meta.vo_rate_hz = options.camera == "none" ? 0.0 : options.vo_rate_hz;
   meta.gt_rate_hz = options.gt_rate_hz;
   meta.prf_mhz = uwb_params.prf_mhz;
   meta.tag_height_m = tag_z;

@@ -442,6 +442,11 @@ TEST(SimulatorTest, ImuStreamAndNoCamera) {
   options.camera = "none";
   const Recording no_camera = Simulate(env, TestUwbParams(), VoModelParams{}, options);
   EXPECT_TRUE(no_camera.vo.empty());
+  // meta.yaml says how it was made: no VO rate without a camera, the options in source.
+  EXPECT_EQ(plain.meta.source, "simulator");
+  EXPECT_EQ(plain.meta.vo_rate_hz, 30.0);
+  EXPECT_EQ(no_camera.meta.vo_rate_hz, 0.0);
+  EXPECT_EQ(no_camera.meta.source, "simulator (camera none, IMU 100 Hz)");
   ASSERT_EQ(with_imu.uwb.size(), plain.uwb.size());
   for (size_t i = 0; i < plain.uwb.size(); ++i) {
     ASSERT_EQ(with_imu.uwb[i].range_m, plain.uwb[i].range_m) << i;
@@ -505,6 +510,7 @@ TEST(SimulatorTest, RangeErrorMemoryCorrelatesALinksErrors) {
   EXPECT_LT(std::abs(white_correlation), 0.15);
   EXPECT_GT(memory_correlation, 0.8);  // exp(-1 / (15 Hz * 2 s)) = 0.97 on a steady link
   EXPECT_NEAR(memory_spread / white_spread, 1.0, 0.35);
+  EXPECT_EQ(memory.meta.source, "simulator (range memory 2 s)");
   options.range_error_time_constant_s = 0.0;
   ExpectSameRecording(white, Simulate(env, TestUwbParams(), VoModelParams{}, options));
 }

@@ -1,5 +1,5 @@
 format_version: 1
-source: simulator
+source: "simulator (2 laps)"
 environment: home
 environment_set: unseen
 conditions: practical
