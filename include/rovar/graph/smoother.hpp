@@ -64,7 +64,7 @@ struct SmootherOptions {
   // An update's Levenberg-Marquardt starts from the trust region the previous one ended
   // with, the window being one solve continued as nodes arrive; false: from Ceres'
   // default (a radius of 1e4) each time, whose damping lets each step go only about
-  // twice as far as the one before (a 200 Hz IMU window: 7-8 steps an update, not 2-3).
+  // twice as far as the one before (a 200 Hz IMU window: 7 iterations an update, not 3).
   bool carry_trust_region = true;
   double max_solve_time_s = 0;    // per-update solver budget; 0: none
   bool newest_covariance = true;  // the newest pose's covariance with every update
