@@ -66,23 +66,16 @@ bool Finite(double v) { return std::isfinite(v); }
 // meta.yaml's source: "simulator", with the options that no other meta key records where
 // they are not the defaults, so that the recording says how it was made.
 std::string SourceOf(const SimOptions& options) {
-  std::vector<std::string> parts;
-  std::ostringstream part;
-  const auto add = [&](const auto&... items) {
-    part.str("");
-    (part << ... << items);
-    parts.push_back(part.str());
-  };
-  if (!options.path.empty()) add("path ", options.path);
-  if (options.laps != 1) add(options.laps, " laps");
-  if (options.camera != "model") add("camera ", options.camera);
-  if (options.imu_rate_hz > 0.0) add("IMU ", options.imu_rate_hz, " Hz");
+  std::ostringstream extra;  // ", path hall_loop, 2 laps, ..."
+  if (!options.path.empty()) extra << ", path " << options.path;
+  if (options.laps != 1) extra << ", " << options.laps << " laps";
+  if (options.camera != "model") extra << ", camera " << options.camera;
+  if (options.imu_rate_hz > 0.0) extra << ", IMU " << options.imu_rate_hz << " Hz";
   if (options.range_error_time_constant_s > 0.0) {
-    add("range memory ", options.range_error_time_constant_s, " s");
+    extra << ", range memory " << options.range_error_time_constant_s << " s";
   }
-  std::string source = "simulator";
-  for (size_t i = 0; i < parts.size(); ++i) source += (i == 0 ? " (" : ", ") + parts[i];
-  return parts.empty() ? source : source + ")";
+  const std::string listed = extra.str();
+  return listed.empty() ? "simulator" : "simulator (" + listed.substr(2) + ")";
 }
 
 // The agent's vo.csv stream from rendered frames tracked by the ORB front end.
