@@ -77,8 +77,11 @@ factors:
   vo_motion: {sigma_xy_min_m: 0.003, sigma_xy_per_m: 0.015, sigma_yaw_min_rad: 0.001,
               sigma_yaw_per_rad: 0.01, sigma_yaw_per_m: 0.003}
   # Each side of a range at its own time (between that agent's two nodes around it); the
-  # batch drops a range over gate_chi2 at the solution.
-  inter_agent_range: {sigma_m: 0.1, max_dt_s: 0.1, gate_chi2: 16}
+  # batch drops a range over gate_chi2 at the solution. peer_bias: a constant range bias
+  # state per pair of agents (their tags' antenna delays; reported as tuned), with a
+  # zero-mean prior of bias_prior_sigma_m.
+  inter_agent_range: {sigma_m: 0.1, max_dt_s: 0.1, gate_chi2: 16, peer_bias: true,
+                      bias_prior_sigma_m: 0.5}
   # Where a recording has imu.csv (the window: only where the tag height is known; see
   # the README): preintegration between nodes with tilt, velocity and bias states.
   # Noise: an ICM-20948-class MEMS unit, its datasheet densities inflated 10x; bias walks

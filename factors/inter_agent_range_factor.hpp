@@ -1,8 +1,8 @@
 #pragma once
 // UWB range between the tags of two agents a and b (beyond the paper).
 //
-//   r = weight * (|p_w_tag(pose_a; mount_a) - p_w_tag(pose_b; mount_b)| - range_m) / sigma_m
-//                                                                            (1 residual)
+//   r = weight * (|p_w_tag(pose_a; mount_a) - p_w_tag(pose_b; mount_b)| + bias_m - range_m)
+//       / sigma_m                                                            (1 residual)
 //
 // p_w_tag as in factors/pose2.hpp (each agent's own tag height and lever arm). Blocks:
 // pose_a [3: x, y, yaw], pose_b [3: x, y, yaw] (world frame, m, rad) -> <1, 3, 3>. With
@@ -10,6 +10,9 @@
 // (b): the later node's pose, then the earlier one's, and the body at
 // (x, y) + s ((x, y)_before - (x, y)) with the later node's yaw, s = share_a (share_b) ->
 // <1, 3, 3(, 3)(, 3)> in the order pose_a, [pose_a_before], pose_b, [pose_b_before].
+// With PeerBlocks::bias the pair's constant range bias bias_m [1: metres] is the last
+// block (a tag's antenna delay reads every range of its links long or short; without
+// it the bias is 0).
 // Whitened by 1/sigma_m; weight >= 0 (default 1). No robust loss inside. The evaluation
 // fails (returns false) when the two tags coincide, |d|^2 < 1e-12 m^2, where the range
 // has no derivative.
@@ -37,13 +40,14 @@ struct InterAgentRangeMeasurement {
 };
 
 // Which side's range time lies between two of its nodes (an earlier pose block follows
-// that side's pose).
+// that side's pose), and whether the pair's bias state is the last block.
 struct PeerBlocks {
   bool before_a = false;
   bool before_b = false;
+  bool bias = false;
 };
 
-template <bool kBeforeA, bool kBeforeB>
+template <bool kBeforeA, bool kBeforeB, bool kBias = false>
 class InterAgentRangeFunctor {
  public:
   static constexpr double kMinDistanceSq = 1e-12;  // m^2
@@ -58,10 +62,10 @@ class InterAgentRangeFunctor {
         share_a_(z.share_a),
         share_b_(z.share_b) {}
 
-  // (pose_a, [pose_a_before], pose_b, [pose_b_before], residual).
+  // (pose_a, [pose_a_before], pose_b, [pose_b_before], [bias_m], residual).
   template <typename T, typename... Rest>
   bool operator()(const T* pose_a, Rest... rest) const {
-    static_assert(sizeof...(Rest) == 2 + kBeforeA + kBeforeB, "the blocks and a residual");
+    static_assert(sizeof...(Rest) == 2 + kBeforeA + kBeforeB + kBias, "the blocks, a residual");
     const T* const blocks[] = {pose_a, rest...};  // the residual last
     T* residual = std::get<sizeof...(Rest) - 1>(std::tie(rest...));
     using std::sqrt;
@@ -71,7 +75,9 @@ class InterAgentRangeFunctor {
     const T d[3] = {p_w_a[0] - p_w_b[0], p_w_a[1] - p_w_b[1], p_w_a[2] - p_w_b[2]};
     const T d_sq = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
     if (d_sq < kMinDistanceSq) return false;
-    residual[0] = scale_ * (sqrt(d_sq) - range_m_);
+    T bias_m(0.0);
+    if constexpr (kBias) bias_m = blocks[2 + kBeforeA + kBeforeB][0];
+    residual[0] = scale_ * (sqrt(d_sq) + bias_m - range_m_);
     return true;
   }
 
@@ -128,25 +134,45 @@ class InterAgentRangeFactor : public InterAgentRangeFunctor<false, false> {
     CHECK(IsValid(z, &error)) << error;
     CHECK(mount_a.IsValid(&error)) << error;
     CHECK(mount_b.IsValid(&error)) << error;
-    if (blocks.before_a && blocks.before_b) return Make<true, true>(z, mount_a, mount_b);
-    if (blocks.before_a) return Make<true, false>(z, mount_a, mount_b);
-    if (blocks.before_b) return Make<false, true>(z, mount_a, mount_b);
-    return Make<false, false>(z, mount_a, mount_b);
+    if (blocks.bias) return WithBeforeBlocks<true>(z, mount_a, mount_b, blocks);
+    return WithBeforeBlocks<false>(z, mount_a, mount_b, blocks);
   }
 
  private:
-  template <bool kBeforeA, bool kBeforeB>
+  template <bool kBias>
+  static ceres::CostFunction* WithBeforeBlocks(const InterAgentRangeMeasurement& z,
+                                               const TagMount& mount_a,
+                                               const TagMount& mount_b,
+                                               PeerBlocks blocks) {
+    if (blocks.before_a && blocks.before_b) return Make<true, true, kBias>(z, mount_a, mount_b);
+    if (blocks.before_a) return Make<true, false, kBias>(z, mount_a, mount_b);
+    if (blocks.before_b) return Make<false, true, kBias>(z, mount_a, mount_b);
+    return Make<false, false, kBias>(z, mount_a, mount_b);
+  }
+
+  template <bool kBeforeA, bool kBeforeB, bool kBias>
   static ceres::CostFunction* Make(const InterAgentRangeMeasurement& z,
                                    const TagMount& mount_a,
                                    const TagMount& mount_b) {
-    auto* f = new InterAgentRangeFunctor<kBeforeA, kBeforeB>(z, mount_a, mount_b);
-    using F = InterAgentRangeFunctor<kBeforeA, kBeforeB>;
-    if constexpr (kBeforeA && kBeforeB) {
-      return new ceres::AutoDiffCostFunction<F, 1, kPoseSize, kPoseSize, kPoseSize, kPoseSize>(f);
-    } else if constexpr (kBeforeA || kBeforeB) {
-      return new ceres::AutoDiffCostFunction<F, 1, kPoseSize, kPoseSize, kPoseSize>(f);
+    using F = InterAgentRangeFunctor<kBeforeA, kBeforeB, kBias>;
+    auto* f = new F(z, mount_a, mount_b);
+    if constexpr (kBias) {
+      return Sized<F, kBeforeA + kBeforeB, 1>(f);
     } else {
-      return new ceres::AutoDiffCostFunction<F, 1, kPoseSize, kPoseSize>(f);
+      return Sized<F, kBeforeA + kBeforeB>(f);
+    }
+  }
+
+  // The cost with kBefore earlier pose blocks among the poses, then the blocks kTail.
+  template <typename F, int kBefore, int... kTail>
+  static ceres::CostFunction* Sized(F* f) {
+    if constexpr (kBefore == 2) {
+      return new ceres::AutoDiffCostFunction<F, 1, kPoseSize, kPoseSize, kPoseSize, kPoseSize,
+                                             kTail...>(f);
+    } else if constexpr (kBefore == 1) {
+      return new ceres::AutoDiffCostFunction<F, 1, kPoseSize, kPoseSize, kPoseSize, kTail...>(f);
+    } else {
+      return new ceres::AutoDiffCostFunction<F, 1, kPoseSize, kPoseSize, kTail...>(f);
     }
   }
 };

@@ -528,14 +528,14 @@ factors::TagMount GraphCore::Mount(const std::string& agent) const {
   return it == mounts_.end() ? factors::TagMount{} : it->second;
 }
 
-StateKey GraphCore::RangeBias(const std::string& anchor, double prior_sigma_m) {
-  const StateKey key = StateKey::RangeBias(anchor);
+StateKey GraphCore::Bias(const StateKey& key, double prior_sigma_m) {
+  CHECK(key.kind == StateKind::kRangeBias || key.kind == StateKind::kPeerBias) << key;
   if (!graph_.Has(key)) {
     const double zero = 0.0;
+    const char* type = key.kind == StateKind::kRangeBias ? "range_bias_prior" : "peer_bias_prior";
     graph_.AddVariable(key, &zero);
-    graph_.AddFactor("range_bias_prior", DiagonalPrior(key, &zero, {prior_sigma_m}), nullptr,
-                     {key});
-    ++stats_.factors["range_bias_prior"];
+    graph_.AddFactor(type, DiagonalPrior(key, &zero, {prior_sigma_m}), nullptr, {key});
+    ++stats_.factors[type];
   }
   return key;
 }
@@ -563,6 +563,10 @@ std::optional<TuningContext::VarianceComponent> GraphCore::Variance(
   const std::optional<FactorGraph::Redundancy> r = graph_.RedundancyOf(types);
   if (!r) return std::nullopt;
   return VarianceComponent{r->squared_residuals, r->redundancy};
+}
+
+const double* GraphCore::Find(const StateKey& key) const {
+  return graph_.Has(key) ? graph_.Value(key) : nullptr;
 }
 
 void GraphCore::ForEachFactor(const std::string& type, const FactorVisitor& visit) const {

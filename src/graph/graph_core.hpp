@@ -70,12 +70,13 @@ class GraphCore : public FactorContext, public TuningContext {
                                                            int64_t t_ns) const override;
   const double* Value(const StateKey& key) const override;
   bool Has(const StateKey& key) const override;
+  const double* Find(const StateKey& key) const override;
   void AddState(const StateKey& key, const double* initial) override;
   void SetGuess(const StateKey& key, const double* value) override;
   std::optional<StateKey> Height(const StateKey& pose) const override;
   std::optional<Eigen::Matrix4d> PredictedCovariance() const override;
   factors::TagMount Mount(const std::string& agent) const override;
-  StateKey RangeBias(const std::string& anchor, double prior_sigma_m) override;
+  StateKey Bias(const StateKey& key, double prior_sigma_m) override;
   void Add(const std::string& type,
            ceres::CostFunction* cost,
            std::shared_ptr<ceres::LossFunction> loss,

@@ -157,15 +157,37 @@ Pose Between(const Pose& later, const Pose& earlier, double share) {
           later[2]};
 }
 
+// A random case with shares and each side's earlier node.
+struct BetweenCase : RandomCase {
+  Pose a0, b0;
+
+  // The blocks' values in the factor's order for `blocks` (the bias not included).
+  std::vector<const double*> Values(PeerBlocks blocks) const {
+    std::vector<const double*> values = {a.data()};
+    if (blocks.before_a) values.push_back(a0.data());
+    values.push_back(b.data());
+    if (blocks.before_b) values.push_back(b0.data());
+    return values;
+  }
+};
+
+BetweenCase DrawBetween(std::mt19937& rng) {
+  std::uniform_real_distribution<double> unit(0.0, 1.0), step(-0.5, 0.5);
+  BetweenCase c;
+  static_cast<RandomCase&>(c) = Draw(rng);
+  c.z.share_a = unit(rng);
+  c.z.share_b = unit(rng);
+  c.a0 = {c.a[0] + step(rng), c.a[1] + step(rng), c.a[2] + step(rng)};
+  c.b0 = {c.b[0] + step(rng), c.b[1] + step(rng), c.b[2] + step(rng)};
+  return c;
+}
+
 TEST(InterAgentRangeFactorTest, BetweenNodesIsTheRangeAtTheInterpolatedBodies) {
   std::mt19937 rng(7);
-  std::uniform_real_distribution<double> unit(0.0, 1.0), step(-0.5, 0.5);
   for (int i = 0; i < 6; ++i) {
-    RandomCase c = Draw(rng);
-    c.z.share_a = unit(rng);
-    c.z.share_b = unit(rng);
-    const Pose a0 = {c.a[0] + step(rng), c.a[1] + step(rng), c.a[2] + step(rng)};
-    const Pose b0 = {c.b[0] + step(rng), c.b[1] + step(rng), c.b[2] + step(rng)};
+    const BetweenCase c = DrawBetween(rng);
+    const Pose& a0 = c.a0;
+    const Pose& b0 = c.b0;
     const Pose at_a = Between(c.a, a0, c.z.share_a), at_b = Between(c.b, b0, c.z.share_b);
     std::unique_ptr<ceres::CostFunction> plain(InterAgentRangeFactor::Create(c.z, c.ma, c.mb));
     const double expected = Residual(*plain, at_a, at_b);
@@ -173,10 +195,7 @@ TEST(InterAgentRangeFactorTest, BetweenNodesIsTheRangeAtTheInterpolatedBodies) {
          {PeerBlocks{true, true}, PeerBlocks{true, false}, PeerBlocks{false, true}}) {
       std::unique_ptr<ceres::CostFunction> cost(
           InterAgentRangeFactor::Create(c.z, c.ma, c.mb, blocks));
-      std::vector<const double*> values = {c.a.data()};
-      if (blocks.before_a) values.push_back(a0.data());
-      values.push_back(c.b.data());
-      if (blocks.before_b) values.push_back(b0.data());
+      const std::vector<const double*> values = c.Values(blocks);
       ASSERT_EQ(cost->parameter_block_sizes().size(), values.size());
       double r = 0.0;
       ASSERT_TRUE(cost->Evaluate(values.data(), &r, nullptr));
@@ -189,6 +208,35 @@ TEST(InterAgentRangeFactorTest, BetweenNodesIsTheRangeAtTheInterpolatedBodies) {
       }
       EXPECT_TRUE(CheckJacobians(*cost, values)) << "state " << i;
       EXPECT_TRUE(CheckPartialEvaluation(*cost, values)) << "state " << i;
+    }
+  }
+}
+
+// The pair's bias block (last) adds weight * bias / sigma to the residual, whichever
+// sides are between nodes.
+TEST(InterAgentRangeFactorTest, TheBiasBlockShiftsTheRange) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> offset(-0.8, 0.8);
+  for (int i = 0; i < 4; ++i) {
+    const BetweenCase c = DrawBetween(rng);
+    const double bias = offset(rng);
+    for (const bool before_a : {false, true}) {
+      for (const bool before_b : {false, true}) {
+        std::unique_ptr<ceres::CostFunction> plain(
+            InterAgentRangeFactor::Create(c.z, c.ma, c.mb, {before_a, before_b, false}));
+        std::unique_ptr<ceres::CostFunction> cost(
+            InterAgentRangeFactor::Create(c.z, c.ma, c.mb, {before_a, before_b, true}));
+        std::vector<const double*> values = c.Values({before_a, before_b, false});
+        double without = 0.0, with = 0.0;
+        ASSERT_TRUE(plain->Evaluate(values.data(), &without, nullptr));
+        values.push_back(&bias);
+        ASSERT_EQ(cost->parameter_block_sizes().size(), values.size());
+        EXPECT_EQ(cost->parameter_block_sizes().back(), 1);
+        ASSERT_TRUE(cost->Evaluate(values.data(), &with, nullptr));
+        EXPECT_NEAR(with, without + c.z.weight * bias / c.z.sigma_m, 1e-9) << i;
+        EXPECT_TRUE(CheckJacobians(*cost, values)) << "state " << i;
+        EXPECT_TRUE(CheckPartialEvaluation(*cost, values)) << "state " << i;
+      }
     }
   }
 }

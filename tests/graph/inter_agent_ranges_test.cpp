@@ -1,6 +1,6 @@
 // Inter-agent ranges in the batch: each side of a range at its own time (the agents'
-// nodes are at their own epochs), the batch's outlier gate, and the ranges still held
-// when the input ends counted.
+// nodes are at their own epochs), each pair's bias state, the batch's outlier gate, and
+// the ranges still held when the input ends counted.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -63,11 +63,10 @@ struct BatchRun {
 };
 
 // The batch on `rec`, without its inter-agent ranges unless `peers`.
-BatchRun Batch(Recording rec, bool peers) {
+BatchRun Batch(Recording rec, bool peers, const FactorConfig& config = FactorConfig::Default()) {
   if (!peers) rec.inter_agent.clear();
   BatchRun run;
-  BatchSmoother batch(SmootherOptions{}, FactorConfig::Default(),
-                      TagMounts(rec.meta, rec.Agents()));
+  BatchSmoother batch(SmootherOptions{}, config, TagMounts(rec.meta, rec.Agents()));
   for (const NodeInput& input : BuildNodeInputs(rec, {}, &run.inputs)) batch.Update(input);
   const std::vector<NodeEstimate> estimates = batch.Estimate();
   run.stats = batch.stats();
@@ -93,16 +92,24 @@ int Count(const std::map<std::string, int>& counts, const std::string& type) {
   return it == counts.end() ? 0 : it->second;
 }
 
+// Without the pairs' bias states (exact ranges have none).
+FactorConfig NoPeerBias() {
+  FactorConfig config = FactorConfig::Default();
+  config.Set("inter_agent_range", "peer_bias", "false");
+  return config;
+}
+
 // Exact ranges between walkers whose nodes are up to half an epoch apart in time: placed
 // at each side's own time they add information on average (0.067 -> 0.065 m, the mean of
 // the medians; a1 0.063 -> 0.067, the others better). On the nearest nodes (1.4 m/s x up
 // to 33 ms) they did not: mean 0.066, a2 0.070 -> 0.077. Every range is used or counted.
+// (With the pairs' bias states, the default, each pair's mean is theirs: 0.066 m.)
 TEST(InterAgentRanges, ExactRangesAtTheirOwnTimesHelp) {
   Recording rec = ThreeWalkers();
   ASSERT_GT(rec.inter_agent.size(), 1000u);
   MakePeerRangesExact(&rec);
   const BatchRun alone = Batch(rec, false);
-  const BatchRun joint = Batch(rec, true);
+  const BatchRun joint = Batch(rec, true, NoPeerBias());
   for (const auto& [agent, median] : joint.median_m) {
     std::printf("%s: median %.3f m with exact peer ranges, %.3f without\n", agent.c_str(), median,
                 alone.median_m.at(agent));
@@ -116,6 +123,34 @@ TEST(InterAgentRanges, ExactRangesAtTheirOwnTimesHelp) {
   EXPECT_GT(used, static_cast<int>(0.95 * rec.inter_agent.size()));
 }
 
+// Exact ranges read long by a constant per pair (two tags' antenna delays, 0.25-0.6 m):
+// without the pairs' bias states they bend every agent (medians 0.069 / 0.063 / 0.070 m
+// alone -> 0.204 / 0.324 / 0.290); with them (the default) 0.064 / 0.068 / 0.066, no
+// agent more than 10 % worse than alone (a1, the best alone, is tied to two worse
+// agents: 0.067 with unbiased exact ranges and no bias states), and each pair's
+// estimate, reported as tuned, within 5 cm of its bias.
+TEST(InterAgentRanges, ABiasedPairBendsNoAgent) {
+  Recording rec = ThreeWalkers();
+  MakePeerRangesExact(&rec);
+  const std::map<std::string, double> bias = {{"a0|a1", 0.4}, {"a0|a2", 0.25}, {"a1|a2", 0.6}};
+  for (InterAgentRange& r : rec.inter_agent) r.range_m += bias.at(r.agent + "|" + r.peer);
+  const BatchRun alone = Batch(rec, false);
+  const BatchRun bent = Batch(rec, true, NoPeerBias());
+  const BatchRun joint = Batch(rec, true);
+  for (const auto& [agent, median] : joint.median_m) {
+    std::printf("%s: median %.3f m with the bias states, %.3f without, %.3f alone\n", agent.c_str(),
+                median, bent.median_m.at(agent), alone.median_m.at(agent));
+    EXPECT_LT(median, 1.1 * alone.median_m.at(agent)) << agent;
+    EXPECT_GT(bent.median_m.at(agent), 2.0 * alone.median_m.at(agent)) << agent;
+  }
+  for (const auto& [pair, truth] : bias) {
+    const std::string name = "inter_agent_range bias_m " + pair;
+    ASSERT_EQ(joint.stats.tuned.count(name), 1u) << name;
+    EXPECT_NEAR(joint.stats.tuned.at(name), truth, 0.05) << name;
+  }
+  EXPECT_EQ(Count(joint.stats.factors, "peer_bias_prior"), 3);
+}
+
 // The simulated ranges (NLoS through walls reads metres long at times): the outlier
 // gate removes some, and the agents are on average within 8 % of their medians without
 // them (0.070 against 0.067 m; on the nearest nodes without the gate 0.073). Issue 14
@@ -124,6 +159,10 @@ TEST(InterAgentRanges, SimulatedRangesLeaveTheAgentsNoWorseOnAverage) {
   const Recording rec = ThreeWalkers();
   const BatchRun alone = Batch(rec, false);
   const BatchRun joint = Batch(rec, true);
+  for (const auto& [agent, median] : joint.median_m) {
+    std::printf("%s: median %.3f m with peer ranges, %.3f without\n", agent.c_str(), median,
+                alone.median_m.at(agent));
+  }
   std::printf("mean median %.3f m with peer ranges, %.3f without; %d gated\n", joint.mean_median_m,
               alone.mean_median_m, Count(joint.stats.rejected, "inter_agent_range"));
   EXPECT_LT(joint.mean_median_m, 1.08 * alone.mean_median_m);

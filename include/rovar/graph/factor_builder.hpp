@@ -66,9 +66,10 @@ class FactorContext {
   virtual std::optional<Eigen::Matrix4d> PredictedCovariance() const = 0;
   // The agent's tag mounting (height, lever arm).
   virtual factors::TagMount Mount(const std::string& agent) const = 0;
-  // The range-bias variable of `anchor`, created on first use with a zero-mean prior of
-  // std prior_sigma_m; kept in the window, never marginalised with a pose.
-  virtual StateKey RangeBias(const std::string& anchor, double prior_sigma_m) = 0;
+  // The constant bias `key` (StateKind::kRangeBias or kPeerBias), created on first use
+  // with a zero-mean prior of std prior_sigma_m; kept in the window, never marginalised
+  // with a pose.
+  virtual StateKey Bias(const StateKey& key, double prior_sigma_m) = 0;
   // Adds a factor over `keys` (which must exist). Takes ownership of cost and shares
   // loss (may be null). outlier_chi2 > 0: a smoother that re-solves after rejecting outliers
   // (the batch) drops the factor when its whitened squared residual at the solution
@@ -111,6 +112,8 @@ class TuningContext {
     double redundancy = 0.0;
   };
   virtual std::optional<VarianceComponent> Variance(const std::set<std::string>& types) const = 0;
+  // A variable's current value (key.Size() doubles), null where the graph has none.
+  virtual const double* Find(const StateKey& key) const = 0;
   virtual void ReportTuned(const std::string& name, double value) = 0;
 };
 

@@ -10,8 +10,9 @@
 // previous node moved by the VO delta (or by the last two nodes' velocity without VO);
 // an agent's first node from its epoch's multilateration fix, with a weak prior on it
 // (first_position_sigma_m, first_yaw_sigma_rad) that fixes the gauge until ranges and
-// motion make the pose observable. Range-bias variables, when the uwb_range factor asks
-// for them, stay in the window (as GTSAM's keysToRetain) and are never marginalised.
+// motion make the pose observable. Range-bias variables (an anchor's, when the uwb_range
+// factor asks for them; a pair of agents', with inter-agent ranges) stay in the window
+// (as GTSAM's keysToRetain) and are never marginalised.
 
 #include <Eigen/Core>
 #include <cstdint>

@@ -13,6 +13,7 @@ namespace rovar::graph {
 enum class StateKind {
   kPose,       // x, y (world, m), yaw (rad): one agent at one node time
   kRangeBias,  // constant range bias of one anchor (m), shared by every agent
+  kPeerBias,   // constant range bias of one pair of agents' tags (m)
   kHeight,     // tag height (world z, m) of one agent at one node time
   // An inertial agent's IMU states at one node time (factors/imu_factor.hpp):
   kTilt,      // roll, pitch (rad) of the body under the pose's yaw: R = Rz Ry Rx
@@ -23,14 +24,18 @@ enum class StateKind {
 
 struct StateKey {
   StateKind kind = StateKind::kPose;
-  std::string name;  // kRangeBias: the anchor; every other kind: the agent
-  int64_t t_ns = 0;  // kRangeBias: 0; every other kind: the node time
+  std::string name;  // kRangeBias: the anchor; kPeerBias: "a|b" (the two agents in
+                     // order); every other kind: the agent
+  int64_t t_ns = 0;  // the biases: 0; every other kind: the node time
 
   static StateKey Pose(const std::string& agent, int64_t t_ns) {
     return {StateKind::kPose, agent, t_ns};
   }
   static StateKey RangeBias(const std::string& anchor) {
     return {StateKind::kRangeBias, anchor, 0};
+  }
+  static StateKey PeerBias(const std::string& a, const std::string& b) {
+    return {StateKind::kPeerBias, a < b ? a + "|" + b : b + "|" + a, 0};
   }
   static StateKey Height(const std::string& agent, int64_t t_ns) {
     return {StateKind::kHeight, agent, t_ns};
@@ -47,6 +52,7 @@ struct StateKey {
       case StateKind::kTilt:
         return 2;
       case StateKind::kRangeBias:
+      case StateKind::kPeerBias:
       case StateKind::kHeight:
         return 1;
     }
@@ -57,7 +63,7 @@ struct StateKey {
     return (kind == StateKind::kPose && i == 2) || kind == StateKind::kTilt;
   }
   // A state of one agent at one node time (marginalised with its pose).
-  bool PerNode() const { return kind != StateKind::kRangeBias; }
+  bool PerNode() const { return kind != StateKind::kRangeBias && kind != StateKind::kPeerBias; }
 
   bool operator<(const StateKey& o) const {
     return std::tie(kind, name, t_ns) < std::tie(o.kind, o.name, o.t_ns);
@@ -74,6 +80,8 @@ inline const char* KindName(StateKind kind) {
       return "pose";
     case StateKind::kRangeBias:
       return "bias";
+    case StateKind::kPeerBias:
+      return "peer_bias";
     case StateKind::kHeight:
       return "height";
     case StateKind::kTilt:

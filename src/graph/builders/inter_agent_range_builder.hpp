@@ -13,14 +13,18 @@
 // state enters at the (later) node's current estimate, held fixed in the factor (the
 // range does not move it). The batch drops a factor whose whitened squared residual at
 // the solution exceeds gate_chi2 (0: never), counted as rejected: a range through walls
-// or bodies reads long, by metres at times.
+// or bodies reads long, by metres at times. Each pair of agents has a constant range
+// bias state (peer_bias; the two tags' antenna delays, which nothing else calibrates),
+// with a zero-mean prior of bias_prior_sigma_m: without it a pair whose ranges read
+// 0.25-0.6 m long bends both agents' trajectories (see tests/graph/).
 // Params (factors.inter_agent_range): sigma_m (0.1), max_dt_s (0.1), loss (huber),
-// loss_scale (2), gate_chi2 (16).
+// loss_scale (2), gate_chi2 (16), peer_bias (true), bias_prior_sigma_m (0.5).
 
 #include <cstdint>
 #include <deque>
 #include <memory>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -37,7 +41,9 @@ class InterAgentRangeBuilder : public FactorBuilder {
         max_dt_ns_(static_cast<int64_t>(params.Positive("max_dt_s", 0.1) * 1e9)),
         loss_(MakeLoss(params.Choice("loss", "huber", {"none", "huber", "cauchy"}),
                        params.Positive("loss_scale", 2.0))),
-        gate_chi2_(params.Positive("gate_chi2", 16.0, true)) {}
+        gate_chi2_(params.Positive("gate_chi2", 16.0, true)),
+        peer_bias_(params.Flag("peer_bias", true)),
+        bias_prior_sigma_m_(params.Positive("bias_prior_sigma_m", 0.5)) {}
 
   void Build(FactorContext& context) override {
     const NodeInput& input = context.input();
@@ -49,6 +55,16 @@ class InterAgentRangeBuilder : public FactorBuilder {
       pending_.pop_front();
       if (!Place(context, w)) pending_.push_back(std::move(w));
     }
+  }
+
+  // Reports each pair's bias estimate ("inter_agent_range bias_m a|b"); tunes nothing.
+  bool Retune(TuningContext& context) override {
+    for (const StateKey& key : biases_) {
+      if (const double* bias = context.Find(key)) {
+        context.ReportTuned("inter_agent_range bias_m " + key.name, *bias);
+      }
+    }
+    return false;
   }
 
   int Held() const override { return static_cast<int>(pending_.size()); }
@@ -89,7 +105,12 @@ class InterAgentRangeBuilder : public FactorBuilder {
     if (own->before) keys.push_back(*own->before);
     keys.push_back(peer->node);
     if (peer->before) keys.push_back(*peer->before);
-    const factors::PeerBlocks blocks{own->before.has_value(), peer->before.has_value()};
+    if (peer_bias_) {
+      const StateKey bias = StateKey::PeerBias(w.agent, w.range.peer);
+      keys.push_back(context.Bias(bias, bias_prior_sigma_m_));
+      biases_.insert(bias);
+    }
+    const factors::PeerBlocks blocks{own->before.has_value(), peer->before.has_value(), peer_bias_};
     context.Add("inter_agent_range",
                 factors::InterAgentRangeFactor::Create(z, MountAt(context, own->node),
                                                        MountAt(context, peer->node), blocks),
@@ -134,7 +155,10 @@ class InterAgentRangeBuilder : public FactorBuilder {
   int64_t max_dt_ns_;
   std::shared_ptr<ceres::LossFunction> loss_;
   double gate_chi2_;
+  bool peer_bias_;
+  double bias_prior_sigma_m_;
   std::deque<Waiting> pending_;
+  std::set<StateKey> biases_;  // the pairs' bias states added so far
 };
 
 }  // namespace rovar::graph
