@@ -47,6 +47,9 @@ nodes:
   no_vo_sigma_mps: 1.5          # prediction growth without VO (range gating)
   height_walk_sigma_m: 0.5      # a tag height meta.yaml does not fix walks randomly:
                                 # std of its change over 1 s, m
+  height_floor_m: 0             # world z of the floor: a tag height state stays above
+                                # it (or above the lowest anchor, where lower), not in
+                                # the mirror image under anchors near one plane
 factors:
   # Tuned on simulated recordings of the trained environments (office-1 practical seed
   # 101, office-2 practical hall_loop 102, office-1 favorable rooms 103; rovar compare

@@ -15,6 +15,12 @@
 //   r = weight * (z_1 - z_0 - dz_m) / sigma_m                              (1 residual)
 //
 // same blocks, sigma_m the measured change's std (m), weight >= 0.
+//
+// HeightFloorFactor: the tag is not below the floor z_floor_m (one-sided):
+//
+//   r = max(0, z_floor_m - z) / sigma_m                                    (1 residual)
+//
+// block z [1] -> <1, 1>; zero (and flat) at or above the floor.
 
 #include <ceres/autodiff_cost_function.h>
 #include <ceres/cost_function.h>
@@ -69,6 +75,31 @@ class HeightChangeFactor {
  private:
   double dz_m_;
   double scale_;  // weight / sigma_m
+};
+
+class HeightFloorFactor {
+ public:
+  HeightFloorFactor(double z_floor_m, double sigma_m)
+      : z_floor_m_(z_floor_m), scale_(1.0 / sigma_m) {}
+
+  template <typename T>
+  bool operator()(const T* z, T* residual) const {
+    const T below = T(z_floor_m_) - z[0];
+    residual[0] = below > T(0.0) ? scale_ * below : T(0.0);
+    return true;
+  }
+
+  // Owned by the caller; CHECK-fails unless z_floor_m is finite and sigma_m > 0.
+  static ceres::CostFunction* Create(double z_floor_m, double sigma_m) {
+    CHECK(std::isfinite(z_floor_m)) << "z_floor_m must be finite";
+    CHECK(std::isfinite(sigma_m) && sigma_m > 0.0) << "sigma_m must be > 0";
+    return new ceres::AutoDiffCostFunction<HeightFloorFactor, 1, 1>(
+        new HeightFloorFactor(z_floor_m, sigma_m));
+  }
+
+ private:
+  double z_floor_m_;
+  double scale_;  // 1 / sigma_m
 };
 
 }  // namespace rovar::factors

@@ -56,6 +56,7 @@ struct NodeSettings {
   double first_yaw_sigma_rad = 3.0;
   double no_vo_sigma_mps = 1.5;
   double height_walk_sigma_m = 0.5;
+  double height_floor_m = 0.0;
 };
 
 const std::vector<io::ParamField<NodeSettings>>& NodeFields() {
@@ -69,6 +70,7 @@ const std::vector<io::ParamField<NodeSettings>>& NodeFields() {
       io::RealField("first_yaw_sigma_rad", &P::first_yaw_sigma_rad),
       io::RealField("no_vo_sigma_mps", &P::no_vo_sigma_mps),
       io::RealField("height_walk_sigma_m", &P::height_walk_sigma_m),
+      io::RealField("height_floor_m", &P::height_floor_m),
   };
   return fields;
 }
@@ -132,6 +134,7 @@ GraphConfig LoadGraphConfig(const std::string& path) {
       config.smoother.first_yaw_sigma_rad = nodes.first_yaw_sigma_rad;
       config.smoother.no_vo_sigma_mps = nodes.no_vo_sigma_mps;
       config.smoother.height_walk_sigma_m = nodes.height_walk_sigma_m;
+      config.smoother.height_floor_m = nodes.height_floor_m;
     } else if (key == "factors") {
       RequireMap(path, value, key);
       for (const auto& factor : value) {

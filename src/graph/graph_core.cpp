@@ -13,6 +13,10 @@
 namespace rovar::graph {
 namespace {
 
+// How far a tag height may read below the floor before the floor factor holds it (m):
+// the floor's unevenness and the GT's own error (NTU VIRAL's drone starts at -0.04 m).
+constexpr double kFloorSigmaM = 0.05;
+
 // The states a node may have besides its pose (marginalised with it).
 constexpr StateKind kNodeStates[] = {StateKind::kHeight, StateKind::kTilt, StateKind::kVelocity,
                                      StateKind::kGyroBias, StateKind::kAccBias};
@@ -152,6 +156,13 @@ void GraphCore::AddHeight(const NodeInput& input, const AgentState& agent, bool 
     const bool climbed = input.HasOdometry() && input.vo->dz;
     z0 = graph_.Value(*previous)[0] + (climbed ? *input.vo->dz : 0.0);
   }
+  // The floor: the configured one, or the lowest anchor's z where that is lower (an
+  // anchor is never under the floor: the frame's floor is not at the configured z).
+  for (const rf::RangeObs& r : input.ranges) {
+    lowest_anchor_z_ = std::min(lowest_anchor_z_, r.p_w_anchor.z());
+  }
+  const double floor_z = std::min(options_.height_floor_m, lowest_anchor_z_);
+  z0 = std::max(z0, floor_z);
   graph_.AddVariable(key, &z0);
   const auto add = [&](const char* type, ceres::CostFunction* cost, std::vector<StateKey> keys) {
     graph_.AddFactor(type, cost, nullptr, keys);
@@ -162,6 +173,7 @@ void GraphCore::AddHeight(const NodeInput& input, const AgentState& agent, bool 
   } else if (first) {
     add("first_height_prior", DiagonalPrior(key, &z0, {options_.first_position_sigma_m}), {key});
   }
+  add("height_floor", factors::HeightFloorFactor::Create(floor_z, kFloorSigmaM), {key});
   if (previous) {
     const double dt = static_cast<double>(input.t_ns - previous->t_ns) * 1e-9;
     add("height_walk", factors::HeightWalkFactor::Create(dt, options_.height_walk_sigma_m),

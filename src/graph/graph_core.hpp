@@ -3,6 +3,7 @@
 // builders, the per-agent node bookkeeping and the FactorContext the builders see.
 
 #include <deque>
+#include <limits>
 #include <map>
 #include <memory>
 #include <optional>
@@ -136,6 +137,7 @@ class GraphCore : public FactorContext, public TuningContext {
   const NodeInput* input_ = nullptr;  // while building a node
   std::vector<std::string> added_;    // the factor types added for it
   std::optional<Eigen::Matrix4d> predicted_cov_;
+  double lowest_anchor_z_ = std::numeric_limits<double>::infinity();  // of the ranges so far
   bool sliding_;  // a window (fast removal), not a batch
 };
 

@@ -100,6 +100,8 @@ bool SmootherOptions::IsValid(std::string* error) const {
     why = "no_vo_sigma_mps must be finite and >= 0";
   } else if (!(height_walk_sigma_m > 0.0) || !std::isfinite(height_walk_sigma_m)) {
     why = "height_walk_sigma_m must be finite and > 0";
+  } else if (!std::isfinite(height_floor_m)) {
+    why = "height_floor_m must be finite";
   } else if (!(max_output_sigma_m >= 0.0) || !std::isfinite(max_output_sigma_m)) {
     why = "max_output_sigma_m must be finite and >= 0";
   }

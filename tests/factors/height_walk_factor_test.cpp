@@ -66,5 +66,25 @@ TEST(HeightChangeFactorDeathTest, RejectsANonFiniteChangeOrABadSigma) {
   EXPECT_DEATH(HeightChangeFactor::Create(0.1, 0.1, -1.0), "weight");
 }
 
+TEST(HeightFloorFactorTest, HoldsOnlyBelowTheFloor) {
+  // Floor at 0.2 m, sigma 0.05: 0.1 m under it r = 2, dr/dz = -20; above it 0 and flat.
+  std::unique_ptr<ceres::CostFunction> cost(HeightFloorFactor::Create(0.2, 0.05));
+  for (const double z : {0.1, -3.0, 0.25, 1.8}) {
+    const double* params[] = {&z};
+    double r = 0.0, j = 1.0;
+    double* jacs[] = {&j};
+    ASSERT_TRUE(cost->Evaluate(params, &r, jacs)) << z;
+    EXPECT_NEAR(r, z < 0.2 ? (0.2 - z) / 0.05 : 0.0, 1e-12) << z;
+    EXPECT_NEAR(j, z < 0.2 ? -20.0 : 0.0, 1e-12) << z;
+    EXPECT_TRUE(CheckJacobians(*cost, {&z})) << z;
+    EXPECT_TRUE(CheckPartialEvaluation(*cost, {&z})) << z;
+  }
+}
+
+TEST(HeightFloorFactorDeathTest, RejectsANonFiniteFloorOrABadSigma) {
+  EXPECT_DEATH(HeightFloorFactor::Create(std::nan(""), 0.05), "z_floor_m");
+  EXPECT_DEATH(HeightFloorFactor::Create(0.0, 0.0), "sigma_m");
+}
+
 }  // namespace
 }  // namespace rovar::factors

@@ -1,5 +1,5 @@
-// A drone's height as a state on a real flight: the odometry's height change between
-// nodes (the vo_height factor) against the height left free.
+// A drone's height as a state on real flights: the odometry's height change between
+// nodes (the vo_height factor) against the height left free, and the floor under it.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -61,6 +61,50 @@ TEST(DroneHeight, FollowsItsOdometryOnNtuViral) {
               with_z, without_z);
   EXPECT_LT(with_z, 0.4);
   EXPECT_LT(with_z, 0.25 * without_z);
+}
+
+// RCV sequence 6: a drone 0.1-1.9 m high, no odometry, over four anchors at 0.6-1.1 m
+// (near one tilted plane). Online, its free height fell into the image under the
+// anchors, below the floor (median z -0.5 m, 2-D median 0.180 m); held above the floor
+// (nodes.height_floor_m 0) it is 0.132 m. Without a floor: height_floor_m far below.
+TEST(DroneHeight, StaysAboveTheFloorOverNearPlanarAnchors) {
+  const char* kRun = "cjhhalla+RCV_uwb_dataset/sequence6";
+  if (!testing::SharedDataAvailable(kRun)) GTEST_SKIP() << kRun << " absent";
+  const Recording rec = io::ImportRcv(testing::SharedDataPath(kRun));
+  ASSERT_FALSE(rec.meta.tag_height_m.has_value());
+  const std::vector<NodeInput> inputs = BuildNodeInputs(rec);
+  const std::vector<GtSample> gt = eval::GtOfAgent(rec, rec.Agents().front());
+  struct Run {
+    double median_m = 0.0;
+    double lowest_z_m = 1e9;
+    int floor_factors = 0;
+  };
+  const auto online = [&](double floor_m) {
+    SmootherOptions options;
+    options.height_floor_m = floor_m;
+    WindowSmoother window(options, FactorConfig::Default(), TagMounts(rec.meta, rec.Agents()));
+    Run run;
+    std::vector<double> errors;
+    for (const NodeInput& input : inputs) {
+      const std::optional<NodeEstimate> e = window.Update(input);
+      Eigen::Vector2d p;
+      std::optional<double> z;
+      if (!e || !eval::InterpolateGt(gt, e->t_ns, 0.1, &p, &z)) continue;
+      errors.push_back(std::hypot(e->x - p.x(), e->y - p.y()));
+      run.lowest_z_m = std::min(run.lowest_z_m, e->z);
+    }
+    std::nth_element(errors.begin(), errors.begin() + errors.size() / 2, errors.end());
+    run.median_m = errors[errors.size() / 2];
+    run.floor_factors = Count(window.stats().factors, "height_floor");
+    return run;
+  };
+  const Run floor = online(0.0), none = online(-1e3);
+  std::printf("RCV 6 online: 2-D median %.3f m, lowest z %.2f m; without the floor %.3f, %.2f\n",
+              floor.median_m, floor.lowest_z_m, none.median_m, none.lowest_z_m);
+  EXPECT_GT(floor.lowest_z_m, -0.15);
+  EXPECT_LT(none.lowest_z_m, -0.3);
+  EXPECT_LT(floor.median_m, 0.85 * none.median_m);
+  EXPECT_GT(floor.floor_factors, static_cast<int>(inputs.size()) / 2);
 }
 
 }  // namespace

@@ -42,7 +42,7 @@ TEST(GraphConfig, StrictErrorsNameTheKey) {
       "function_tolerance: 1e-8, carry_trust_region: true, max_retunes: 10}\n"
       "nodes: {fill_rate_hz: 5, horizon_s: 30, vo_gap_s: 0.5, vo_gap_intervals: 5, "
       "first_position_sigma_m: 5, first_yaw_sigma_rad: 3, "
-      "no_vo_sigma_mps: 1.5, height_walk_sigma_m: 0.5}\n";
+      "no_vo_sigma_mps: 1.5, height_walk_sigma_m: 0.5, height_floor_m: 0}\n";
   testing::TempDir dir;
   testing::WriteFile(dir.File("ok.yaml"),
                      base + "factors: {uwb_range: {sigma_m: 0.2}, vo_motion: {}}\n");

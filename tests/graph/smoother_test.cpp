@@ -514,6 +514,7 @@ TEST(GraphConfig, CommittedFileLoadsAndMatchesTheDefaults) {
   EXPECT_EQ(file.vo_gap_s, defaults.vo_gap_s);
   EXPECT_EQ(file.vo_gap_intervals, defaults.vo_gap_intervals);
   EXPECT_EQ(file.smoother.height_walk_sigma_m, defaults.smoother.height_walk_sigma_m);
+  EXPECT_EQ(file.smoother.height_floor_m, defaults.smoother.height_floor_m);
   std::vector<std::string> names, default_names;
   for (const auto& [name, params] : file.factors.factors) names.push_back(name);
   for (const auto& [name, params] : defaults.factors.factors) default_names.push_back(name);

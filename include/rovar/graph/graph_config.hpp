@@ -9,7 +9,7 @@
 //   batch: {max_iterations: 50, covariances: false, threads: 1}
 //   nodes: {fill_rate_hz: 5, horizon_s: 30, vo_gap_s: 0.5, vo_gap_intervals: 5,
 //           first_position_sigma_m: 5, first_yaw_sigma_rad: 3, no_vo_sigma_mps: 1.5,
-//           height_walk_sigma_m: 0.5}
+//           height_walk_sigma_m: 0.5, height_floor_m: 0}
 //   factors:                         # NAME: {param: value} (src/graph/factor_registry.cpp)
 //     uwb_range: {sigma_m: 0.1, loss: huber}
 //     vo_motion: {}

@@ -95,6 +95,11 @@ struct SmootherOptions {
   // A tag height state (factors::TagMount::height_state) walks randomly from node to
   // node: the std of its change over one second (m / sqrt(s)).
   double height_walk_sigma_m = 0.5;
+  // World z of the floor (rovar's frame: z up, the floor at 0, as rf's fixes are bounded):
+  // a tag height state is held above it by a one-sided factor (factors::HeightFloorFactor),
+  // or above the lowest anchor where that is lower. Where the anchors are near one plane
+  // it keeps the height from the mirror image under them.
+  double height_floor_m = 0.0;
   // The window withholds (and counts) a newest estimate whose reported (x, y) std, along
   // its worst axis, is over this: the position is not determined (one range, no fix,
   // dead reckoning gone on too long). 0: every estimate is returned.
