@@ -2,7 +2,8 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # Test helpers shared by every module's tests (tests/testing/).
-add_library(rovar_testing STATIC testing/temp_dir.cpp testing/jacobian_check.cpp)
+add_library(rovar_testing STATIC testing/temp_dir.cpp testing/jacobian_check.cpp
+            testing/expect_yaml_error.cpp)
 rovar_target_defaults(rovar_testing)
 target_include_directories(rovar_testing PUBLIC ${PROJECT_SOURCE_DIR}/tests)
 target_link_libraries(rovar_testing PUBLIC rovar_core GTest::gtest)

@@ -13,23 +13,15 @@
 
 #include "rovar/error.hpp"
 #include "rovar/graph/smoother.hpp"
+#include "testing/expect_yaml_error.hpp"
 #include "testing/temp_dir.hpp"
 
 namespace rovar::graph {
 namespace {
 
 void ExpectConfigError(const std::string& yaml, const std::string& field, const std::string& text) {
-  testing::TempDir dir;
-  const std::string path = dir.File("tracker.yaml");
-  testing::WriteFile(path, yaml);
-  try {
-    LoadGraphConfig(path);
-    ADD_FAILURE() << "no error for " << field;
-  } catch (const DataError& e) {
-    EXPECT_EQ(e.file(), path) << e.what();
-    EXPECT_EQ(e.field(), field) << e.what();
-    EXPECT_NE(std::string(e.what()).find(text), std::string::npos) << e.what();
-  }
+  testing::ExpectYamlError(
+      yaml, [](const std::string& path) { LoadGraphConfig(path); }, field, text);
 }
 
 TEST(GraphConfig, StrictErrorsNameTheKey) {

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "rovar/error.hpp"
+#include "testing/expect_yaml_error.hpp"
 #include "testing/temp_dir.hpp"
 
 namespace rovar::sim {
@@ -514,18 +515,10 @@ TEST(CameraRender, ParameterFileErrorsNameTheKey) {
   testing::TempDir dir;
   SaveRenderParams(RenderParams(), dir.File("good.yaml"));
   const std::string good = testing::ReadFile(dir.File("good.yaml"));
-  const auto expect_error = [&dir](const std::string& yaml, const std::string& field,
-                                   const std::string& message) {
-    const std::string path = dir.File("bad.yaml");
-    testing::WriteFile(path, yaml);
-    try {
-      LoadRenderParams(path);
-      ADD_FAILURE() << "no error for " << field;
-    } catch (const DataError& e) {
-      EXPECT_EQ(e.file(), path);
-      EXPECT_EQ(e.field(), field) << e.what();
-      EXPECT_NE(std::string(e.what()).find(message), std::string::npos) << e.what();
-    }
+  const auto expect_error = [](const std::string& yaml, const std::string& field,
+                               const std::string& message) {
+    testing::ExpectYamlError(
+        yaml, [](const std::string& path) { LoadRenderParams(path); }, field, message);
   };
   expect_error(good + "gamma: 1\n", "gamma", "unknown key");
   expect_error(good + "detail_gain: 1\n", "detail_gain", "duplicate key");

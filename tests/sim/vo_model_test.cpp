@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "rovar/error.hpp"
+#include "testing/expect_yaml_error.hpp"
 #include "testing/temp_dir.hpp"
 
 namespace rovar::sim {
@@ -181,17 +182,8 @@ TEST(VoModelTest, YamlRoundTrip) {
 
 // Expects LoadVoModelParams to throw a DataError naming the file and `field`.
 void ExpectLoadError(const std::string& yaml, const std::string& field) {
-  testing::TempDir dir;
-  const std::string path = dir.File("bad.yaml");
-  testing::WriteFile(path, yaml);
-  try {
-    LoadVoModelParams(path);
-    ADD_FAILURE() << "no error for field " << field;
-  } catch (const DataError& e) {
-    EXPECT_EQ(e.file(), path);
-    EXPECT_EQ(e.field(), field) << e.what();
-    EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
-  }
+  testing::ExpectYamlError(
+      yaml, [](const std::string& path) { LoadVoModelParams(path); }, field);
 }
 
 TEST(VoModelTest, StrictYamlErrors) {
