@@ -577,10 +577,6 @@ std::optional<TuningContext::VarianceComponent> GraphCore::Variance(
   return VarianceComponent{r->squared_residuals, r->redundancy};
 }
 
-const double* GraphCore::Find(const StateKey& key) const {
-  return graph_.Has(key) ? graph_.Value(key) : nullptr;
-}
-
 void GraphCore::ForEachFactor(const std::string& type, const FactorVisitor& visit) const {
   graph_.ForEachFactor(type, visit);
 }

@@ -60,7 +60,7 @@ class GraphCore : public FactorContext, public TuningContext {
   const SmootherStats& stats() const { return stats_; }
   const std::map<std::string, factors::TagMount>& mounts() const { return mounts_; }
 
-  // --- FactorContext ---
+  // --- FactorContext (Value, Has and ReportTuned are TuningContext's too) ---
   const NodeInput& input() const override;
   StateKey node() const override;
   std::vector<StateKey> RecentNodes(const std::string& agent, int count) const override;
@@ -71,7 +71,6 @@ class GraphCore : public FactorContext, public TuningContext {
                                                            int64_t t_ns) const override;
   const double* Value(const StateKey& key) const override;
   bool Has(const StateKey& key) const override;
-  const double* Find(const StateKey& key) const override;
   void AddState(const StateKey& key, const double* initial) override;
   void SetGuess(const StateKey& key, const double* value) override;
   std::optional<StateKey> Height(const StateKey& pose) const override;

@@ -112,8 +112,9 @@ class TuningContext {
     double redundancy = 0.0;
   };
   virtual std::optional<VarianceComponent> Variance(const std::set<std::string>& types) const = 0;
-  // A variable's current value (key.Size() doubles), null where the graph has none.
-  virtual const double* Find(const StateKey& key) const = 0;
+  // As FactorContext's: whether the graph has a variable, and its current value.
+  virtual bool Has(const StateKey& key) const = 0;
+  virtual const double* Value(const StateKey& key) const = 0;
   virtual void ReportTuned(const std::string& name, double value) = 0;
 };
 

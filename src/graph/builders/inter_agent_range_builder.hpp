@@ -22,9 +22,9 @@
 
 #include <cstdint>
 #include <deque>
+#include <map>
 #include <memory>
 #include <optional>
-#include <set>
 #include <string>
 #include <vector>
 
@@ -59,10 +59,8 @@ class InterAgentRangeBuilder : public FactorBuilder {
 
   // Reports each pair's bias estimate ("inter_agent_range bias_m a|b"); tunes nothing.
   bool Retune(TuningContext& context) override {
-    for (const StateKey& key : biases_) {
-      if (const double* bias = context.Find(key)) {
-        context.ReportTuned("inter_agent_range bias_m " + key.name, *bias);
-      }
+    for (const auto& [key, name] : biases_) {
+      if (context.Has(key)) context.ReportTuned(name, context.Value(key)[0]);
     }
     return false;
   }
@@ -108,7 +106,7 @@ class InterAgentRangeBuilder : public FactorBuilder {
     if (peer_bias_) {
       const StateKey bias = StateKey::PeerBias(w.agent, w.range.peer);
       keys.push_back(context.Bias(bias, bias_prior_sigma_m_));
-      biases_.insert(bias);
+      if (biases_.count(bias) == 0) biases_[bias] = "inter_agent_range bias_m " + bias.name;
     }
     const factors::PeerBlocks blocks{own->before.has_value(), peer->before.has_value(), peer_bias_};
     context.Add("inter_agent_range",
@@ -158,7 +156,9 @@ class InterAgentRangeBuilder : public FactorBuilder {
   bool peer_bias_;
   double bias_prior_sigma_m_;
   std::deque<Waiting> pending_;
-  std::set<StateKey> biases_;  // the pairs' bias states added so far
+  // The pairs' bias states added so far, with the name each is reported by (made once:
+  // a window reports after every update).
+  std::map<StateKey, std::string> biases_;
 };
 
 }  // namespace rovar::graph

@@ -114,8 +114,9 @@ class UwbRangeBuilder : public FactorBuilder {
       std::vector<StateKey> keys = {at.node};
       if (at.before) keys.push_back(*at.before);
       if (height) keys.push_back(*height);
-      if (anchor_bias_)
+      if (anchor_bias_) {
         keys.push_back(context.Bias(StateKey::RangeBias(r.anchor), bias_prior_sigma_m_));
+      }
       const factors::RangeBlocks blocks{height.has_value(), anchor_bias_, at.before.has_value()};
       context.Add("uwb_range",
                   factors::UwbRangeFactor::CreateWithModel(z, mount, blocks, model_.get()), loss_,
